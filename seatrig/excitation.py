@@ -304,6 +304,10 @@ def shock_noise(duration: float = 60.0, f_low: float = 0.5, f_high: float = 10.0
     if pulse_duration < 4.0 / sample_rate:
         raise SeatrigError(f"pulse_duration {pulse_duration:g} s is too short for {sample_rate:g} Hz: "
                            f"at least 4 samples ({4.0 / sample_rate:g} s) are needed")
+    if span <= 2 * pulse_duration:
+        raise SeatrigError(f"duration {duration:g} s leaves {max(span, 0):g} s between the {fade:g} s fades: "
+                           f"too short for {pulse_duration:g} s pulses (need a duration above "
+                           f"{2 * fade + 2 * pulse_duration:g} s)")
     if count < 1 or span / count < 2 * pulse_duration:
         raise SeatrigError(f"pulse_rate {pulse_rate:g}/s with {pulse_duration:g} s pulses does not fit the "
                            f"{span:g} s between the fades: need 1 to {span / (2 * pulse_duration):.0f} pulses "

@@ -441,9 +441,13 @@ def pareto_figures(pareto: dict, parameters: Parameters, excitation, folder, fmt
     key, name = ("vdv_ratio", "VDV ratio seat/floor") if pareto.get("criterion") == "vdv" else ("tfe", "TFE")
 
     def front(ax):
+        archive = [r for r in pareto.get("front") or [] if r.get(key) is not None]
+        if archive:  # every non-dominated evaluation of the study, as a staircase
+            ax.step([r["travel"] * 1e3 for r in archive], [r[key] for r in archive], where="post", color="0.6",
+                    lw=1.0, label=f"front: {len(archive)} non-dominated evaluations")
         travel = np.array([pt["travel"] for pt in points]) * 1e3
         value = np.array([pt[key] for pt in points])
-        ax.plot(travel, value, "o-", color="C0", label="Pareto-optimal points")
+        ax.plot(travel, value, "o-", color="C0", label="Pareto-optimal points (one per travel limit)")
         for i, pt in chosen:
             ax.annotate(str(pt.get("point", i + 1)), (pt["travel"] * 1e3, pt[key]), textcoords="offset points",
                         xytext=(6, 4))
@@ -648,4 +652,31 @@ def identification_figure(fit, path) -> Path:
             ax.legend(loc="best")
         else:
             ax.text(0.5, 0.5, f"no {kind} record", ha="center", va="center", transform=ax.transAxes)
+    return save(fig, path)
+
+
+@_styled
+def front_quality_figure(report: dict, path) -> Path:
+    """scripts/front_quality.py's curves: for each excitation, HV (as a fraction of the
+    best-known front's) against evaluations and against wall time, one line per run, one
+    colour per configuration; the 99.5 % target line and 800 evaluations / 60 s marked."""
+    names = list(report["excitations"])
+    fig, axes = _figure((13.0, 4.6 * len(names)), len(names), 2, squeeze=False)
+    for row, name in zip(axes, names):
+        data = report["excitations"][name]
+        configs = list(data["summary"])
+        for run in data["runs"]:
+            colour = f"C{configs.index(run['name']) % 10}"
+            first = run["seed"] == min(r["seed"] for r in data["runs"] if r["name"] == run["name"])
+            for ax, curve in ((row[0], run["curve_evaluations"]), (row[1], run["curve_wall_s"])):
+                x = [c[0] for c in curve]
+                y = [100 * c[1] for c in curve]
+                ax.plot(x, y, color=colour, lw=1.2, alpha=0.85, label=run["name"] if first else None)
+                ax.plot(x[-1:], y[-1:], "o", color=colour, ms=4)
+        for ax, xlabel, mark in ((row[0], "evaluations", 800), (row[1], "wall time (s)", 60)):
+            ax.axhline(99.5, color="k", lw=0.8, ls="--")
+            ax.axvline(mark, color="k", lw=0.8, ls=":")
+            ax.set(xlabel=xlabel, ylabel="HV / best-known HV (%)", ylim=(90, 100.2),
+                   title=f"{name} excitation: HV against {xlabel}")
+        row[0].legend(fontsize=8, loc="lower right")
     return save(fig, path)

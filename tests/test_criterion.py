@@ -141,7 +141,7 @@ def test_results_carry_exposure_of_the_answer_and_the_nominal(short, tmp_path):
 def test_pareto_points_carry_exposure_and_the_criterion(short, tmp_path):
     study = pareto_study(PARAMS, short, points=2, travel_range=(0.008, 0.011), budget=8, seed=0, out_dir=tmp_path,
                          criterion="vdv")
-    front = json.loads((tmp_path / "pareto.json").read_text())
+    front = json.loads((tmp_path / "pareto.json").read_text())["points"]
     assert front and all(p["criterion"] == "vdv" and p["vdv_ratio"] is not None for p in front)
     for p in front:
         _check_exposure(p["exposure"])

@@ -224,13 +224,19 @@ def test_pareto_stopped_and_killed_at_random_moments_ends_with_the_uninterrupted
     assert "resumed" in stdout
 
     mine, theirs = (json.loads((d / "pareto.json").read_text()) for d in (out, ref))
-    assert [(p["design"], p["tfe"], p["travel"], p["evaluations"]) for p in mine] == \
-           [(p["design"], p["tfe"], p["travel"], p["evaluations"]) for p in theirs]
+    assert [(p["design"], p["tfe"], p["travel"], p["evaluations"]) for p in mine["points"]] == \
+           [(p["design"], p["tfe"], p["travel"], p["evaluations"]) for p in theirs["points"]]
     assert without_reuse(mine) == without_reuse(theirs)
+    assert mine["front"] == theirs["front"] and mine["hypervolume"] == theirs["hypervolume"]
     assert (out / "pareto.csv").read_text() == (ref / "pareto.csv").read_text()
+    assert (out / "front.csv").read_text() == (ref / "front.csv").read_text()
     assert evaluation_rows(out / "evaluations.csv") == evaluation_rows(ref / "evaluations.csv")
     keys, reference_keys = journal_keys(out), journal_keys(ref)
-    assert len(keys) == len(reference_keys) == 1 + 16 + 3 * (16 + 1)  # nominal, corners; per point
+    study = json.loads((ref / "pareto_study.json").read_text())
+    named = {tuple(p["design"].values()) for p in study["points"] + study["dominated"]}
+    searched = sum(study["search"]["evaluations_per_point"].values())
+    # nominal, corners, every search's candidates, the final re-simulation of each named design
+    assert len(keys) == len(reference_keys) == 1 + 16 + searched + len(named)
     assert collections.Counter(keys) == collections.Counter(reference_keys)
 
 
@@ -296,8 +302,13 @@ def test_pareto_ctrl_c_in_the_corners_and_in_a_point_repeats_nothing(short, tmp_
         total += stopped.finished
     rest = Counting()
     again = pareto_study(PARAMS, short, evaluate=rest, out_dir=tmp_path / "b", resume=True, **kw)
-    assert total + rest.finished == full_count.finished == 1 + 16 + 3 * (40 + 1)
+    d = full.to_dict()
+    searched = sum(d["search"]["evaluations_per_point"].values())
+    named = {tuple(p["design"].values()) for p in d["points"] + d["dominated"]}
+    # nominal, corners, the searches' candidates, one final re-simulation per named design
+    assert total + rest.finished == full_count.finished == 1 + 16 + searched + len(named)
     assert without_reuse(again.points) == without_reuse(full.points)
+    assert again.to_dict()["front"] == d["front"] and again.to_dict()["hypervolume"] == d["hypervolume"]
     assert again.reused_evaluations > 0
 
 

@@ -16,6 +16,7 @@ from seatrig.errors import SeatrigError
 from seatrig.excitation import band_limited_noise
 from seatrig.optimisation import (FAILED_OBJECTIVE, SIGMA0, OptimisationInterrupted, SearchSettings, evaluate_design,
                                   non_dominated, optimize, pareto_study, penalised, to_unit)
+from seatrig.optimisation.stopping import HypervolumeStopping
 
 BOUNDS = DesignBounds()
 PARAMS = Parameters.nominal()
@@ -186,8 +187,12 @@ def test_non_dominated_filter():
     assert len(removed) == 2 and all("removed_because" in p for p in removed)
 
 
+BUDGET_ONLY = HypervolumeStopping(fraction=0.0)  # the searches run to their budget (or pycma's rules)
+
+
 def test_pareto_study_automatic_range_is_non_dominated_and_resumable(short, tmp_path):
-    study = pareto_study(PARAMS, short, points=4, budget=120, seed=0, evaluate=analytic, out_dir=tmp_path / "a")
+    study = pareto_study(PARAMS, short, points=4, budget=120, seed=0, evaluate=analytic, out_dir=tmp_path / "a",
+                         stopping=BUDGET_ONLY)
     lo, hi = study.travel_range
     assert lo == pytest.approx(1.05 * 0.005)  # the stiffest corner (all x = 0), with the margin
     assert hi == pytest.approx(0.014, abs=3e-4)  # the unconstrained optimum, x = 0.9
@@ -198,13 +203,16 @@ def test_pareto_study_automatic_range_is_non_dominated_and_resumable(short, tmp_
     assert not any(_dominates(a, b) for a in pts for b in pts if a is not b)
     assert pts[0]["tfe"] > pts[-1]["tfe"]  # stiffer costs comfort
     front = json.loads((tmp_path / "a" / "pareto.json").read_text())
-    assert [p["travel"] for p in front] == [p["travel"] for p in pts]
+    assert [p["travel"] for p in front["points"]] == [p["travel"] for p in pts]
     d = json.loads((tmp_path / "a" / "pareto_study.json").read_text())
-    assert d["points"] == front
+    assert d["points"] == front["points"] and d["hypervolume"] == front["hypervolume"]
     rows = list(csv.DictReader(open(tmp_path / "a" / "pareto.csv")))
     assert [float(r["tfe"]) for r in rows] == [p["tfe"] for p in pts]
     evals = list(csv.DictReader(open(tmp_path / "a" / "evaluations.csv")))
-    assert len(evals) == d["evaluations"] and {r["point"] for r in evals} == {"1", "2", "3", "4"}
+    # every evaluation: the nominal, the 16 corners, then each point's candidates
+    assert len(evals) == d["evaluations"] and {r["point"] for r in evals} == {"", "1", "2", "3", "4"}
+    assert [r["kind"] for r in evals[:17]] == ["nominal"] + 16 * ["corner"]
+    assert d["hypervolume"]["attainment"][-1] == [d["evaluations"], d["hypervolume"]["value"]]
 
     # interrupted in its third point, then resumed: the same study
     calls = []
@@ -216,18 +224,18 @@ def test_pareto_study_automatic_range_is_non_dominated_and_resumable(short, tmp_
 
     with pytest.raises(OptimisationInterrupted):
         pareto_study(PARAMS, short, points=4, budget=120, seed=0, evaluate=analytic, out_dir=tmp_path / "b",
-                     progress=stop_in_point_2)
+                     progress=stop_in_point_2, stopping=BUDGET_ONLY)
     assert calls[0] == 4  # the loosest limit (the unconstrained run) comes first
     again = pareto_study(PARAMS, short, points=4, budget=120, seed=0, evaluate=analytic, out_dir=tmp_path / "b",
-                         resume=True)
+                         resume=True, stopping=BUDGET_ONLY)
     assert _without_reuse(again.to_dict()) == _without_reuse(study.to_dict())
-    assert again.reused_evaluations == 2  # the final re-simulations of points 4 and 3, journaled before the stop
     with pytest.raises(SeatrigError, match="no Pareto study"):
         pareto_study(PARAMS, short, points=4, evaluate=analytic, out_dir=tmp_path / "c", resume=True)
 
 
 def test_pareto_study_user_range(short):
-    study = pareto_study(PARAMS, short, points=3, travel_range=(0.007, 0.011), budget=400, seed=1, evaluate=analytic)
+    study = pareto_study(PARAMS, short, points=3, travel_range=(0.007, 0.011), budget=400, seed=1, evaluate=analytic,
+                         stopping=BUDGET_ONLY)
     assert study.travel_range == (0.007, 0.011) and study.limits == pytest.approx([0.007, 0.009, 0.011])
     assert all(p["travel"] <= p["travel_limit"] for p in study.points)
     # the analytic optimum at mean(x) = (limit - 5 mm) / 10 mm: TFE = 0.5 + 4 (0.9 - m)^2
@@ -279,7 +287,7 @@ def test_cli_pareto_end_to_end(short_csv, tmp_path):
     assert main(["pareto", "--points", "3", "--travel-range", "0.006", "0.010", "--excitation", short_csv,
                  "--budget", "16", "--workers", "1", "--out", str(out)]) == 0
     d = json.loads((out / "pareto_study.json").read_text())
-    assert json.loads((out / "pareto.json").read_text()) == d["points"]
+    assert json.loads((out / "pareto.json").read_text())["points"] == d["points"]
     assert d["travel_range"] == [0.006, 0.010] and d["travel_limits"] == pytest.approx([0.006, 0.008, 0.010])
     assert 1 <= len(d["points"]) and len(d["points"]) + len(d["dominated"]) == 3
     assert all(p["travel"] <= p["travel_limit"] and set(p["design"]) == {"d_s", "d_o", "l_o", "delta_f"}

@@ -25,6 +25,8 @@ from .stopping import engine_stopping_cleanly, interrupted, stopping_cleanly
 
 def register(sub) -> None:
     from ..optimisation import DEFAULT_BUDGET, DEFAULT_POINTS
+    from ..optimisation.pareto import DEFAULT_METHOD, METHODS
+    from ..optimisation.stopping import DEFAULT_HV_FRACTION, DEFAULT_HV_WINDOW
 
     p = sub.add_parser("optimize", help="CMA-ES search of the design minimising TFE under a travel limit",
                        description="Find d_s, d_o, l_o, delta_f minimising TFE with the suspension travel at or "
@@ -36,21 +38,46 @@ def register(sub) -> None:
     _add_search_options(p, DEFAULT_BUDGET, "optimize")
     p.set_defaults(func=run_optimize)
 
-    q = sub.add_parser("pareto", help="Pareto study: one optimum per travel limit (the paper's Fig. 4)",
-                       description="Optimise for U travel limits spread between the stiffest and the softest "
-                                   "useful designs, each warm-started from its neighbour; remove dominated "
-                                   "points. Writes DIR/pareto.json, DIR/pareto.csv, DIR/evaluations.csv and figures.")
+    q = sub.add_parser("pareto", help="Pareto study: the front of TFE against travel (the paper's Fig. 4)",
+                       description="Find the front of TFE (or the VDV ratio) against travel and name its best "
+                                   "design at U travel limits spread between the stiffest and the softest useful "
+                                   "designs. --method epsilon (default): one CMA-ES per limit, each warm-started "
+                                   "from its neighbour; --method comocma: one multi-objective COMO-CMA-ES search. "
+                                   "Every evaluation goes into one non-dominated archive, measured by its "
+                                   "hypervolume; searches stop when that stops growing. Writes DIR/pareto.json, "
+                                   "DIR/pareto.csv, DIR/front.csv, DIR/evaluations.csv and figures.")
     q.add_argument("--points", type=_points, default=DEFAULT_POINTS, metavar="U",
                    help=f"number of travel limits (default {DEFAULT_POINTS}, as in the paper)")
     q.add_argument("--travel-range", type=finite_float, nargs=2, metavar=("LO", "HI"),
                    help="travel limits from LO to HI in m (default: from the stiffest corner design of the "
                         "bounds to the travel of the unconstrained optimum)")
     q.add_argument("--format", default="png", help="figure format: png, svg or pdf (default png)")
-    _add_search_options(q, DEFAULT_BUDGET, "pareto")
+    q.add_argument("--method", choices=METHODS, default=DEFAULT_METHOD,
+                   help=f"search method (default {DEFAULT_METHOD}): epsilon = one CMA-ES per travel limit "
+                        "(ε-constraint, warm-started along the front); comocma = COMO-CMA-ES, one multi-objective "
+                        "search of the whole front (comocma package)")
+    q.add_argument("--hv-fraction", type=_fraction, default=DEFAULT_HV_FRACTION, metavar="F",
+                   help="HV stopping rule: a search stops when the front's hypervolume grew by at most F "
+                        f"(a fraction of it) over its last --hv-window evaluations (default {DEFAULT_HV_FRACTION:g}; "
+                        "0: only --budget stops)")
+    q.add_argument("--hv-window", type=positive_int, default=DEFAULT_HV_WINDOW, metavar="N",
+                   help=f"evaluations the HV rule looks back over (default {DEFAULT_HV_WINDOW})")
+    _add_search_options(q, None, "pareto")
     q.set_defaults(func=run_pareto)
 
 
 _points = whole_number(2, "a front needs two points")
+
+
+def _fraction(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and 0 <= value < 1):
+        import argparse
+        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: a fraction in [0, 1), e.g. 0.001 (0: rule off)")
+    return value
 _seed = whole_number(0)
 
 
@@ -59,9 +86,14 @@ def _add_search_options(p, default_budget: int, command: str) -> None:
     p.add_argument("--bounds", metavar="NAME=LO:HI", action="append", default=[],
                    help="bounds of a design variable in SI units, e.g. --bounds d_s=1.4e-3:2.2e-3; repeatable "
                         f"(variables: {', '.join(DESIGN_VARIABLES)}; defaults MODEL.md §11)")
-    p.add_argument("--budget", type=positive_int, default=default_budget, metavar="N",
-                   help=f"evaluations per optimisation{' (per point)' if command == 'pareto' else ''} "
-                        f"(default {default_budget})")
+    if command == "pareto":
+        from ..optimisation.pareto import METHOD_BUDGETS
+        p.add_argument("--budget", type=positive_int, default=None, metavar="N",
+                       help="most evaluations of a search: per travel limit with --method epsilon (default "
+                            f"{METHOD_BUDGETS['epsilon']}), in all with comocma (default {METHOD_BUDGETS['comocma']})")
+    else:
+        p.add_argument("--budget", type=positive_int, default=default_budget, metavar="N",
+                       help=f"evaluations of the search (default {default_budget})")
     p.add_argument("--seed", type=_seed, default=0, metavar="S", help="random seed of the search (default 0)")
     add_engine_options(p)
     p.add_argument("--cases", metavar="FILE.toml",
@@ -112,7 +144,11 @@ def _search_inputs(args) -> _SearchInputs:
     check_timestep(args)
     parameters = parameters_from(args)
     bounds = DesignBounds().with_text_bounds(args.bounds)
-    search = SearchSettings(bounds=bounds, budget=args.budget, seed=args.seed, timestep=args.timestep,
+    budget = args.budget
+    if budget is None:  # pareto: the method's default
+        from ..optimisation.pareto import METHOD_BUDGETS
+        budget = METHOD_BUDGETS[args.method]
+    search = SearchSettings(bounds=bounds, budget=budget, seed=args.seed, timestep=args.timestep,
                             criterion=args.criterion)
     from .. import files
     files.ensure_writable_folder(args.out)
@@ -233,6 +269,7 @@ def _print_vdv_and_exposure(d: dict) -> None:
 
 def _run_pareto(args) -> int:
     from ..optimisation import OptimisationInterrupted, pareto_study
+    from ..optimisation.stopping import HypervolumeStopping
     travel_range = None
     if args.travel_range:
         lo, hi = args.travel_range
@@ -259,6 +296,7 @@ def _run_pareto(args) -> int:
         with engine_stopping_cleanly(engine):
             study = pareto_study(parameters, excitation, args.points, travel_range, inputs.search, executor=engine,
                                  out_dir=args.out, resume=args.resume, progress=_search_progress(bar),
+                                 method=args.method, stopping=HypervolumeStopping(args.hv_fraction, args.hv_window),
                                  **inputs.objective)
     except OptimisationInterrupted as exc:
         bar.finish()
@@ -266,7 +304,14 @@ def _run_pareto(args) -> int:
     bar.finish()
     wall = time.monotonic() - start
     d = study.to_dict()
-    print(f"engine        {engine.description}, {wall:.1f} s, {d['evaluations']} evaluations")
+    print(f"engine        {engine.description}, {wall:.1f} s, {d['evaluations']} evaluations "
+          f"(method {d['method']})")
+    hv = d.get("hypervolume")
+    if hv is not None:
+        ref = hv["reference_point"]
+        print(f"front         {len(d['front'])} non-dominated designs, hypervolume {hv['value']:.6g} {hv['units']} "
+              f"(reference: travel {_mm(ref['travel'])}, {'VDV ratio' if args.criterion == 'vdv' else 'TFE'} "
+              f"{ref['vdv_ratio' if args.criterion == 'vdv' else 'tfe']:.4f})")
     print(f"travel range  {_mm(study.travel_range[0])} to {_mm(study.travel_range[1])} ({study.range_source})")
     if study.nominal["tfe"] is None:
         print(f"nominal       failed: {_failure(study.nominal)}")

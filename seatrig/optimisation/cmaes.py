@@ -57,7 +57,8 @@ def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float
              search: SearchSettings | None = None, *, executor: concurrent.futures.Executor | None = None,
              out_dir=None, resume: bool = False, progress: Callable[[dict], None] | None = None,
              x0: dict | None = None, evaluate: Callable = evaluate_design, nominal: dict | None = None,
-             point: int | None = None, **search_options) -> OptimisationResult:
+             point: int | None = None, stop_rule: Callable[[list[dict]], str | None] | None = None,
+             resimulate: bool = True, **search_options) -> OptimisationResult:
     """Minimise TFE (or the VDV ratio: `criterion="vdv"`) over the design variables subject
     to travel <= `travel_limit` (m).
 
@@ -73,7 +74,12 @@ def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float
     `x0`: start design (SI; default the parameters' design clipped into the bounds).
     `evaluate`: the function that evaluates a design (signature of `evaluate_design`;
     injectable for tests). `nominal`: the nominal design's evaluation, if already known.
-    `point`: the Pareto point this run is (in journal keys and records).
+    `point`: the Pareto point this run is (in journal keys and records). `stop_rule(records)`:
+    asked before each generation with the run's records so far; a reason (str) stops the run
+    (a Pareto study's HV rule; it must be a deterministic function of the records, and its
+    `settings` attribute, if any, is part of the run's settings). `resimulate=False` skips
+    the answer's final full re-simulation (a Pareto study re-simulates the designs it names
+    itself): the answer's numbers are then those of its evaluation, without exposure.
 
     With `out_dir`, every finished evaluation is journaled as it completes (`Journal`,
     out_dir/journal.jsonl) and a resume takes those results instead of simulating the same
@@ -93,10 +99,12 @@ def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float
         raise SeatrigError("--resume needs the output folder of the interrupted run (--out DIR)")
 
     settings = run_settings(parameters, excitation, travel_limit, search, x_start, evaluate)
+    if stop_rule is not None and getattr(stop_rule, "settings", None) is not None:
+        settings["stopping"] = stop_rule.settings
     journal = Journal(folder / JOURNAL_NAME, settings) if folder is not None else None
     run = _CmaesRun(parameters, excitation, travel_limit, search, settings, folder, point, progress,
                     BatchEvaluator.on(executor, evaluate, parameters, excitation, search.timestep, journal,
-                                      broken_hint="; the run can be continued with --resume"))
+                                      broken_hint="; the run can be continued with --resume"), stop_rule, resimulate)
     run.start(x_start, resume, nominal)
     try:
         run.run_generations()
@@ -149,6 +157,8 @@ class _CmaesRun:
     point: int | None
     progress: Callable[[dict], None] | None
     evaluator: BatchEvaluator
+    stop_rule: Callable[[list[dict]], str | None] | None = None
+    resimulate: bool = True
     state: dict = dataclasses.field(default_factory=dict)
 
     @property
@@ -199,6 +209,10 @@ class _CmaesRun:
         state, search = self.state, self.search
         es, records = state["es"], state["records"]
         while not es.stop() and len(records) + search.popsize <= search.budget:
+            reason = self.stop_rule(records) if self.stop_rule is not None else None
+            if reason:
+                state["stop_reason"] = reason
+                break
             with random_state(state):
                 X = es.ask()
             designs = [from_unit(x, search.bounds) for x in X]
@@ -225,7 +239,7 @@ class _CmaesRun:
         """The answer re-simulated, as an OptimisationResult (and its files)."""
         state, search, records = self.state, self.search, self.state["records"]
         nominal = state["nominal"]
-        stop = ", ".join(f"{k}" for k in state["es"].stop()) or "budget"
+        stop = state.get("stop_reason") or ", ".join(f"{k}" for k in state["es"].stop()) or "budget"
         seen = self.candidates_seen()
         answer = best_feasible(seen, search.criterion_key)
         feasible = answer is not None
@@ -236,7 +250,8 @@ class _CmaesRun:
                                f"{records[0]['error'] if records else 'none'}); check the parameters and excitation")
         key = journal_key("final", self.point, design_values(answer["design"]))
         try:
-            final = self.penalised(self.evaluator([answer["design"]], [key], full=True)[0])
+            final = self.penalised(self.evaluator([answer["design"]], [key], full=True)[0]) if self.resimulate \
+                else answer
         except KeyboardInterrupt:
             raise OptimisationInterrupted(self.folder, state["generation"]) from None
         if final.get("tfe") is None:

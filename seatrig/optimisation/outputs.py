@@ -1,7 +1,8 @@
 """The result files of a search, all written atomically: evaluations.csv (every evaluation:
 design, TFE, travel, penalty, feasibility, wall time, VDV ratio), result.json, and for a Pareto study
-pareto.json (the non-dominated points, each shaped like result.json, sorted by travel),
-pareto_study.json (range, limits, dominated points, nominal, settings) and pareto.csv."""
+pareto.json (the named points, each shaped like result.json, sorted by travel, with the
+front's hypervolume and non-dominated archive), pareto_study.json (range, limits, dominated
+points, nominal, settings, search), pareto.csv and front.csv."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from .. import files
 from ..parameters import DESIGN_VARIABLES
 
 EVALUATION_COLUMNS = ("point", "generation", "candidate", *DESIGN_VARIABLES, "tfe", "travel", "objective",
-                      "violation", "feasible", "diverged", "error", "wall_time_s", "vdv_ratio")
+                      "violation", "feasible", "diverged", "error", "wall_time_s", "vdv_ratio", "kind")
 
 
 def write_evaluations(path: Path, records: list[dict]) -> None:
@@ -65,10 +66,31 @@ def write_optimisation_files(folder: Path, records: list[dict], result: dict) ->
     files.write_json(folder / "result.json", result)
 
 
-def write_study_files(folder: Path, records: list[dict], front: list[dict], study: dict) -> None:
-    """evaluations.csv (every point's evaluations), pareto.json (the front: points shaped like
-    result.json), pareto_study.json (the study around it) and pareto.csv."""
+PARETO_SCHEMA = "seatrig-pareto/2"
+
+
+def write_study_files(folder: Path, records: list[dict], points: list[dict], study: dict) -> None:
+    """evaluations.csv (every search evaluation), pareto.json (the named points, each shaped
+    like result.json, with the front's hypervolume and the archive's non-dominated front),
+    pareto_study.json (the study around it), pareto.csv (the points) and front.csv (the front)."""
     write_evaluations(folder / "evaluations.csv", records)
-    files.write_json(folder / "pareto.json", front)
+    files.write_json(folder / "pareto.json", {"schema": PARETO_SCHEMA, "criterion": study.get("criterion"),
+                                              "method": study.get("method"), "points": points,
+                                              "hypervolume": study.get("hypervolume"), "front": study.get("front")})
     files.write_json(folder / "pareto_study.json", study)
-    write_pareto_csv(folder / "pareto.csv", front)
+    write_pareto_csv(folder / "pareto.csv", points)
+    write_front_csv(folder / "front.csv", study.get("front") or [])
+
+
+FRONT_COLUMNS = ("travel", "tfe", "vdv_ratio", *DESIGN_VARIABLES)
+
+
+def write_front_csv(path: Path, front: list[dict]) -> None:
+    """The archive's non-dominated evaluations, by travel (m; design in SI units), atomically."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(FRONT_COLUMNS)
+    for r in front:
+        writer.writerow([repr(r["travel"]), repr(r["tfe"]), "" if r.get("vdv_ratio") is None else repr(r["vdv_ratio"]),
+                         *(repr(r["design"][k]) for k in DESIGN_VARIABLES)])
+    files.write_text(path, buf.getvalue())

@@ -34,10 +34,19 @@ from .checkpoint import check_same_settings, resumable
 from .cmaes import nominal_summary, optimize
 from .interrupts import OptimisationInterrupted
 from .journal import JOURNAL_NAME, Journal, journal_key
-from .objective import design_values
+from .front import FrontArchive, is_feasible, reference_point
+from .objective import design_values, to_unit
 from .outputs import write_study_files
 from .results import OptimisationResult, ParetoResult
 from .settings import DEFAULT_POINTS, SIGMA0, WARM_SIGMA0, SearchSettings
+from .stopping import HypervolumeStopping
+
+#: The study's search methods (`--method`): the ε-constraint CMA-ES (one search per travel
+#: limit, warm-started along the front) and COMO-CMA-ES (one multi-objective search).
+METHODS = ("epsilon", "comocma")
+DEFAULT_METHOD = "epsilon"
+#: The default `budget` of each method: evaluations per travel limit (epsilon), in all (comocma).
+METHOD_BUDGETS = {"epsilon": 80, "comocma": 800}
 
 STUDY_SCHEMA = "seatrig-pareto-study/1"
 STUDY_NAME = "study.json"
@@ -87,6 +96,7 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
                  travel_range: tuple[float, float] | None = None, search: SearchSettings | None = None, *,
                  executor: concurrent.futures.Executor | None = None, out_dir=None, resume: bool = False,
                  progress: Callable[[dict], None] | None = None, evaluate: Callable = evaluate_design,
+                 method: str = DEFAULT_METHOD, stopping: HypervolumeStopping | None = None,
                  **search_options) -> ParetoResult:
     """The Pareto front of TFE against travel: one optimisation per travel limit.
 
@@ -110,16 +120,21 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
             raise SeatrigError(f"travel range {travel_range[0]!r} {travel_range[1]!r} m is not allowed: "
                                "need finite 0 < LO < HI (in metres)")
         travel_range = (lo, hi)
+    if method not in METHODS:
+        raise SeatrigError(f"method {method!r} is not allowed: use one of {', '.join(METHODS)}")
+    stopping = stopping if stopping is not None else HypervolumeStopping()
+    if search is None and "budget" not in search_options:
+        search_options = {**search_options, "budget": METHOD_BUDGETS[method]}
     search = SearchSettings.from_options(search, search_options)
     folder = files.ensure_writable_folder(out_dir) if out_dir is not None else None
     if resume and folder is None:
         raise SeatrigError("--resume needs the output folder of the interrupted study (--out DIR)")
-    settings = study_settings(parameters, excitation, points, travel_range, search, evaluate)
+    settings = study_settings(parameters, excitation, points, travel_range, search, evaluate, method, stopping)
     journal = Journal(folder / JOURNAL_NAME, settings) if folder is not None else None
     study = _Study(parameters, excitation, points, travel_range, search, settings, folder, resume, progress,
                    executor, evaluate,
                    BatchEvaluator.on(executor, evaluate, parameters, excitation, search.timestep, journal,
-                                     broken_hint="; the study can be continued with --resume"))
+                                     broken_hint="; the study can be continued with --resume"), method, stopping)
     try:
         return study.run()
     except OptimisationInterrupted:
@@ -129,9 +144,10 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
 
 
 def study_settings(parameters: Parameters, excitation: Excitation, points: int, travel_range, search: SearchSettings,
-                   evaluate: Callable) -> dict:
+                   evaluate: Callable, method: str = DEFAULT_METHOD, stopping: HypervolumeStopping | None = None) -> dict:
     """Everything that decides the study's answer, as study.json and its journal record it."""
-    return {"points": points, "travel_range": list(travel_range) if travel_range else None,
+    stopping = stopping if stopping is not None else HypervolumeStopping()
+    return {"method": method, "stopping": stopping.to_dict(), "points": points, "travel_range": list(travel_range) if travel_range else None,
             "bounds": search.bounds.to_dict(), "budget": search.budget, "seed": search.seed,
             "penalty": search.penalty, "timestep": float(search.timestep), "parameters": parameters.to_dict(),
             "excitation": excitation.fingerprint, "cases": getattr(evaluate, "fingerprint", None),
@@ -153,23 +169,33 @@ class _Study:
     progress: Callable[[dict], None] | None
     executor: concurrent.futures.Executor | None
     evaluate: Callable
-    evaluator: BatchEvaluator  # of the nominal and corner designs (each point has its own)
+    evaluator: BatchEvaluator  # of the nominal and corner designs and of COMO-CMA-ES (each ε point has its own)
+    method: str = DEFAULT_METHOD
+    stopping: HypervolumeStopping = HypervolumeStopping()
+    nominal: dict | None = None  # its evaluation, once made
 
     def point_folder(self, i: int) -> Path | None:
         return (self.folder / "points" / f"{i:02d}") if self.folder is not None else None
 
-    def point_progress(self, i: int) -> Callable[[dict], None] | None:
+    def point_progress(self, i: int | None) -> Callable[[dict], None] | None:
         """`progress` with the point's number and the study's point count added."""
         if self.progress is None:
             return None
         return lambda info: self.progress({**info, "point": i, "points": self.points})
 
-    def optimise_point(self, i: int, limit: float | None, x0: dict, sigma0: float, nominal: dict) -> OptimisationResult:
+    def optimise_point(self, i: int, limit: float | None, x0: dict, sigma0: float, nominal: dict,
+                       archive: FrontArchive) -> OptimisationResult:
         folder = self.point_folder(i)
         return optimize(self.parameters, self.excitation, limit, self.search.with_sigma0(sigma0),
                         executor=self.executor, out_dir=folder,
                         resume=bool(self.resume and folder is not None and resumable(folder)),
-                        progress=self.point_progress(i), x0=x0, evaluate=self.evaluate, nominal=nominal, point=i)
+                        progress=self.point_progress(i), x0=x0, evaluate=self.evaluate, nominal=nominal, point=i,
+                        stop_rule=self.point_stop_rule(archive), resimulate=False)
+
+    @property
+    def nominal_value(self) -> float | None:
+        """The nominal design's criterion value (None when it failed)."""
+        return self.nominal.get(self.search.criterion_key) if self.nominal else None
 
     def nominal_and_corners(self) -> dict:
         """study.json's content: the nominal and the 16 corner evaluations (read back on a resume)."""
@@ -199,16 +225,83 @@ class _Study:
         key = self.search.criterion_key
         study = self.nominal_and_corners()
         nominal, corners = study["nominal"], study["corners"]
-        corner_travels = [c["travel"] for c in corners if c.get("travel") is not None]
-        if not corner_travels:
+        self.nominal = nominal
+        if not any(c.get("travel") is not None for c in corners):
             raise SeatrigError("every corner design of the bounds failed to simulate; check the bounds and parameters")
+        archive = FrontArchive(key)
+        archive.add(nominal)
+        archive.extend(corners)
+        if self.method == "epsilon":
+            search = self.epsilon_constraint(archive, nominal, corners)
+        else:
+            search = self.comocma(archive, nominal, corners)
+        lo, hi, limits = search["lo"], search["hi"], search["limits"]
+        reference = self.reference(archive.sequence, hi)
+        named = self.named_points(archive, limits, nominal, search.get("per_point", {}))
+        kept, removed = non_dominated(named, key)
+        hv = None
+        if reference is not None:
+            hv = {"value": archive.hypervolume(reference), "reference_point": {"travel": reference[0],
+                                                                                 key: reference[1]},
+                  "reference_source": ("travel: the upper end of the travel range; "
+                                       f"{'TFE' if key == 'tfe' else 'VDV ratio'}: the nominal design's"),
+                  "units": f"m x {'TFE' if key == 'tfe' else 'VDV ratio'}",
+                  "attainment": [[n, v] for n, v in archive.attainment(reference)]}
+        front = [{"travel": r["travel"], "tfe": r["tfe"], "vdv_ratio": r.get("vdv_ratio"), "design": r["design"]}
+                 for r in archive.front]
+        out = ParetoResult(points=kept, dominated=removed, travel_range=(lo, hi), nominal=nominal_summary(nominal),
+                           limits=limits, range_source=search["range_source"], excitation=self.excitation.describe(),
+                           settings=self.settings, corners=corners, reused_evaluations=self.reused(search),
+                           method=self.method, hypervolume=hv, front=front, evaluations=len(archive),
+                           search=search["summary"])
+        if self.folder is not None:  # evaluations.csv: every evaluation, in the order of the attainment curve
+            records = [{**nominal, "kind": "nominal"}] + [{**c, "kind": "corner"} for c in corners] + \
+                [{**r, "kind": r.get("kind", "candidate")} for r in search["records"]]
+            write_study_files(self.folder, records, kept, out.to_dict())
+        return out
+
+    def reference(self, sequence, travel_hi: float | None = None) -> tuple[float, float] | None:
+        """The HV reference point (`front.reference_point`): the upper end of the travel range
+        (given, else the travel of the lowest-criterion evaluation so far) and the nominal
+        design's criterion; None when the nominal design failed."""
+        nominal_value = self.nominal_value
+        if nominal_value is None:
+            return None
+        if travel_hi is None:
+            travel_hi = self.travel_range[1] if self.travel_range is not None else \
+                min((p for p in sequence if p is not None), key=lambda p: p[1])[0]
+        return reference_point(travel_hi, nominal_value)
+
+    def reused(self, search: dict) -> int:
+        return self.evaluator.reused + search.get("reused", 0)
+
+    def point_stop_rule(self, archive: FrontArchive):
+        """The HV rule for one ε-constraint search: on the study archive so far plus the
+        search's own records (a function of those alone, so a resume decides the same)."""
+        if not self.stopping.active:
+            return None
+        before = list(archive.sequence)
+        key = self.search.criterion_key
+
+        def rule(records: list[dict]) -> str | None:
+            sequence = before + [(r["travel"], r[key]) if is_feasible(r, key) else None for r in records]
+            return self.stopping.reason(sequence, self.reference(sequence), len(before))
+        rule.settings = self.stopping.to_dict()
+        return rule
+
+    def epsilon_constraint(self, archive: FrontArchive, nominal: dict, corners: list[dict]) -> dict:
+        """Today's method: one CMA-ES per travel limit, from the loosest down, each warm-started
+        at its neighbour's optimum; every evaluation goes into `archive`."""
+        key = self.search.criterion_key
+        corner_travels = [c["travel"] for c in corners if c.get("travel") is not None]
         points = self.points
         results: dict[int, OptimisationResult] = {}
         if self.travel_range is None:
             # The soft end: the unconstrained optimum, started at the corner or nominal of lowest TFE.
             starts = [c for c in [nominal] + corners if c.get(key) is not None]
             x0 = min(starts, key=lambda c: c[key])["design"]
-            top = self.optimise_point(points, None, x0, SIGMA0, nominal)
+            top = self.optimise_point(points, None, x0, SIGMA0, nominal, archive)
+            archive.extend(top.records)
             lo, hi = RANGE_LOW_MARGIN * min(corner_travels), top.travel
             range_source = (f"lo: {RANGE_LOW_MARGIN:g} x the smallest travel of the bounds' corner designs; "
                             "hi: travel of the unconstrained optimum")
@@ -237,24 +330,102 @@ class _Study:
                 sigma = SIGMA0
             else:
                 x0, sigma = previous.design, WARM_SIGMA0
-            result = self.optimise_point(i, limit, x0, sigma, nominal)
+            result = self.optimise_point(i, limit, x0, sigma, nominal, archive)
+            archive.extend(result.records)
             results[i] = result
             previous = result if result.feasible else previous
+        per_point = {i: {"evaluations": r.evaluations, "stop": r.stop, "generations": r.generations,
+                         "own_design": r.design} for i, r in results.items()}
+        order = list(range(points, 0, -1))  # the order the searches ran in (the soft end first)
+        return {"lo": lo, "hi": hi, "limits": limits, "range_source": range_source, "per_point": per_point,
+                "records": [r for i in order for r in results[i].records],
+                "reused": sum(r.reused_evaluations for r in results.values()),
+                "summary": {"method": "epsilon", "points_searched": points,
+                            "evaluations_per_point": {str(i): per_point[i]["evaluations"] for i in sorted(per_point)},
+                            "stops": {str(i): per_point[i]["stop"] for i in sorted(per_point)}}}
 
-        dicts = []
-        for i in sorted(results):
-            d = results[i].to_dict()
+    def comocma(self, archive: FrontArchive, nominal: dict, corners: list[dict]) -> dict:
+        """COMO-CMA-ES over the whole front (`comocma_front`); the limits are then spread over
+        the range the front spans (or the given one)."""
+        from .comocma_front import comocma_search, search_box
+        key = self.search.criterion_key
+        corner_travels = [c["travel"] for c in corners if c.get("travel") is not None]
+        given_hi = self.travel_range[1] if self.travel_range is not None else None
+        box = search_box(nominal, corners, key, given_hi)
+        x0 = np.clip(to_unit(self.parameters.design, self.search.bounds), 0.0, 1.0)
+        progress = self.point_progress(None)
+        try:
+            outcome = comocma_search(self.evaluator, archive, self.search, x0, box, self.stopping,
+                                     lambda: self.reference(archive.sequence), progress)
+        except KeyboardInterrupt:
+            raise OptimisationInterrupted(self.folder, None) from None
+        if self.travel_range is None:
+            lo = RANGE_LOW_MARGIN * min(corner_travels)
+            hi = archive.best_within(None)["travel"]
+            range_source = (f"lo: {RANGE_LOW_MARGIN:g} x the smallest travel of the bounds' corner designs; "
+                            "hi: travel of the lowest-criterion design found")
+            if hi <= lo:
+                raise SeatrigError(f"the lowest-criterion design's travel {hi * 1e3:.3f} mm is not above the stiffest "
+                                   f"corner's {lo * 1e3:.3f} mm: give the range with --travel-range LO HI")
+        else:
+            (lo, hi), range_source = self.travel_range, "given by the user"
+        limits = [float(v) for v in np.linspace(lo, hi, self.points)]
+        limits[-1] = hi
+        return {"lo": lo, "hi": hi, "limits": limits, "range_source": range_source, "records": outcome["records"],
+                "summary": {"method": "comocma", "kernels": outcome["kernels"], "iterations": outcome["iterations"],
+                            "evaluations": outcome["evaluations"], "stop": outcome["stop"]}}
+
+    def named_points(self, archive: FrontArchive, limits: list[float], nominal: dict, per_point: dict) -> list[dict]:
+        """One result dict per travel limit: the archive's best design within it, simulated once
+        more in full (exposure, max |u|, end-stop contact); a limit no design met gets the
+        least-violating evaluation's numbers with `feasible: false`."""
+        chosen = {}
+        for i, limit in enumerate(limits, start=1):
+            best = archive.best_within(limit)
+            chosen[i] = (best, best is not None)
+            if best is None:  # nothing meets it: the smallest travel seen, flagged infeasible
+                best = min(archive.front, key=lambda r: r["travel"])
+                chosen[i] = (best, False)
+        designs = list({tuple(design_values(r["design"])): r["design"] for r, _ in chosen.values()}.values())
+        keys = [journal_key("final", None, design_values(d)) for d in designs]
+        try:
+            finals = dict(zip((tuple(design_values(d)) for d in designs), self.evaluator(designs, keys, full=True)))
+        except KeyboardInterrupt:
+            raise OptimisationInterrupted(self.folder, None) from None
+        summary = nominal_summary(nominal)
+        points = []
+        for i, limit in enumerate(limits, start=1):
+            record, feasible = chosen[i]
+            final = finals[tuple(design_values(record["design"]))]
+            if final.get("tfe") is None:  # (the search's own evaluation of it succeeded)
+                final = record
+            info = per_point.get(i, {})
+            own = info.get("own_design")
+            result = OptimisationResult(
+                design=final["design"], tfe=final["tfe"], travel=final["travel"], travel_limit=limit,
+                feasible=bool(feasible and final["travel"] <= limit), evaluations=info.get("evaluations", 0),
+                seed=self.search.seed, excitation=self.excitation.describe(), nominal=summary,
+                bounds=self.search.bounds.to_dict(), budget=self.search.budget, stop=info.get("stop", ""),
+                generations=info.get("generations", 0), smallest_travel_seen=None, failed_evaluations=0,
+                settings=self.settings, records=[], cases=final.get("cases"), reused_evaluations=0,
+                criterion=self.search.criterion, vdv_ratio=final.get("vdv_ratio"), exposure=final.get("exposure"),
+                max_deflection=final.get("max_deflection"), buffer_contact=final.get("buffer_contact"))
+            d = result.to_dict()
             d["point"] = i
-            dicts.append(d)
-        kept, removed = non_dominated(dicts, key)
-        out = ParetoResult(points=kept, dominated=removed, travel_range=(lo, hi), nominal=nominal_summary(nominal),
-                           limits=limits, range_source=range_source, excitation=self.excitation.describe(),
-                           settings=self.settings, corners=corners,
-                           reused_evaluations=self.evaluator.reused + sum(r.reused_evaluations for r in results.values()))
-        if self.folder is not None:
-            records = [r for i in sorted(results) for r in results[i].records]
-            write_study_files(self.folder, records, kept, out.to_dict())
-        return out
+            d["found_by"] = ("this limit's own search" if own is not None and design_values(own) ==
+                             design_values(record["design"]) else _found_by(record))
+            points.append(d)
+        return points
+
+
+def _found_by(record: dict) -> str:
+    """Which search evaluated `record` first: a point's ε-constraint search, COMO-CMA-ES, or
+    the study's nominal/corner designs."""
+    if record.get("method") == "comocma":
+        return "COMO-CMA-ES"
+    if record.get("point") is not None:
+        return f"point {record['point']}'s search"
+    return "the nominal or a corner design"
 
 
 def read_study(folder: Path, settings: dict) -> dict:

@@ -89,12 +89,24 @@ class ParetoResult:
     corners: list = dataclasses.field(default_factory=list)
     #: evaluations taken from the study's journals instead of simulated (a resume)
     reused_evaluations: int = 0
+    method: str = "epsilon"
+    #: {value, reference_point, reference_source, units, attainment: [[n, HV after n evaluations]]}
+    #: (None when the nominal design failed: no reference point)
+    hypervolume: dict | None = None
+    #: the non-dominated feasible evaluations: [{travel, tfe, vdv_ratio, design}] by travel
+    front: list = dataclasses.field(default_factory=list)
+    #: every simulation of the searches (nominal and corners included; not the final re-simulations)
+    evaluations: int = 0
+    #: what the search method did (evaluations per point and why each stopped, or COMO's iterations)
+    search: dict = dataclasses.field(default_factory=dict)
 
     def to_dict(self) -> dict:
         return {"points": self.points, "dominated": self.dominated, "travel_range": list(self.travel_range),
                 "travel_limits": list(self.limits), "range_source": self.range_source, "nominal": self.nominal,
                 "excitation": self.excitation, "corners": self.corners,
-                "evaluations": sum(p["evaluations"] for p in self.points + self.dominated),
+                "method": self.method, "hypervolume": self.hypervolume, "front": self.front,
+                "search": self.search, "stopping": self.settings.get("stopping"),
+                "evaluations": self.evaluations,
                 "reused_evaluations": self.reused_evaluations,
                 "criterion": self.settings.get("criterion", "tfe"),
                 **{k: self.settings[k] for k in ("bounds", "budget", "seed", "penalty", "timestep")},

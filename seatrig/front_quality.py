@@ -1,0 +1,223 @@
+"""How good a Pareto front each search method finds for its evaluations and its wall time
+(issue 14): `scripts/front_quality.py` runs this.
+
+For each excitation (the default one and a second, different one: the report's shock floor,
+30 s), each method at several budgets and seeds runs a whole `pareto_study` (resumable: one
+folder per run under `out/`), and a large-budget run of today's method (10 points x 240
+evaluations, no HV rule) is added as the reference. The *best-known front* of an
+excitation is the non-dominated union of every evaluation of every run; its reference point
+is (the travel of its lowest-TFE design, the nominal design's TFE), the study's own default
+rule applied to the best front. Every run's HV is then rebuilt after each of its
+evaluations from its evaluations.csv, as a fraction of the best-known HV: the curves
+HV-versus-evaluations and HV-versus-wall-time (the wall time of evaluation n from the run's
+progress record, interpolated within a generation). Also kept: each run's per-limit optima
+against the reference run's at the reference's own limits (the archive's best within each).
+
+Written: `out/front_quality.json` (every curve and the medians over seeds) and
+`out/front_quality.png`. The figures depend on the machine and its load: the JSON records
+both (`seatrig.bench.machine`).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import statistics
+import time
+from pathlib import Path
+
+
+from . import files
+from .bench import machine
+from .excitation import Excitation, band_limited_noise, shock_noise
+from .optimisation import pareto_study
+from .optimisation.front import FrontArchive, hypervolume, reference_point
+from .optimisation.stopping import HypervolumeStopping
+from .parameters import Parameters
+from .report.criterion_comparison import SHOCK_PULSES
+
+
+@dataclasses.dataclass(frozen=True)
+class Config:
+    """One way of running the study: `method`, `budget` (its meaning is the method's), `points`
+    and the HV rule (`hv_fraction` 0: off)."""
+
+    method: str
+    budget: int
+    points: int = 10
+    hv_fraction: float = HypervolumeStopping().fraction
+    hv_window: int = HypervolumeStopping().window
+
+    @property
+    def name(self) -> str:
+        hv = f"hv{self.hv_fraction:g}x{self.hv_window}" if self.hv_fraction else "nohv"
+        return f"{self.method}-{self.points}p-b{self.budget}-{hv}"
+
+
+#: What is compared: the ε-constraint method at three per-limit budgets, COMO-CMA-ES at one
+#: (its curve gives every smaller budget), and the reference: today's 10 x 240 without the rule.
+CONFIGS = (Config("epsilon", 32), Config("epsilon", 48), Config("epsilon", 80), Config("comocma", 1600))
+REFERENCE = Config("epsilon", 240, hv_fraction=0.0)
+SEEDS = (0, 1, 2)
+
+
+def excitations(quick: bool = False) -> dict[str, Excitation]:
+    """The default excitation and a second, different one: the report's shock floor (band
+    noise with half-sine pulses), 30 s. `quick`: 6 s and 8 s versions (for the tests)."""
+    if quick:
+        return {"default": band_limited_noise(duration=6.0), "shock": shock_noise(duration=8.0, **SHOCK_PULSES)}
+    return {"default": band_limited_noise(), "shock": shock_noise(duration=30.0, **SHOCK_PULSES)}
+
+
+def run_one(parameters: Parameters, excitation: Excitation, config: Config, seed: int, folder: Path,
+            executor) -> dict:
+    """One study (resumed when its folder holds an interrupted one); its evaluation sequence
+    and the wall time of each generation's end."""
+    times: list[tuple[float, int]] = []
+    per_point: dict = {}
+    start = time.perf_counter()
+
+    def progress(info):  # the study's evaluation count: 17 before the searches, then each search's own
+        per_point[info.get("point")] = info["evaluations"]
+        times.append((time.perf_counter() - start, 17 + sum(per_point.values())))
+
+    done = folder / "pareto_study.json"
+    if done.is_file():
+        study = json.loads(done.read_text("utf-8"))
+        timing = json.loads((folder / "timing.json").read_text("utf-8"))
+    else:
+        from .optimisation import resumable
+        resume = (folder / "study.json").is_file() or resumable(folder)
+        result = pareto_study(parameters, excitation, config.points, None, budget=config.budget, seed=seed,
+                              executor=executor, out_dir=folder, resume=resume, progress=progress,
+                              method=config.method, stopping=HypervolumeStopping(config.hv_fraction, config.hv_window))
+        study = result.to_dict()
+        timing = {"wall_s": time.perf_counter() - start, "generations": times, "resumed": resume}
+        files.write_json(folder / "timing.json", timing)
+    sequence = []
+    with open(folder / "evaluations.csv", newline="") as f:
+        for row in csv.DictReader(f):
+            sequence.append((float(row["travel"]), float(row["tfe"])) if row["tfe"] and row["travel"] else None)
+    return {"config": dataclasses.asdict(config), "name": config.name, "seed": seed, "folder": str(folder),
+            "study": study, "sequence": sequence, "timing": timing}
+
+
+def _curve(sequence, reference, best_hv, step: int) -> list[list[float]]:
+    archive = FrontArchive()
+    archive.sequence = list(sequence)
+    return [[n, hv / best_hv] for n, hv in archive.attainment(reference, step)]
+
+
+def _time_of(n: int, generations: list, wall_s: float) -> float:
+    """Wall time (s) at which evaluation n had finished: the first generation end with at least n."""
+    for t, count in generations:
+        if count >= n:
+            return t
+    return wall_s
+
+
+def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, reference=REFERENCE, executor=None,
+            say=print) -> dict:
+    """Run everything (resuming what `out_dir` holds) and write front_quality.json and .png."""
+    out = files.ensure_writable_folder(out_dir)
+    parameters = Parameters.nominal()
+    report = {"machine": machine(), "quick": quick, "excitations": {}}
+    for name, excitation in excitations(quick).items():
+        runs = []
+        for config in [reference, *configs]:
+            for seed in ([0] if config is reference else seeds):
+                say(f"{name}: {config.name}, seed {seed}")
+                runs.append(run_one(parameters, excitation, config, seed, out / name / config.name / f"seed{seed}",
+                                    executor))
+        nominal_tfe = runs[0]["study"]["nominal"]["tfe"]
+        every = [p for r in runs for p in r["sequence"] if p is not None]
+        soft_end = min(every, key=lambda p: p[1])
+        ref = reference_point(soft_end[0], nominal_tfe)
+        best_hv = hypervolume(every, ref)
+        limits = runs[0]["study"]["travel_limits"]
+        ref_points = {p["point"]: p for p in runs[0]["study"]["points"]}
+        rows = []
+        for r in runs:
+            step = 8
+            curve = _curve(r["sequence"], ref, best_hv, step)
+            timing = r["timing"]
+            curve_time = [[_time_of(n, timing["generations"], timing["wall_s"]), f] for n, f in curve]
+            archive = FrontArchive()
+            archive.extend({"travel": p[0], "tfe": p[1]} for p in r["sequence"] if p is not None)
+            excess = []
+            for i, limit in enumerate(limits, start=1):
+                best = archive.best_within(limit)
+                if i in ref_points and best is not None:
+                    excess.append(100 * (best["tfe"] - ref_points[i]["tfe"]) / ref_points[i]["tfe"])
+            rows.append({"name": r["name"], "config": r["config"], "seed": r["seed"], "folder": r["folder"],
+                         "evaluations": len(r["sequence"]), "wall_s": timing["wall_s"],
+                         "resumed": timing.get("resumed", False),
+                         "hv_fraction": curve[-1][1], "curve_evaluations": curve, "curve_wall_s": curve_time,
+                         "worst_limit_excess_percent": max(excess) if excess else None,
+                         "search": r["study"].get("search")})
+        summary = {}
+        for config in [reference, *configs]:
+            mine = [row for row in rows if row["name"] == config.name]
+            summary[config.name] = {
+                "runs": len(mine),
+                "median_evaluations": statistics.median(row["evaluations"] for row in mine),
+                "median_wall_s": statistics.median(row["wall_s"] for row in mine),
+                "median_hv_fraction": statistics.median(row["hv_fraction"] for row in mine),
+                "median_hv_fraction_at_800": statistics.median(_at(row["curve_evaluations"], 800) for row in mine),
+                "median_worst_limit_excess_percent": statistics.median(
+                    row["worst_limit_excess_percent"] for row in mine if row["worst_limit_excess_percent"] is not None)
+                if any(row["worst_limit_excess_percent"] is not None for row in mine) else None}
+        report["excitations"][name] = {"excitation": excitation.describe(), "reference_point": list(ref),
+                                       "best_known_hypervolume": best_hv, "best_known_front_size": _front_size(every),
+                                       "runs": rows, "summary": summary}
+        say(f"{name}: best-known HV {best_hv:.6g} (reference travel {ref[0] * 1e3:.3f} mm, TFE {ref[1]:.4f})")
+        for k, v in summary.items():
+            say(f"  {k:34s} evaluations {v['median_evaluations']:6.0f}  wall {v['median_wall_s']:6.1f} s  "
+                f"HV {100 * v['median_hv_fraction']:6.2f} %  (at 800 evaluations {100 * v['median_hv_fraction_at_800']:6.2f} %)"
+                f"  worst limit +{v['median_worst_limit_excess_percent'] or 0:.2f} % TFE")
+    files.write_json(out / "front_quality.json", report)
+    from . import plots
+    plots.front_quality_figure(report, out / "front_quality.png")
+    return report
+
+
+def _front_size(pairs) -> int:
+    archive = FrontArchive()
+    archive.extend({"travel": p[0], "tfe": p[1]} for p in pairs)
+    return len(archive.front)
+
+
+def _at(curve: list, n: int) -> float:
+    """The curve's HV fraction at n evaluations (its last value when it stopped before)."""
+    value = curve[0][1] if curve else 0.0
+    for m, f in curve:
+        if m > n:
+            break
+        value = f
+    return value
+
+
+def main(argv=None) -> int:
+    import argparse
+    parser = argparse.ArgumentParser(prog="front_quality.py", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", default="front_quality", help="output folder (runs are resumed from it)")
+    parser.add_argument("--quick", action="store_true", help="short excitations, small budgets, one seed (tests)")
+    parser.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core)")
+    args = parser.parse_args(argv)
+    from . import executors
+    engine = executors.local(args.workers)
+    try:
+        if args.quick:
+            measure(args.out, quick=True, seeds=(0,), configs=(Config("epsilon", 16, points=3),
+                                                               Config("comocma", 48, points=3)),
+                    reference=Config("epsilon", 24, points=3, hv_fraction=0.0), executor=engine)
+        else:
+            measure(args.out, executor=engine)
+    finally:
+        engine.shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

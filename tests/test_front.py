@@ -1,0 +1,222 @@
+"""The front of a Pareto study (issue 14): its hypervolume, the archive of every feasible
+evaluation, the HV stopping rule, the two search methods (reproducible with 1 or 2 workers,
+resumable after an interruption) and scripts/front_quality.py."""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+import random
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from seatrig import Parameters, executors
+from seatrig.cli import main
+from seatrig.excitation import band_limited_noise
+from seatrig.optimisation import OptimisationInterrupted, pareto_study
+from seatrig.optimisation.front import FrontArchive, hypervolume, reference_point
+from seatrig.optimisation.stopping import HypervolumeStopping
+
+PARAMS = Parameters.nominal()
+SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
+
+
+@pytest.fixture(scope="module")
+def short():
+    return band_limited_noise(duration=4.0)
+
+
+# --- the hypervolume ---------------------------------------------------------------------------
+
+def test_hypervolume_of_a_hand_made_front():
+    # reference (10 mm, 1.0); points (2 mm, 0.9), (4 mm, 0.8), (7 mm, 0.7): the staircase of
+    # rectangles 2-4 mm x 0.1, 4-7 mm x 0.2, 7-10 mm x 0.3 -> 0.2 + 0.6 + 0.9 = 1.7 mm
+    front = [(0.002, 0.9), (0.004, 0.8), (0.007, 0.7)]
+    assert hypervolume(front, (0.010, 1.0)) == pytest.approx(1.7e-3, rel=1e-12)
+    # a dominated point, a duplicate and points outside the box add nothing
+    extra = front + [(0.005, 0.85), (0.004, 0.8), (0.012, 0.1), (0.001, 1.2)]
+    assert hypervolume(extra, (0.010, 1.0)) == pytest.approx(1.7e-3, rel=1e-12)
+    # a point on the box edge adds zero area; none inside: zero
+    assert hypervolume([(0.010, 0.5)], (0.010, 1.0)) == 0.0
+    assert hypervolume([], (0.010, 1.0)) == 0.0
+    # the study's reference point: the range's upper end and the nominal value
+    assert reference_point(0.0228, 0.949) == (0.0228, 0.949)
+    with pytest.raises(ValueError, match="nominal"):
+        reference_point(0.0228, None)
+
+
+def _brute_force_front(records):
+    ok = [r for r in records if r.get("tfe") is not None and r.get("travel") is not None]
+    front = []
+    for i, r in enumerate(ok):
+        dominated = any(q["tfe"] <= r["tfe"] and q["travel"] <= r["travel"]
+                        and (q["tfe"] < r["tfe"] or q["travel"] < r["travel"]) for q in ok)
+        repeated = any(q["tfe"] == r["tfe"] and q["travel"] == r["travel"] for q in ok[:i])
+        if not dominated and not repeated:
+            front.append(r)
+    return sorted(front, key=lambda r: r["travel"])
+
+
+def test_archive_keeps_exactly_the_non_dominated_feasible_evaluations():
+    rng = random.Random(14)
+    records = []
+    for i in range(400):
+        if rng.random() < 0.1:  # a failed evaluation: no numbers
+            records.append({"i": i, "tfe": None, "travel": None})
+            continue
+        travel = rng.choice([rng.uniform(0.002, 0.03), round(rng.uniform(0.002, 0.03), 3)])  # ties too
+        records.append({"i": i, "travel": travel, "tfe": round(1.0 - 8 * travel + rng.uniform(0, 0.2), 2)})
+    archive = FrontArchive()
+    archive.extend(records)
+    assert len(archive) == 400
+    assert [r["i"] for r in archive.front] == [r["i"] for r in _brute_force_front(records)]
+    # HV after n evaluations is the HV of the first n evaluations' front, at every n
+    reference = (0.03, 1.0)
+    curve = archive.attainment(reference, step=1)
+    assert [n for n, _ in curve] == list(range(1, 401))
+    for n in (1, 17, 200, 400):
+        front = _brute_force_front(records[:n])
+        assert curve[n - 1][1] == pytest.approx(hypervolume([(r["travel"], r["tfe"]) for r in front], reference),
+                                                rel=1e-12, abs=1e-15)
+    # the best within a limit is the lowest TFE at or below it
+    for limit in (0.002, 0.01, 0.02, None):
+        within = [r for r in records if r["tfe"] is not None and (limit is None or r["travel"] <= limit)]
+        best = archive.best_within(limit)
+        assert (best["tfe"] if best else None) == (min(r["tfe"] for r in within) if within else None)
+
+
+def test_hv_stopping_rule():
+    rule = HypervolumeStopping(fraction=0.01, window=4)
+    reference = (1.0, 1.0)
+    growing = [(0.5, 1 - 0.1 * k) for k in range(1, 9)]  # each better than the last
+    assert rule.reason(growing, reference, since=0) is None
+    stalled = growing + [(0.9, 0.99)] * 4  # dominated points: no growth over the last 4
+    assert "hypervolume grew by 0 %" in rule.reason(stalled, reference, since=0)
+    assert rule.reason(stalled, reference, since=9) is None  # this search has made only 3 evaluations
+    assert HypervolumeStopping(fraction=0.0).reason(stalled, reference, 0) is None  # off
+    assert rule.reason(stalled, None, 0) is None  # no reference point (the nominal design failed)
+    for bad in ({"fraction": 1.0}, {"fraction": -0.1}, {"window": 0}, {"fraction": float("nan")}):
+        with pytest.raises(Exception, match="not allowed"):
+            HypervolumeStopping(**bad)
+
+
+# --- the study's front -------------------------------------------------------------------------
+
+def _rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.mark.parametrize("method, budget", [("epsilon", 16), ("comocma", 48)])
+def test_study_front_is_the_archive_of_every_feasible_evaluation(short, tmp_path, method, budget):
+    study = pareto_study(PARAMS, short, 3, None, budget=budget, seed=3, out_dir=tmp_path, method=method)
+    d = study.to_dict()
+    rows = _rows(tmp_path / "evaluations.csv")
+    assert len(rows) == d["evaluations"]
+    records = [{"travel": float(r["travel"]), "tfe": float(r["tfe"])} if r["tfe"] else {"tfe": None, "travel": None}
+               for r in rows]
+    assert [(r["travel"], r["tfe"]) for r in d["front"]] == [(r["travel"], r["tfe"]) for r in _brute_force_front(records)]
+    front_csv = _rows(tmp_path / "front.csv")
+    assert [float(r["travel"]) for r in front_csv] == [r["travel"] for r in d["front"]]
+    hv = d["hypervolume"]
+    ref = (hv["reference_point"]["travel"], hv["reference_point"]["tfe"])
+    assert ref == (d["travel_range"][1], d["nominal"]["tfe"])
+    assert hv["value"] == pytest.approx(hypervolume([(r["travel"], r["tfe"]) for r in d["front"]], ref), rel=1e-12)
+    assert hv["attainment"][-1] == [d["evaluations"], hv["value"]]
+    assert all(a[1] <= b[1] for a, b in itertools.pairwise(hv["attainment"]))  # HV never falls
+    # each named point is the archive's best within its limit, simulated again in full
+    for p in d["points"]:
+        within = [r for r in d["front"] if r["travel"] <= p["travel_limit"]]
+        assert p["tfe"] == min(r["tfe"] for r in within) and p["exposure"]["seat"]["a8"] > 0
+    saved = json.loads((tmp_path / "pareto.json").read_text())
+    assert saved["points"] == d["points"] and saved["hypervolume"] == hv and saved["method"] == method
+
+
+@pytest.mark.parametrize("method, budget", [("epsilon", 16), ("comocma", 48)])
+def test_seeded_study_is_the_same_with_one_or_two_workers(short, method, budget):
+    serial = pareto_study(PARAMS, short, 3, None, budget=budget, seed=5, method=method).to_dict()
+    engine = executors.local(2)
+    try:
+        pooled = pareto_study(PARAMS, short, 3, None, budget=budget, seed=5, method=method, executor=engine).to_dict()
+    finally:
+        engine.shutdown()
+    strip = lambda d: {k: v for k, v in d.items() if k != "versions"}
+    assert pooled["front"] == serial["front"] and pooled["hypervolume"] == serial["hypervolume"]
+    assert [strip(p) for p in pooled["points"]] == [strip(p) for p in serial["points"]]
+
+
+def _without_reuse(d: dict) -> dict:
+    """A study's dict without what differs between two runs of it: the count of journaled
+    evaluations reused and the corner evaluations' wall times."""
+    strip = lambda p: {k: v for k, v in p.items() if k not in ("reused_evaluations", "wall_time_s")}
+    return {**strip(d), "points": [strip(p) for p in d["points"]], "dominated": [strip(p) for p in d["dominated"]],
+            "corners": [strip(c) for c in d["corners"]]}
+
+
+@pytest.mark.parametrize("method, budget, stop_at", [("epsilon", 24, (2, 2)), ("comocma", 64, (None, 3))])
+def test_interrupted_study_resumes_to_the_same_front(short, tmp_path, method, budget, stop_at):
+    reference = pareto_study(PARAMS, short, 3, None, budget=budget, seed=1, method=method).to_dict()
+    seen = []
+
+    def interrupt(info):
+        seen.append((info.get("point"), info["generation"]))
+        if (info.get("point"), info["generation"]) == stop_at:
+            raise KeyboardInterrupt
+
+    with pytest.raises(OptimisationInterrupted):
+        pareto_study(PARAMS, short, 3, None, budget=budget, seed=1, method=method, out_dir=tmp_path,
+                     progress=interrupt)
+    assert seen[-1] == stop_at
+    again = pareto_study(PARAMS, short, 3, None, budget=budget, seed=1, method=method, out_dir=tmp_path,
+                         resume=True)
+    if method == "comocma":  # replayed from the journal (an ε search replays its checkpoint instead)
+        assert again.reused_evaluations >= 17 + 2 * 16
+    assert _without_reuse(again.to_dict()) == _without_reuse(reference)
+
+
+# --- the command line and the measurement script -----------------------------------------------
+
+def test_cli_pareto_method_and_hv_options(short, tmp_path, capsys):
+    path = tmp_path / "short.csv"
+    short.to_csv(path)
+    out = tmp_path / "como"
+    assert main(["pareto", "--method", "comocma", "--budget", "40", "--points", "3", "--excitation", str(path),
+                 "--workers", "1", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "method comocma" in printed and "hypervolume" in printed
+    d = json.loads((out / "pareto_study.json").read_text())
+    assert d["method"] == "comocma" and d["search"]["method"] == "comocma" and d["evaluations"] <= 17 + 40
+    assert d["stopping"] == {"rule": "hypervolume", "fraction": 1e-3, "window": 24}
+    for bad in (["--hv-fraction", "1.5"], ["--hv-fraction", "x"], ["--hv-window", "0"], ["--method", "nsga"]):
+        with pytest.raises(SystemExit) as exc:
+            main(["pareto", "--out", str(tmp_path / "bad"), *bad])
+        assert exc.value.code == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and bad[0] in err
+    assert not (tmp_path / "bad").exists()
+    # a resume with another method is refused in one line
+    assert main(["pareto", "--method", "epsilon", "--budget", "40", "--points", "3", "--excitation", str(path),
+                 "--workers", "1", "--out", str(out), "--resume"]) == 2
+    assert "method" in capsys.readouterr().err
+
+
+def test_front_quality_script_quick(tmp_path):
+    r = subprocess.run([sys.executable, str(SCRIPTS / "front_quality.py"), "--quick", "--workers", "2", "--out",
+                        str(tmp_path / "q")], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    report = json.loads((tmp_path / "q" / "front_quality.json").read_text())
+    assert set(report["excitations"]) == {"default", "shock"}
+    for data in report["excitations"].values():
+        # the best-known front is the union of every run: no run can exceed it
+        assert all(0 < run["hv_fraction"] <= 1 + 1e-12 for run in data["runs"])
+        assert max(run["hv_fraction"] for run in data["runs"]) < 1 + 1e-12
+        assert {run["config"]["method"] for run in data["runs"]} == {"epsilon", "comocma"}
+        for run in data["runs"]:
+            n = [c[0] for c in run["curve_evaluations"]]
+            assert n[-1] == run["evaluations"] and n == sorted(n)
+            assert [c[1] for c in run["curve_wall_s"]] == [c[1] for c in run["curve_evaluations"]]
+    assert (tmp_path / "q" / "front_quality.png").stat().st_size > 10_000
