@@ -19,6 +19,7 @@ from seatrig.cli import main
 from seatrig.excitation import band_limited_noise
 from seatrig.optimisation import OptimisationInterrupted, pareto_study
 from seatrig.optimisation.front import FrontArchive, hypervolume, reference_point
+from seatrig.optimisation.gap_filling import gaps
 from seatrig.optimisation.stopping import HypervolumeStopping
 
 PARAMS = Parameters.nominal()
@@ -87,6 +88,17 @@ def test_archive_keeps_exactly_the_non_dominated_feasible_evaluations():
         within = [r for r in records if r["tfe"] is not None and (limit is None or r["travel"] <= limit)]
         best = archive.best_within(limit)
         assert (best["tfe"] if best else None) == (min(r["tfe"] for r in within) if within else None)
+
+
+def test_gaps_are_the_staircase_rectangles_inside_the_reference_box():
+    front = [{"travel": 0.002, "tfe": 1.1}, {"travel": 0.004, "tfe": 0.9}, {"travel": 0.005, "tfe": 0.66},
+             {"travel": 0.009, "tfe": 0.62}, {"travel": 0.012, "tfe": 0.6}]
+    found = gaps(front, "tfe", (0.010, 1.0))
+    # pair 0: TFE clipped at 1.0 -> 2 mm x 0.1; pair 1: 1 mm x 0.24; pair 2: 4 mm x 0.04;
+    # pair 3: travel clipped at 10 mm -> 1 mm x 0.02; largest first
+    assert [i for _, i in found] == [1, 0, 2, 3]
+    assert [g for g, _ in found] == pytest.approx([2.4e-4, 2e-4, 1.6e-4, 2e-5])
+    assert gaps(front[:1], "tfe", (0.01, 1.0)) == []
 
 
 def test_hv_stopping_rule():
@@ -189,7 +201,10 @@ def test_cli_pareto_method_and_hv_options(short, tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "method comocma" in printed and "hypervolume" in printed
     d = json.loads((out / "pareto_study.json").read_text())
-    assert d["method"] == "comocma" and d["search"]["method"] == "comocma" and d["evaluations"] <= 17 + 40
+    assert d["method"] == "comocma" and d["search"]["method"] == "comocma"
+    filled = d["search"]["gap_filling"]
+    assert filled["evaluations"] <= 96 and d["evaluations"] == 17 + d["search"]["evaluations"] + filled["evaluations"]
+    assert d["search"]["evaluations"] <= 40
     assert d["stopping"] == {"rule": "hypervolume", "fraction": 1e-3, "window": 24}
     for bad in (["--hv-fraction", "1.5"], ["--hv-fraction", "x"], ["--hv-window", "0"], ["--method", "nsga"]):
         with pytest.raises(SystemExit) as exc:

@@ -26,6 +26,7 @@ from .stopping import engine_stopping_cleanly, interrupted, stopping_cleanly
 def register(sub) -> None:
     from ..optimisation import DEFAULT_BUDGET, DEFAULT_POINTS
     from ..optimisation.pareto import DEFAULT_METHOD, METHODS
+    from ..optimisation.gap_filling import DEFAULT_FILL_BUDGET
     from ..optimisation.stopping import DEFAULT_HV_FRACTION, DEFAULT_HV_WINDOW
 
     p = sub.add_parser("optimize", help="CMA-ES search of the design minimising TFE under a travel limit",
@@ -62,11 +63,16 @@ def register(sub) -> None:
                         "0: only --budget stops)")
     q.add_argument("--hv-window", type=positive_int, default=DEFAULT_HV_WINDOW, metavar="N",
                    help=f"evaluations the HV rule looks back over (default {DEFAULT_HV_WINDOW})")
+    q.add_argument("--fill", type=_fill, default=DEFAULT_FILL_BUDGET, metavar="N",
+                   help="evaluations spent last on the front's largest gaps, each the design halfway between "
+                        f"two neighbouring non-dominated designs (default {DEFAULT_FILL_BUDGET}; 0: none); "
+                        "the HV rule stops it too")
     _add_search_options(q, None, "pareto")
     q.set_defaults(func=run_pareto)
 
 
 _points = whole_number(2, "a front needs two points")
+_fill = whole_number(0, "0 turns the gap filling off")
 
 
 def _fraction(text: str) -> float:
@@ -115,7 +121,9 @@ def _search_progress(bar):
     def show(info: dict) -> None:
         best = info.get("best_feasible_value", info.get("best_feasible_tfe"))
         name = "VDV ratio" if info.get("criterion") == "vdv" else "TFE"
-        point = f"point {info['point']}/{info['points']}" if info.get("points") else ""
+        point = {"fill": "gap filling", None: "COMO-CMA-ES"}.get(info.get("point"), f"point {info.get('point')}/"
+                                                                              f"{info.get('points')}") \
+            if info.get("points") else ""
         bar.show(info["evaluations"], info["budget"],
                  f"gen {info['generation']}  best feasible {name} {'-' if best is None else f'{best:.4f}'}  "
                  f"{time.perf_counter() - bar.start:.0f} s", label=point)
@@ -297,6 +305,7 @@ def _run_pareto(args) -> int:
             study = pareto_study(parameters, excitation, args.points, travel_range, inputs.search, executor=engine,
                                  out_dir=args.out, resume=args.resume, progress=_search_progress(bar),
                                  method=args.method, stopping=HypervolumeStopping(args.hv_fraction, args.hv_window),
+                                 fill=args.fill,
                                  **inputs.objective)
     except OptimisationInterrupted as exc:
         bar.finish()

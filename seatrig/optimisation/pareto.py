@@ -35,6 +35,7 @@ from .cmaes import nominal_summary, optimize
 from .interrupts import OptimisationInterrupted
 from .journal import JOURNAL_NAME, Journal, journal_key
 from .front import FrontArchive, is_feasible, reference_point
+from .gap_filling import DEFAULT_FILL_BUDGET, fill_gaps
 from .objective import design_values, to_unit
 from .outputs import write_study_files
 from .results import OptimisationResult, ParetoResult
@@ -97,7 +98,7 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
                  executor: concurrent.futures.Executor | None = None, out_dir=None, resume: bool = False,
                  progress: Callable[[dict], None] | None = None, evaluate: Callable = evaluate_design,
                  method: str = DEFAULT_METHOD, stopping: HypervolumeStopping | None = None,
-                 **search_options) -> ParetoResult:
+                 fill: int = DEFAULT_FILL_BUDGET, **search_options) -> ParetoResult:
     """The Pareto front of TFE against travel: one optimisation per travel limit.
 
     `search`: the `SearchSettings` of every point (its sigma0 is not used: see below), or
@@ -122,6 +123,8 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
         travel_range = (lo, hi)
     if method not in METHODS:
         raise SeatrigError(f"method {method!r} is not allowed: use one of {', '.join(METHODS)}")
+    if isinstance(fill, bool) or not isinstance(fill, int) or fill < 0:
+        raise SeatrigError(f"gap filling budget {fill!r} is not allowed: a whole number of evaluations >= 0 (0: off)")
     stopping = stopping if stopping is not None else HypervolumeStopping()
     if search is None and "budget" not in search_options:
         search_options = {**search_options, "budget": METHOD_BUDGETS[method]}
@@ -129,12 +132,12 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
     folder = files.ensure_writable_folder(out_dir) if out_dir is not None else None
     if resume and folder is None:
         raise SeatrigError("--resume needs the output folder of the interrupted study (--out DIR)")
-    settings = study_settings(parameters, excitation, points, travel_range, search, evaluate, method, stopping)
+    settings = study_settings(parameters, excitation, points, travel_range, search, evaluate, method, stopping, fill)
     journal = Journal(folder / JOURNAL_NAME, settings) if folder is not None else None
     study = _Study(parameters, excitation, points, travel_range, search, settings, folder, resume, progress,
                    executor, evaluate,
                    BatchEvaluator.on(executor, evaluate, parameters, excitation, search.timestep, journal,
-                                     broken_hint="; the study can be continued with --resume"), method, stopping)
+                                     broken_hint="; the study can be continued with --resume"), method, stopping, fill)
     try:
         return study.run()
     except OptimisationInterrupted:
@@ -144,10 +147,11 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
 
 
 def study_settings(parameters: Parameters, excitation: Excitation, points: int, travel_range, search: SearchSettings,
-                   evaluate: Callable, method: str = DEFAULT_METHOD, stopping: HypervolumeStopping | None = None) -> dict:
+                   evaluate: Callable, method: str = DEFAULT_METHOD, stopping: HypervolumeStopping | None = None,
+                   fill: int = DEFAULT_FILL_BUDGET) -> dict:
     """Everything that decides the study's answer, as study.json and its journal record it."""
     stopping = stopping if stopping is not None else HypervolumeStopping()
-    return {"method": method, "stopping": stopping.to_dict(), "points": points, "travel_range": list(travel_range) if travel_range else None,
+    return {"method": method, "stopping": stopping.to_dict(), "fill": fill, "points": points, "travel_range": list(travel_range) if travel_range else None,
             "bounds": search.bounds.to_dict(), "budget": search.budget, "seed": search.seed,
             "penalty": search.penalty, "timestep": float(search.timestep), "parameters": parameters.to_dict(),
             "excitation": excitation.fingerprint, "cases": getattr(evaluate, "fingerprint", None),
@@ -172,6 +176,7 @@ class _Study:
     evaluator: BatchEvaluator  # of the nominal and corner designs and of COMO-CMA-ES (each ε point has its own)
     method: str = DEFAULT_METHOD
     stopping: HypervolumeStopping = HypervolumeStopping()
+    fill: int = DEFAULT_FILL_BUDGET
     nominal: dict | None = None  # its evaluation, once made
 
     def point_folder(self, i: int) -> Path | None:
@@ -236,6 +241,14 @@ class _Study:
         else:
             search = self.comocma(archive, nominal, corners)
         lo, hi, limits = search["lo"], search["hi"], search["limits"]
+        if self.fill > 0:
+            try:
+                filled = fill_gaps(self.evaluator, archive, self.search, self.fill, self.stopping,
+                                   lambda: self.reference(archive.sequence, hi), self.point_progress("fill"))
+            except KeyboardInterrupt:
+                raise OptimisationInterrupted(self.folder, None) from None
+            search["records"] = search["records"] + filled["records"]
+            search["summary"]["gap_filling"] = {k: filled[k] for k in ("evaluations", "rounds", "stop")}
         reference = self.reference(archive.sequence, hi)
         named = self.named_points(archive, limits, nominal, search.get("per_point", {}))
         kept, removed = non_dominated(named, key)
@@ -421,6 +434,8 @@ class _Study:
 def _found_by(record: dict) -> str:
     """Which search evaluated `record` first: a point's ε-constraint search, COMO-CMA-ES, or
     the study's nominal/corner designs."""
+    if record.get("kind") == "fill":
+        return "the gap filling"
     if record.get("method") == "comocma":
         return "COMO-CMA-ES"
     if record.get("point") is not None:
