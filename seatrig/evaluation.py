@@ -15,16 +15,23 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import threading
 import time
+import weakref
 
+import numpy as np
+
+from . import iso2631
 from .errors import SeatrigError, SimulationDiverged
 from .excitation import GENERATORS, Excitation
 from .parameters import Parameters
-from .simulation import DEFAULT_TIMESTEP_S, simulate
+from .simulation import DEFAULT_TIMESTEP_S, simulate, simulate_criteria
 
 # --- the excitation as workers receive it ---------------------------------------------------
 
 _WORKER_EXCITATIONS: dict[str, Excitation] = {}
+#: Guards the per-process caches of this module against evaluations in several threads.
+_CACHE_LOCK = threading.RLock()
 
 
 class ExcitationRef:
@@ -55,10 +62,10 @@ class ExcitationRef:
         if excitation.fingerprint != self.fingerprint:
             raise RuntimeError(f"the worker rebuilt excitation {excitation.fingerprint}, not {self.fingerprint}: "
                                "its numpy or seatrig differs from the client's")
-        if len(_WORKER_EXCITATIONS) >= 4:
-            _WORKER_EXCITATIONS.pop(next(iter(_WORKER_EXCITATIONS)))
-        _WORKER_EXCITATIONS[self.fingerprint] = excitation
-        return excitation
+        with _CACHE_LOCK:  # evaluations may run in threads (executors.local(pool="threads"))
+            if self.fingerprint not in _WORKER_EXCITATIONS and len(_WORKER_EXCITATIONS) >= 4:
+                _WORKER_EXCITATIONS.pop(next(iter(_WORKER_EXCITATIONS)))
+            return _WORKER_EXCITATIONS.setdefault(self.fingerprint, excitation)
 
 
 def _recipe_of(excitation: Excitation) -> dict | None:
@@ -136,6 +143,54 @@ def resolve_excitation(excitation) -> Excitation:
     return excitation if isinstance(excitation, Excitation) else excitation.resolve()
 
 
+# --- the floor's side of the criteria, once per excitation -------------------------------------
+
+#: (excitation fingerprint, sample rate Hz) -> the floor's (W_d-weighted RMS m/s^2, VDV m/s^1.75)
+_FLOOR_CRITERIA: dict[tuple[str, float], tuple[float, float]] = {}
+#: Excitations seen -> their fingerprint (hashing 60 s of samples costs about 1 ms an evaluation)
+_FINGERPRINTS: "weakref.WeakKeyDictionary[Excitation, str]" = weakref.WeakKeyDictionary()
+FLOOR_CACHE_SIZE = 8
+
+
+def _fingerprint(excitation: Excitation) -> str:
+    with _CACHE_LOCK:
+        found = _FINGERPRINTS.get(excitation)
+    if found is None:  # an Excitation is frozen with read-only arrays: its fingerprint never changes
+        found = excitation.fingerprint
+        with _CACHE_LOCK:
+            _FINGERPRINTS[excitation] = found
+    return found
+
+
+def floor_criteria(excitation: Excitation, sample_rate: float) -> tuple[float, float]:
+    """The floor's W_d-weighted RMS acceleration (m/s^2) and VDV (m/s^1.75) of `excitation`
+    at `sample_rate` Hz, as `SimulationResult.floor_weighted_rms` / `.floor_vdv` compute
+    them, computed once per excitation and rate (a bounded, thread-safe per-process cache:
+    every candidate of a search has the same floor)."""
+    key = (_fingerprint(excitation), float(sample_rate))
+    with _CACHE_LOCK:
+        found = _FLOOR_CRITERIA.get(key)
+    if found is not None:
+        return found
+    found = (iso2631.weighted_rms(excitation.a, sample_rate, "Wd"), iso2631.vdv(excitation.a, sample_rate, "Wd"))
+    with _CACHE_LOCK:
+        if key not in _FLOOR_CRITERIA and len(_FLOOR_CRITERIA) >= FLOOR_CACHE_SIZE:
+            _FLOOR_CRITERIA.pop(next(iter(_FLOOR_CRITERIA)))
+        return _FLOOR_CRITERIA.setdefault(key, found)
+
+
+def _criteria_of(run) -> tuple[float, float, float]:
+    """(TFE, VDV ratio, travel m) of a `simulation.CriteriaRun`: the very operations of
+    `SimulationResult.tfe`, `.vdv_ratio` and `.travel` (criteria.transmissibility_factor,
+    iso2631.vdv), with the floor's side cached and the seat's W_d filtering done once."""
+    floor_rms, floor_vdv = floor_criteria(run.excitation, run.sample_rate)
+    if not floor_rms > 0:  # criteria.transmissibility_factor's refusal, word for word
+        raise SeatrigError("the floor's W_d-weighted acceleration is zero: TFE is undefined for this excitation")
+    seat_weighted = iso2631.weighted(run.a1, run.sample_rate, "Wd")
+    seat_vdv = float((np.sum(seat_weighted ** 4) / run.sample_rate) ** 0.25)  # iso2631.vdv's formula
+    return iso2631.rms(seat_weighted) / floor_rms, seat_vdv / floor_vdv, run.travel
+
+
 # --- one evaluation -------------------------------------------------------------------------
 
 def evaluate_design(parameters: Parameters, excitation: Excitation | ExcitationRef | SharedExcitation, design: dict,
@@ -144,7 +199,9 @@ def evaluate_design(parameters: Parameters, excitation: Excitation | ExcitationR
 
     Returns {design, tfe, vdv_ratio, travel (m), diverged (bool), error (message or None),
     wall_time_s}; `vdv_ratio` is W_d-weighted VDV seat frame / floor (the `--criterion vdv`
-    objective). `full=True` (for the designs a search writes out, not for every candidate)
+    objective). The default records only what these need (`simulation.simulate_criteria`,
+    the floor's side computed once per excitation: `floor_criteria`); `full=True` (for the
+    designs a search writes out, not for every candidate) simulates with the full record and
     adds `exposure` (`seatrig.exposure.exposure_of`, as `simulate --json` writes it, 8 h),
     `max_deflection` (max |u|, m) and `buffer_contact` (end-stop reached). A diverged
     simulation or any exception gives tfe = vdv_ratio = travel = None and the reason.
@@ -155,8 +212,12 @@ def evaluate_design(parameters: Parameters, excitation: Excitation | ExcitationR
               "diverged": False, "error": None}
     try:
         excitation = resolve_excitation(excitation)
-        result = simulate(parameters.with_design(**design), excitation, timestep)
-        tfe, vdv_ratio, travel = float(result.tfe), float(result.vdv_ratio), float(result.travel)
+        if full:
+            result = simulate(parameters.with_design(**design), excitation, timestep)
+            tfe, vdv_ratio, travel = float(result.tfe), float(result.vdv_ratio), float(result.travel)
+        else:  # a candidate: record only what the criteria need (bit-identical numbers)
+            tfe, vdv_ratio, travel = map(float, _criteria_of(simulate_criteria(parameters.with_design(**design),
+                                                                               excitation, timestep)))
         if not (math.isfinite(tfe) and math.isfinite(vdv_ratio) and math.isfinite(travel)):
             raise ValueError(f"non-finite criteria (TFE {tfe}, VDV ratio {vdv_ratio}, travel {travel})")
         full_record = {}

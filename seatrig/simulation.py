@@ -29,6 +29,7 @@ import dataclasses
 import glob
 import logging
 import os
+import threading
 from functools import cached_property
 
 import llvmlite.binding
@@ -117,28 +118,69 @@ def _binding_problem() -> str | None:
     return None
 
 
-@contextlib.contextmanager
-def _mujoco_warnings_logged():
-    """Send MuJoCo's warnings (mju_warning) raised meanwhile to seatrig's log, not the terminal.
+class _WarningRouter:
+    """MuJoCo's warning handler (mju_warning) while Steppers run: each message goes to the
+    list of the thread whose Stepper raised it, and on to seatrig's log.
 
-    MuJoCo's own default prints them on stdout and appends them to MUJOCO_LOG.TXT in the
+    MuJoCo's default prints warnings on stdout and appends them to MUJOCO_LOG.TXT in the
     working folder; a seatrig run reports a diverged state itself (SimulationDiverged), so
-    they go to the logger `seatrig.simulation` (shown by `seatrig --verbose`). The handler is
-    set only for the duration and collects without raising (it is called from C, inside the
-    compiled kernel); a handler the user installed is left in place. MuJoCo's handler is one
-    per process: Steppers advancing in several threads at once may log each other's messages.
+    they go to the logger `seatrig.simulation` (shown by `seatrig --verbose`). MuJoCo's
+    handler is one per process, while Steppers may advance in several threads at once (a
+    thread-pool engine): the handler is installed by the first thread to enter and removed
+    by the last to leave (under a lock), and routes a message by the thread it is called in
+    (MuJoCo calls it from C inside `mj_step`, in the thread running the kernel). It only
+    collects (raising from C would be lost); each thread logs its own messages when its
+    steps end. A handler the user installed before is left in place and gets every message.
     """
-    if mujoco.get_mju_user_warning() is not None:
-        yield
-        return
-    messages: list[str] = []
-    mujoco.set_mju_user_warning(messages.append)
-    try:
-        yield
-    finally:
-        mujoco.set_mju_user_warning(None)
-        for message in messages:
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._users = 0
+        self._installed = False
+        self._sinks: dict[int, list[str]] = {}
+
+    def _receive(self, message: str) -> None:
+        sink = self._sinks.get(threading.get_ident())
+        if sink is not None:
+            sink.append(message)
+        else:  # mj_step called by other code of this process meanwhile
             _log.warning("MuJoCo: %s", message)
+
+    @contextlib.contextmanager
+    def collecting(self):
+        me = threading.get_ident()
+        messages: list[str] = []
+        with self._lock:
+            if self._users == 0:
+                self._installed = mujoco.get_mju_user_warning() is None
+                if self._installed:
+                    mujoco.set_mju_user_warning(self._receive)
+            self._users += 1
+            outer = self._sinks.get(me)
+            self._sinks[me] = messages
+        try:
+            yield
+        finally:
+            with self._lock:
+                if outer is None:
+                    del self._sinks[me]
+                else:
+                    self._sinks[me] = outer
+                self._users -= 1
+                if self._users == 0 and self._installed:
+                    mujoco.set_mju_user_warning(None)
+                    self._installed = False
+            for message in messages:
+                _log.warning("MuJoCo: %s", message)
+
+
+_WARNINGS = _WarningRouter()
+
+
+def _mujoco_warnings_logged():
+    """MuJoCo's warnings raised meanwhile in this thread sent to seatrig's log, not the terminal
+    (`_WarningRouter`; safe with Steppers in several threads)."""
+    return _WARNINGS.collecting()
 
 
 def _check_bindings() -> None:
@@ -164,6 +206,11 @@ CHANNELS = ("q1", "q2", "q3", "v1", "v2", "v3", "a1", "a2", "a3", "u", "w",
             "F_k", "F_b", "F_c", "F_f", "F_fk", "F_fa")
 (C_Q1, C_Q2, C_Q3, C_V1, C_V2, C_V3, C_A1, C_A2, C_A3, C_U, C_W,
  C_FK, C_FB, C_FC, C_FF, C_FFK, C_FFA) = range(len(CHANNELS))
+#: What a criteria-only run (`Stepper(..., record="criteria")`) records per sample: the seat
+#: frame's acceleration for TFE and the VDV ratio; the travel comes from the running min/max of u.
+CRITERIA_CHANNELS = ("a1",)
+#: What a Stepper records: every channel, or only what the optimiser's criteria need.
+RECORDS = ("full", "criteria")
 
 
 def kernel_parameters(p: Parameters, timestep: float) -> np.ndarray:
@@ -230,9 +277,13 @@ def _discrete_friction(w, F_law, F_fa, floor_acc, floor_dv, m_eff, p):
 
 @numba.njit(cache=True, nogil=True)
 def _run(model_ptr, data_ptr, qpos, qvel, qacc, qfrc, mocap_pos, damping, idx, xs, vs, acc_s, p, state,
-         start, stop, out):
+         start, stop, out, full):
     """Step samples [start, stop). `state[0]` carries F_fk between calls.
 
+    `full`: record every channel of CHANNELS into `out` (one row each); otherwise record
+    only a1 (out's one row, CRITERIA_CHANNELS) and keep the running min and max of u in
+    state[5], state[6]: what TFE, the VDV ratio and the travel need. The stepping is the
+    same either way, so both give the same a1 and u bit for bit.
     Returns -1 when all steps ran, else the index of the first bad sample; state[1] says why
     (1: non-finite state, 2: deflection beyond the limit).
     """
@@ -240,6 +291,7 @@ def _run(model_ptr, data_ptr, qpos, qvel, qacc, qfrc, mocap_pos, damping, idx, x
     n = xs.shape[0]
     F_fk = state[0]
     a1_prev, a2_prev, ar3_prev = state[2], state[3], state[4]
+    u_min, u_max = state[5], state[6]
     for i in range(start, stop):
         q1, q2, q3 = qpos[sq], qpos[bq], qpos[bq] + qpos[hq]
         v1, v2, v3 = qvel[sd], qvel[bd], qvel[bd] + qvel[hd]
@@ -276,31 +328,45 @@ def _run(model_ptr, data_ptr, qpos, qvel, qacc, qfrc, mocap_pos, damping, idx, x
             qfrc[bd] += p[P_K2] * xs[i] + p[P_C2] * vs[i]
         mocap_pos[mocap, 0] = xs[i]
         _mj_step(model_ptr, data_ptr)
-        out[C_Q1, i], out[C_Q2, i], out[C_Q3, i] = q1, q2, q3
-        out[C_V1, i], out[C_V2, i], out[C_V3, i] = v1, v2, v3
         # the acceleration the step applied (with the implicit damping, not d.qacc's explicit one)
-        out[C_A1, i] = (qvel[sd] - v1) / p[P_H]
-        out[C_A2, i] = (qvel[bd] - v2) / p[P_H]
-        out[C_A3, i] = (qvel[bd] + qvel[hd] - v3) / p[P_H]
-        a1_prev, a2_prev, ar3_prev = out[C_A1, i], out[C_A2, i], (qvel[hd] - (v3 - v2)) / p[P_H]
-        out[C_U, i], out[C_W, i] = u, w
-        out[C_FK, i], out[C_FB, i], out[C_FC, i], out[C_FF, i] = F_k, F_b, F_c, F_f
-        out[C_FFK, i], out[C_FFA, i] = F_fk, F_fa
+        a1 = (qvel[sd] - v1) / p[P_H]
+        a2 = (qvel[bd] - v2) / p[P_H]
+        a1_prev, a2_prev, ar3_prev = a1, a2, (qvel[hd] - (v3 - v2)) / p[P_H]
+        if full:
+            out[C_Q1, i], out[C_Q2, i], out[C_Q3, i] = q1, q2, q3
+            out[C_V1, i], out[C_V2, i], out[C_V3, i] = v1, v2, v3
+            out[C_A1, i], out[C_A2, i] = a1, a2
+            out[C_A3, i] = (qvel[bd] + qvel[hd] - v3) / p[P_H]
+            out[C_U, i], out[C_W, i] = u, w
+            out[C_FK, i], out[C_FB, i], out[C_FC, i], out[C_FF, i] = F_k, F_b, F_c, F_f
+            out[C_FFK, i], out[C_FFA, i] = F_fk, F_fa
+        else:
+            out[0, i] = a1
+            u_min, u_max = min(u_min, u), max(u_max, u)
         # Bouc-Wen: exact over the step's change of deflection (rate independent).
         x_next = xs[i + 1] if i + 1 < n else xs[i]
         F_fk = forces.bouc_wen_step(F_fk, (qpos[sq] - x_next) - u, p[P_KF], p[P_BETA], p[P_GAMMA])
     state[0] = F_fk
     state[2], state[3], state[4] = a1_prev, a2_prev, ar3_prev
+    state[5], state[6] = u_min, u_max
     return -1
 
 
 class Stepper:
-    """Runs the rig over an excitation, in one go (`run`) or in chunks (videos)."""
+    """Runs the rig over an excitation, in one go (`run`) or in chunks (videos).
+
+    `record="full"` (default) keeps every channel of CHANNELS in `out`, and `run` gives a
+    `SimulationResult`; `record="criteria"` keeps only a1 (`out` has the one row of
+    CRITERIA_CHANNELS) and the range of u, and `run` gives a `CriteriaRun`: the same
+    stepping, so the same TFE, VDV ratio and travel, at a fraction of the memory.
+    """
 
     def __init__(self, parameters: Parameters, excitation: Excitation, timestep: float = DEFAULT_TIMESTEP_S,
-                 scene: bool = True):
+                 scene: bool = True, record: str = "full"):
         if not (np.isfinite(timestep) and timestep > 0):
             raise SeatrigError(f"timestep {timestep!r} s must be finite and > 0")
+        if record not in RECORDS:
+            raise SeatrigError(f"record {record!r} is not allowed: use one of {', '.join(RECORDS)}")
         rate = 1.0 / timestep
         if abs(excitation.sample_rate - rate) > 1e-9 * rate:
             excitation = excitation.resampled(rate)
@@ -314,8 +380,10 @@ class Stepper:
         self._idx = np.array([r.seat_qpos, r.seat_dof, r.backrest_qpos, r.backrest_dof,
                               r.head_qpos, r.head_dof, r.platform_mocap], dtype=np.int64)
         self._p = kernel_parameters(parameters, timestep)
-        self._state = np.zeros(5)  # F_fk, failure code, previous accelerations a1, a2, a3 - a2
-        self.out = np.empty((len(CHANNELS), excitation.n))
+        # F_fk, failure code, previous accelerations a1, a2, a3 - a2, min u, max u (criteria record)
+        self._state = np.array([0.0, 0.0, 0.0, 0.0, 0.0, np.inf, -np.inf])
+        self.record = record
+        self.out = np.empty((len(CHANNELS) if record == "full" else len(CRITERIA_CHANNELS), excitation.n))
         # Initial state (docs/model.md §8): everything moves with the floor's first sample, at rest
         # for the generated signals; springs relaxed, F_fk = 0.
         d = self.data
@@ -331,7 +399,7 @@ class Stepper:
         with _mujoco_warnings_logged():
             bad = _run(self.model._address, d._address, d.qpos, d.qvel, d.qacc, d.qfrc_applied, d.mocap_pos,
                        self.model.dof_damping, self._idx, ex.x, ex.v, ex.a, self._p, self._state, self.position, stop,
-                       self.out)
+                       self.out, self.record == "full")
         if bad >= 0:
             t = bad * self.timestep
             why = "the state became non-finite" if self._state[1] == 1.0 else \
@@ -340,8 +408,13 @@ class Stepper:
                                      f"(design {_design_text(self.parameters)})", time_s=t)
         self.position = stop
 
-    def run(self) -> "SimulationResult":
+    def run(self) -> "SimulationResult | CriteriaRun":
+        """Simulate the rest of the excitation: a `SimulationResult` (full record) or a
+        `CriteriaRun` (criteria record)."""
         self.advance(self.excitation.n - self.position)
+        if self.record == "criteria":
+            return CriteriaRun(self.parameters, self.excitation, self.timestep, self.out[0],
+                               float(self._state[6] - self._state[5]))
         return SimulationResult(self.parameters, self.excitation, self.timestep, self.out)
 
 
@@ -454,6 +527,32 @@ class SimulationResult:
         files.write_text(path, buf.getvalue())
 
 
+@dataclasses.dataclass(frozen=True, eq=False)
+class CriteriaRun:
+    """What a criteria-only simulation keeps: the seat frame's absolute acceleration `a1`
+    (m/s^2, one value per sample of `excitation`, as `SimulationResult.a1`) and the
+    suspension travel `travel` = max u - min u (m, as `SimulationResult.travel`). The
+    floor's side of TFE and of the VDV ratio depends on the excitation only
+    (`seatrig.evaluation` computes it once per excitation)."""
+
+    parameters: Parameters
+    excitation: Excitation
+    timestep: float
+    a1: np.ndarray
+    travel: float
+
+    @property
+    def sample_rate(self) -> float:
+        return 1.0 / self.timestep
+
+
 def simulate(parameters: Parameters, excitation: Excitation, timestep: float = DEFAULT_TIMESTEP_S) -> SimulationResult:
     """Simulate the rig driven by `excitation` (resampled to 1/timestep if needed)."""
     return Stepper(parameters, excitation, timestep, scene=False).run()
+
+
+def simulate_criteria(parameters: Parameters, excitation: Excitation,
+                      timestep: float = DEFAULT_TIMESTEP_S) -> CriteriaRun:
+    """`simulate`, recording only what TFE, the VDV ratio and the travel need (a1 and the
+    range of u): what the optimiser's candidates run. Raises SimulationDiverged as `simulate`."""
+    return Stepper(parameters, excitation, timestep, scene=False, record="criteria").run()
