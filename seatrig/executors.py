@@ -3,7 +3,8 @@
 Every engine is a `concurrent.futures.Executor` (`submit`, `map`, `shutdown`, context
 manager), so the optimiser does not care where a simulation runs:
 
-- `local(workers)`: a process pool on this machine (default: one worker per core);
+- `local(workers, pool)`: a pool of worker processes on this machine (default: one worker
+  per core), or with `pool="threads"` a pool of threads in this process;
 - `dask(address)`: an existing `dask.distributed` cluster, through `Client.get_executor()`;
 - `dask_local(n)`: a Dask `LocalCluster` of `n` single-threaded worker processes on the
   loopback interface, for trying the distributed path on one machine.
@@ -22,8 +23,16 @@ seatrig source and model files everywhere: the workers' code digest is checked):
     each worker: dask worker tcp://A:8786 --nthreads 1 --nworkers <cores>
     anywhere:    seatrig pareto --scheduler tcp://A:8786
 
-One thread per worker process: a simulation holds the GIL for most of its run (MuJoCo and
-the numba kernel are called from Python), so threads inside one process do not add speed.
+Threads: the stepping kernel is compiled `nogil` (MuJoCo's `mj_step` is called from inside
+it), so evaluations in threads of one process run in parallel for most of their time; only
+the set-up (rig copy, MjData) and the criteria's numpy/scipy calls take turns at the GIL.
+A thread pool needs no worker start-up (spawn, import, numba load) and no excitation
+travels: tasks get the object itself. What evaluations share in a process is made safe for
+threads: the rig cache (`functools.lru_cache`: at worst two threads compile the same rig
+once each), one MuJoCo model copy and MjData per Stepper, MuJoCo's process-wide warning
+handler (`simulation._WarningRouter`), the excitation and floor-criteria caches of
+`seatrig.evaluation` (a lock), numba's first compile (numba's own compiler lock). A Dask
+worker still runs one thread (`--nthreads 1`): the measured figures are in the README.
 """
 
 from __future__ import annotations
@@ -211,27 +220,54 @@ class Engine(concurrent.futures.Executor):
         return f"<Engine {self.description}>"
 
 
-def local(workers: int | None = None) -> Engine:
-    """A pool of `workers` local processes (default: the number of cores), started on the
-    first submitted task.
+#: The kinds of local pool: worker processes, or threads of this process.
+POOLS = ("processes", "threads")
+#: What `local` uses when no pool is named.
+DEFAULT_POOL = "processes"
+
+
+def local(workers: int | None = None, pool: str | None = None) -> Engine:
+    """A pool of `workers` local workers (default: the number of cores): processes
+    (`pool="processes"`, the default `DEFAULT_POOL`), started on the first submitted task,
+    or threads of this process (`pool="threads"`, see the module's note on threads).
 
     More workers than cores are capped at the core count (they would only share the same
     cores and slow each other down), and `notes` says so; fewer than 1 is refused.
     """
+    pool = DEFAULT_POOL if pool is None else pool
+    if pool not in POOLS:
+        raise SeatrigError(f"pool {pool!r} is not allowed: use one of {', '.join(POOLS)}")
     cores = cpu_count()
     notes = []
     if workers is None:
         workers = cores
     if isinstance(workers, bool) or not isinstance(workers, int):
         raise SeatrigError(f"workers = {workers!r} is not allowed: must be a whole number >= 1")
+    kind = "process" if pool == "processes" else "thread"
     if workers < 1:
-        raise SeatrigError(f"workers = {workers} is not allowed: need at least 1 worker process")
+        raise SeatrigError(f"workers = {workers} is not allowed: need at least 1 worker {kind}")
     if workers > cores:
         notes.append(f"--workers {workers} capped at {cores}, the number of cores of this machine "
-                     "(more processes than cores only share them)")
+                     f"(more {pool} than cores only share them)")
         workers = cores
-    return Engine(_LocalPool(workers), f"{workers} local worker process{'es' if workers > 1 else ''}",
-                  workers, notes)
+    plural = ("es" if kind == "process" else "s") if workers > 1 else ""
+    inner = _LocalPool(workers) if pool == "processes" else _ThreadPool(workers)
+    return Engine(inner, f"{workers} local worker {kind}{plural}", workers, notes)
+
+
+class _ThreadPool(concurrent.futures.ThreadPoolExecutor):
+    """A `ThreadPoolExecutor` whose tasks receive an excitation as the object itself (the
+    threads share this process's memory: nothing to send, nothing to check)."""
+
+    #: `submit` starts no processes (read by `optimisation.interrupts.children_shielded`)
+    starts_processes = False
+
+    def __init__(self, workers: int):
+        super().__init__(max_workers=workers, thread_name_prefix="seatrig-worker")
+        self.workers = workers
+
+    def share(self, excitation):
+        return excitation
 
 
 class _LocalPool(concurrent.futures.Executor):
