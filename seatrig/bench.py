@@ -18,6 +18,15 @@ the median of several repetitions; times are wall-clock seconds (`time.perf_coun
   evaluations per second on N workers, with the arrays in every task (`ExcitationRef`, as
   before `executors.share`) and with the excitation sent to each worker once
   (`executors.share`), and the TFEs of both (they must be identical);
+- evaluation cost (issue 14): one `evaluate_design` as a candidate runs it (criteria-only
+  record, the floor's side cached) against `full=True` (full record, plus the exposure) and
+  against the evaluation as it was before, `simulate` + TFE + VDV ratio + travel from the
+  full record; the numbers of the three must be identical;
+- processes against threads (issue 14): evaluations per second of `executors.local(N)`
+  with `pool="processes"` and `pool="threads"` on the same designs in warmed-up pools, and
+  each pool's start-up, the time from creating the engine to the first result, in a fresh
+  process that has imported seatrig but run nothing (as a command creates its engine):
+  spawning and importing the workers against starting threads;
 - wall time of the default Pareto study (when `seatrig.optimisation.pareto_study` exists);
 - time and peak resident memory of 60 s, 10 min and 1 h excitations, each in a fresh
   subprocess, so that linearity in duration is visible.
@@ -53,7 +62,7 @@ from .excitation import Excitation, band_limited_noise, default_excitation, load
 from .parameters import DESIGN_VARIABLES, DesignBounds, Parameters
 from .rig import build_rig
 from .optimisation import pareto_study
-from .simulation import DEFAULT_TIMESTEP_S, Stepper, simulate
+from .simulation import CHANNELS, DEFAULT_TIMESTEP_S, Stepper, simulate
 
 #: Targets of issue 6 on the 2-core reference machine.
 TARGET_STEP_RATIO = 1.6          # full simulation / bare mj_step loop, per step (never > 2)
@@ -340,6 +349,118 @@ def measure_sharing(excitation: Excitation, timestep: float, repeats: int, worke
             "tfe_unshared": tfes_unshared, "tfe_shared": tfes_shared}
 
 
+# --- evaluation cost: criteria-only record against the full one (issue 14) ----------------------
+
+def _before_issue_14(parameters: Parameters, excitation: Excitation, design: dict, timestep: float) -> tuple:
+    """An evaluation's numbers as it computed them before issue 14: the full record, the
+    floor's W_d RMS and VDV computed again for every design."""
+    result = simulate(parameters.with_design(**design), excitation, timestep)
+    return float(result.tfe), float(result.vdv_ratio), float(result.travel)
+
+
+def measure_evaluation_cost(parameters: Parameters, excitation: Excitation, timestep: float, repeats: int) -> dict:
+    """Wall seconds of one evaluation of the nominal design: `evaluate_design` as candidates
+    run it (criteria-only), with `full=True`, and the evaluation before issue 14
+    (`_before_issue_14`); repetitions interleaved. `identical`: the three gave the same TFE,
+    VDV ratio and travel, bit for bit."""
+    design: dict = {}
+    evaluate_design(parameters, excitation, design, timestep)  # numba load, rig, floor criteria cached
+    cheap, full, before = [], [], []
+    numbers = {}
+    for _ in range(repeats):
+        start = time.perf_counter()
+        record = evaluate_design(parameters, excitation, design, timestep)
+        cheap.append(time.perf_counter() - start)
+        numbers["criteria_only"] = (record["tfe"], record["vdv_ratio"], record["travel"])
+        start = time.perf_counter()
+        record = evaluate_design(parameters, excitation, design, timestep, full=True)
+        full.append(time.perf_counter() - start)
+        numbers["full"] = (record["tfe"], record["vdv_ratio"], record["travel"])
+        start = time.perf_counter()
+        numbers["before"] = _before_issue_14(parameters, excitation, design, timestep)
+        before.append(time.perf_counter() - start)
+    c, f, b = map(_median, (cheap, full, before))
+    return {"excitation_s": excitation.duration, "repeats": repeats,
+            "criteria_only_s": c, "full_record_s": f, "before_s": b,
+            "saving_vs_before": 1.0 - c / b, "saving_vs_full": 1.0 - c / f,
+            "criteria_only_record_mb": excitation.n * 8 / 2 ** 20,
+            "full_record_mb": excitation.n * 8 * len(CHANNELS) / 2 ** 20,
+            "tfe_vdv_ratio_travel": numbers["criteria_only"],
+            "identical": numbers["criteria_only"] == numbers["full"] == numbers["before"]}
+
+
+# --- processes against threads (issue 14) -------------------------------------------------------
+
+POOL_EVALUATIONS_PER_WORKER = 32
+
+
+def measure_pools(excitation: Excitation, timestep: float, repeats: int, workers: int,
+                  evaluations_per_worker: int, startup_repeats: int, quick: bool) -> dict:
+    """Evaluations per second of `workers` local processes and of `workers` threads on the
+    same seeded designs (warmed-up pools side by side, repetitions alternating), whether the
+    two gave the same records, and each pool's start-up (`pool_start_child`, median of
+    `startup_repeats` fresh processes each)."""
+    designs = sample_designs(evaluations_per_worker * workers)
+    parameters = Parameters.nominal()
+    rates: dict[str, list[float]] = {pool: [] for pool in executors.POOLS}
+    answers: dict[str, list] = {}
+    engines = {pool: executors.local(workers, pool=pool) for pool in executors.POOLS}
+    try:
+        shared = {pool: executors.share(engine, excitation) for pool, engine in engines.items()}
+        for pool, engine in engines.items():  # warm: every worker loaded numba and built the rig
+            for future in [engine.submit(evaluate_design, parameters, shared[pool], d, timestep)
+                           for d in designs[:2 * workers]]:
+                future.result()
+        for _ in range(repeats):
+            for pool, engine in engines.items():
+                start = time.perf_counter()
+                futures = [engine.submit(evaluate_design, parameters, shared[pool], d, timestep) for d in designs]
+                records = [future.result() for future in futures]
+                rates[pool].append(len(designs) / (time.perf_counter() - start))
+                answers[pool] = [{k: v for k, v in r.items() if k != "wall_time_s"} for r in records]
+    finally:
+        for engine in engines.values():
+            engine.shutdown(wait=True)
+    startup = {pool: [_run_pool_start_child(pool, workers, quick, timestep) for _ in range(startup_repeats)]
+               for pool in executors.POOLS}
+    per_s = {pool: _median(values) for pool, values in rates.items()}
+    return {"workers": workers, "evaluations": len(designs), "repeats": repeats, "excitation_s": excitation.duration,
+            "processes_per_s": per_s["processes"], "threads_per_s": per_s["threads"],
+            "threads_over_processes": per_s["threads"] / per_s["processes"],
+            "identical_records": answers["processes"] == answers["threads"],
+            "startup_repeats": startup_repeats,
+            "processes_startup_s": _median([r["engine_to_first_result_s"] for r in startup["processes"]]),
+            "threads_startup_s": _median([r["engine_to_first_result_s"] for r in startup["threads"]]),
+            "first_evaluation_s": _median([r["first_evaluation_s"] for r in startup["threads"]]),
+            "default_pool": executors.DEFAULT_POOL}
+
+
+def pool_start_child(pool: str, workers: int, quick: bool, timestep: float) -> dict:
+    """Run in a fresh process that has imported seatrig: seconds from `executors.local(workers,
+    pool=pool)` to the first evaluation's result (workers spawned and importing, or threads
+    started; either way numba's kernel loaded and the rig built once), and that evaluation's
+    own wall time."""
+    excitation = band_limited_noise(duration=10.0) if quick else default_excitation()
+    parameters = Parameters.nominal()
+    start = time.perf_counter()
+    with executors.local(workers, pool=pool) as engine:
+        record = engine.submit(evaluate_design, parameters, executors.share(engine, excitation), {}, timestep).result()
+        elapsed = time.perf_counter() - start
+    if record["tfe"] is None:
+        raise RuntimeError(f"the start-up evaluation failed: {record['error']}")
+    return {"engine_to_first_result_s": elapsed, "first_evaluation_s": record["wall_time_s"]}
+
+
+def _run_pool_start_child(pool: str, workers: int, quick: bool, timestep: float) -> dict:
+    code = ("import json; from seatrig.bench import pool_start_child; "
+            f"print(json.dumps(pool_start_child({pool!r}, {workers!r}, {quick!r}, {timestep!r})))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    if done.returncode != 0:
+        tail = (done.stderr.strip().splitlines() or ["no message"])[-1]
+        raise RuntimeError(f"the {pool} start-up benchmark process failed: {tail}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
 # --- the default Pareto study -----------------------------------------------------------------
 
 def measure_pareto(quick: bool) -> dict:
@@ -451,6 +572,12 @@ def run_benchmark(quick: bool = False, repeats: int | None = None, timestep: flo
         recorded = recorded_copy(band_limited_noise(duration=SHARING_EXCITATION_S, sample_rate=1.0 / timestep), folder)
         report["sharing"] = measure_sharing(recorded, timestep, repeats, workers,
                                             evaluations_per_worker=2 if quick else THROUGHPUT_EVALUATIONS_PER_WORKER // 2)
+    progress(f"evaluation cost: criteria-only against the full record, {excitation.duration:g} s excitation")
+    report["evaluation_cost"] = measure_evaluation_cost(parameters, excitation, timestep, repeats)
+    progress(f"{workers} local worker processes against {workers} threads: evaluations/s and start-up")
+    report["pools"] = measure_pools(excitation, timestep, repeats, workers,
+                                    evaluations_per_worker=2 if quick else POOL_EVALUATIONS_PER_WORKER,
+                                    startup_repeats=1 if quick else min(repeats, 3), quick=quick)
     progress("default Pareto study" if not quick else "Pareto study: skipped in quick mode")
     report["pareto"] = measure_pareto(quick)
     durations = QUICK_DURATIONS_S if quick else FULL_DURATIONS_S
@@ -486,7 +613,7 @@ def _verdict(met) -> str:
 def format_table(report: dict) -> str:
     """The benchmark as a plain-text table."""
     m, step, through, pareto = report["machine"], report["step_cost"], report["throughput"], report["pareto"]
-    share = report["sharing"]
+    share, cost, pools = report["sharing"], report["evaluation_cost"], report["pools"]
     targets = report["targets"]
     us = lambda seconds: f"{seconds * 1e6:.3f} us"
     lines = [f"seatrig benchmark{' (quick mode)' if report['quick'] else ''}: {m['cores_usable']} usable cores "
@@ -523,6 +650,19 @@ def format_table(report: dict) -> str:
              f"{'  evaluations/s, arrays in every task / sent once':58s} "
              f"{share['unshared_per_s']:>7.2f} / {share['shared_per_s']:.2f}   "
              f"TFEs {'identical' if share['tfe_unshared'] == share['tfe_shared'] else 'DIFFER'}",
+             f"{'one evaluation, criteria-only record (what candidates run)':58s} "
+             f"{cost['criteria_only_s'] * 1e3:>13.1f} ms",
+             f"{'one evaluation, full record (evaluate_design full=True)':58s} {cost['full_record_s'] * 1e3:>13.1f} ms",
+             f"{'one evaluation before issue 14 (full record, floor again)':58s} {cost['before_s'] * 1e3:>13.1f} ms",
+             f"{'  saving of criteria-only vs before':58s} {cost['saving_vs_before'] * 100:>14.1f} %   "
+             f"numbers {'identical' if cost['identical'] else 'DIFFER'}",
+             f"{'evaluations/s, ' + str(pools['workers']) + ' local processes / ' + str(pools['workers']) + ' threads':58s} "
+             f"{pools['processes_per_s']:>7.2f} / {pools['threads_per_s']:.2f}   "
+             f"records {'identical' if pools['identical_records'] else 'DIFFER'}",
+             f"{'  threads / processes':58s} {pools['threads_over_processes']:>15.2f}x",
+             f"{'engine start-up to first result, processes / threads':58s} "
+             f"{pools['processes_startup_s']:>7.2f} / {pools['threads_startup_s']:.2f} s   (of which the cold first "
+             f"evaluation {pools['first_evaluation_s']:.2f} s; default pool: {pools['default_pool']})",
              (f"{'default Pareto study, wall (1 run)':58s} {pareto['wall_s']:>14.1f} s   <= {TARGET_PARETO_S:g} s  "
               f"{_verdict(targets['pareto_le_300s']['met'])}\n{'  study':58s} {pareto['points_requested']} points x "
               f"{pareto['budget_per_point']} evaluations on {pareto['engine']}, {pareto['points_on_front']} on the front")

@@ -154,12 +154,46 @@ def test_quick_benchmark_shared_recorded_excitation_is_small_and_gives_the_same_
     assert _finite_positive(sharing["unshared_per_s"]) and _finite_positive(sharing["shared_per_s"])
 
 
+def test_quick_benchmark_evaluation_cost_times_the_three_evaluations_of_the_same_numbers(quick_run):
+    _, report = quick_run
+    cost = report["evaluation_cost"]
+    excitation = band_limited_noise(duration=10.0)
+    full = simulate(NOMINAL, excitation, TIMESTEP)  # the nominal design, computed here from the full record
+    assert cost["tfe_vdv_ratio_travel"] == [full.tfe, full.vdv_ratio, full.travel] and cost["identical"] is True
+    assert cost["excitation_s"] == excitation.duration and cost["repeats"] == 2
+    for key in ("criteria_only_s", "full_record_s", "before_s"):
+        assert 1e-4 < cost[key] < 60, key
+    assert cost["saving_vs_before"] == pytest.approx(1 - cost["criteria_only_s"] / cost["before_s"])
+    assert cost["full_record_mb"] == pytest.approx(17 * cost["criteria_only_record_mb"])
+
+
+def test_quick_benchmark_compares_processes_and_threads_on_the_same_designs(quick_run):
+    _, report = quick_run
+    pools = report["pools"]
+    cores = report["machine"]["cores_usable"]
+    assert pools["workers"] == cores and pools["evaluations"] == 2 * cores and pools["identical_records"] is True
+    for key in ("processes_per_s", "threads_per_s", "threads_over_processes"):
+        assert _finite_positive(pools[key]), key
+    # the start-up runs an evaluation: it cannot take less than that evaluation did
+    assert pools["threads_startup_s"] >= pools["first_evaluation_s"] > 0
+    assert pools["processes_startup_s"] > 0 and pools["default_pool"] == "processes"
+
+
+def test_pool_start_child_reports_its_own_first_evaluation():
+    row = bench.pool_start_child("threads", 1, True, TIMESTEP)
+    assert row["engine_to_first_result_s"] >= row["first_evaluation_s"] > 0
+
+
 def test_quick_benchmark_table_shows_the_measured_numbers(quick_run):
     stdout, report = quick_run
     assert f"{report['step_cost']['ratio']:.3f}x" in stdout
     assert f"{report['sharing']['unshared_task_bytes']:,d}" in stdout
     assert f"{report['sharing']['shared_task_bytes']:,d}" in stdout
     assert "TFEs identical" in stdout
+    assert f"{report['evaluation_cost']['criteria_only_s'] * 1e3:.1f} ms" in stdout and "numbers identical" in stdout
+    pools = report["pools"]
+    assert f"{pools['processes_per_s']:.2f} / {pools['threads_per_s']:.2f}" in stdout and "records identical" in stdout
+    assert f"{pools['processes_startup_s']:.2f} / {pools['threads_startup_s']:.2f} s" in stdout
 
 
 def test_script_launches_the_bench_command_and_bad_repeats_are_refused(tmp_path):

@@ -66,6 +66,45 @@ def test_local_pool_gives_the_serial_answer(short, serial_answer):
     assert pooled.to_dict() == serial_answer.to_dict()
 
 
+def test_thread_pool_gives_the_serial_answer(short, serial_answer):
+    with executors.local(2, pool="threads") as engine:
+        assert engine.workers == 2 and engine.description == "2 local worker threads"
+        assert executors.share(engine, short) is short  # threads share this process's excitation
+        threaded = optimize(PARAMS, short, LIMIT, budget=BUDGET, seed=4, executor=engine)
+    assert _same(threaded.records, serial_answer.records)
+    assert threaded.to_dict() == serial_answer.to_dict()
+
+
+def test_local_pool_kinds_and_their_refusals():
+    with pytest.raises(SeatrigError, match="pool 'fibres' is not allowed: use one of processes, threads"):
+        executors.local(1, pool="fibres")
+    with pytest.raises(SeatrigError, match="at least 1 worker thread"):
+        executors.local(0, pool="threads")
+    many = executors.local(executors.cpu_count() + 7, pool="threads")
+    try:
+        assert many.workers == executors.cpu_count() and any("capped" in note for note in many.notes)
+    finally:
+        many.shutdown()
+    assert executors.local(1).description == "1 local worker process" and executors.DEFAULT_POOL == "processes"
+
+
+@pytest.mark.parametrize("options, words", [
+    (["--pool", "threads", "--scheduler", "tcp://127.0.0.1:9"], "not with --scheduler"),
+    (["--pool", "processes", "--dask-local", "1"], "not with --dask-local"),
+])
+def test_pool_option_is_refused_in_one_line_off_the_local_workers(options, words):
+    import argparse
+    from seatrig.commands.engine_options import add_engine_options, engine_from
+    parser = argparse.ArgumentParser()
+    add_engine_options(parser)
+    with pytest.raises(SeatrigError, match=f"--pool .* applies to local workers only: {words}"):
+        engine_from(parser.parse_args(options))
+    with engine_from(parser.parse_args(["--pool", "threads", "--workers", "1"])) as engine:
+        assert engine.description == "1 local worker thread"
+    with engine_from(parser.parse_args([])) as engine:
+        assert "process" in engine.description
+
+
 def test_unreachable_scheduler_is_a_quick_one_line_error():
     start = time.monotonic()
     with pytest.raises(SeatrigError, match="cannot reach the Dask scheduler"):

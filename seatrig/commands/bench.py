@@ -12,12 +12,15 @@ from .common import positive_int
 
 def register(sub) -> None:
     from .. import bench
-    p = sub.add_parser("bench", help="measure step cost vs bare mj_step, real-time factor, worker scaling, "
+    p = sub.add_parser("bench", help="measure step cost vs bare mj_step, real-time factor, worker scaling, evaluation cost, "
+                                     "processes vs threads, "
                                      "task size with a recorded excitation, Pareto study time and "
                                      "long-excitation memory",
                        description="Benchmark seatrig on this machine: per-step cost of the full simulation "
                                    "against a bare mj_step loop on the same model, real-time factor on one core, "
-                                   "evaluations per second with 1 and N worker processes, bytes per task and "
+                                   "evaluations per second with 1 and N worker processes, the cost of one "
+                                   "evaluation with the criteria-only and the full record, N processes against N "
+                                   "threads (evaluations per second and start-up), bytes per task and "
                                    "evaluations per second with a recorded excitation sent in every task or once "
                                    "per worker, the default Pareto study's wall time, and time and peak memory "
                                    "for 60 s, 10 min and 1 h excitations. Each figure is the median of several "
