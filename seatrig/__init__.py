@@ -24,7 +24,7 @@ from .excitation import Excitation  # noqa: E402
 from .parameters import DESIGN_VARIABLES, DesignBounds, Parameters  # noqa: E402
 from .simulation import SimulationResult, Stepper, simulate  # noqa: E402
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
 
 __all__ = ["Parameters", "DesignBounds", "DESIGN_VARIABLES", "Excitation", "SimulationResult", "Stepper",
            "simulate", "excitation", "iso2631", "SeatrigError", "SimulationDiverged", "__version__"]

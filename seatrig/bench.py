@@ -60,7 +60,6 @@ from .errors import SeatrigError
 from .evaluation import ExcitationRef, evaluate_design, resolve_excitation
 from .excitation import Excitation, band_limited_noise, default_excitation, load_csv
 from .parameters import DESIGN_VARIABLES, DesignBounds, Parameters
-from .rig import build_rig
 from .optimisation import pareto_study
 from .simulation import CHANNELS, DEFAULT_TIMESTEP_S, Stepper, simulate
 

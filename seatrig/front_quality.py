@@ -3,15 +3,16 @@
 
 For each excitation (the default one and a second, different one: the report's shock floor,
 30 s), each method at several budgets and seeds runs a whole `pareto_study` (resumable: one
-folder per run under `out/`), and a large-budget run of today's method (10 points x 240
-evaluations, no HV rule) is added as the reference. The *best-known front* of an
-excitation is the non-dominated union of every evaluation of every run; its reference point
+folder per run under `out/`), beside large-budget runs of both methods (`REFERENCES`:
+today's 10 points x 240 evaluations and COMO-CMA-ES with 2400, no HV rule, no gap filling).
+The *best-known front* of an excitation is the non-dominated union of every evaluation of
+those large-budget runs (the best front seen by any method at a large budget); its reference point
 is (the travel of its lowest-TFE design, the nominal design's TFE), the study's own default
 rule applied to the best front. Every run's HV is then rebuilt after each of its
 evaluations from its evaluations.csv, as a fraction of the best-known HV: the curves
 HV-versus-evaluations and HV-versus-wall-time (the wall time of evaluation n from the run's
 progress record, interpolated within a generation). Also kept: each run's per-limit optima
-against the reference run's at the reference's own limits (the archive's best within each).
+against today's (the first reference run's) at today's own limits (the archive's best within each).
 
 Written: `out/front_quality.json` (every curve and the medians over seeds) and
 `out/front_quality.png`. The figures depend on the machine and its load: the JSON records
@@ -33,6 +34,7 @@ from .bench import machine
 from .excitation import Excitation, band_limited_noise, shock_noise
 from .optimisation import pareto_study
 from .optimisation.front import FrontArchive, hypervolume, reference_point
+from .optimisation.gap_filling import DEFAULT_FILL_BUDGET
 from .optimisation.stopping import HypervolumeStopping
 from .parameters import Parameters
 from .report.criterion_comparison import SHOCK_PULSES
@@ -48,17 +50,21 @@ class Config:
     points: int = 10
     hv_fraction: float = HypervolumeStopping().fraction
     hv_window: int = HypervolumeStopping().window
+    fill: int = DEFAULT_FILL_BUDGET
 
     @property
     def name(self) -> str:
         hv = f"hv{self.hv_fraction:g}x{self.hv_window}" if self.hv_fraction else "nohv"
-        return f"{self.method}-{self.points}p-b{self.budget}-{hv}"
+        return f"{self.method}-{self.points}p-b{self.budget}-{hv}-fill{self.fill}"
 
 
-#: What is compared: the ε-constraint method at three per-limit budgets, COMO-CMA-ES at one
-#: (its curve gives every smaller budget), and the reference: today's 10 x 240 without the rule.
-CONFIGS = (Config("epsilon", 32), Config("epsilon", 48), Config("epsilon", 80), Config("comocma", 1600))
-REFERENCE = Config("epsilon", 240, hv_fraction=0.0)
+#: What is compared (each with the default HV rule and gap filling): the ε-constraint method
+#: at three per-limit budgets and COMO-CMA-ES at two budgets in all.
+CONFIGS = (Config("epsilon", 32), Config("epsilon", 48), Config("epsilon", 80), Config("comocma", 400),
+           Config("comocma", 800))
+#: The large-budget runs whose union is the best-known front: today's method (10 x 240) and
+#: COMO-CMA-ES with 2400 evaluations, both without the HV rule and without gap filling.
+REFERENCES = (Config("epsilon", 240, hv_fraction=0.0, fill=0), Config("comocma", 2400, hv_fraction=0.0, fill=0))
 SEEDS = (0, 1, 2)
 
 
@@ -91,7 +97,8 @@ def run_one(parameters: Parameters, excitation: Excitation, config: Config, seed
         resume = (folder / "study.json").is_file() or resumable(folder)
         result = pareto_study(parameters, excitation, config.points, None, budget=config.budget, seed=seed,
                               executor=executor, out_dir=folder, resume=resume, progress=progress,
-                              method=config.method, stopping=HypervolumeStopping(config.hv_fraction, config.hv_window))
+                              method=config.method, stopping=HypervolumeStopping(config.hv_fraction, config.hv_window),
+                              fill=config.fill)
         study = result.to_dict()
         timing = {"wall_s": time.perf_counter() - start, "generations": times, "resumed": resume}
         files.write_json(folder / "timing.json", timing)
@@ -117,24 +124,30 @@ def _time_of(n: int, generations: list, wall_s: float) -> float:
     return wall_s
 
 
-def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, reference=REFERENCE, executor=None,
-            say=print) -> dict:
+def _say(message: str) -> None:
+    print(message, flush=True)
+
+
+def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, references=REFERENCES, executor=None,
+            say=_say) -> dict:
     """Run everything (resuming what `out_dir` holds) and write front_quality.json and .png."""
     out = files.ensure_writable_folder(out_dir)
     parameters = Parameters.nominal()
     report = {"machine": machine(), "quick": quick, "excitations": {}}
     for name, excitation in excitations(quick).items():
         runs = []
-        for config in [reference, *configs]:
-            for seed in ([0] if config is reference else seeds):
+        for config in [*references, *configs]:
+            for seed in ([0] if config in references else seeds):
                 say(f"{name}: {config.name}, seed {seed}")
                 runs.append(run_one(parameters, excitation, config, seed, out / name / config.name / f"seed{seed}",
                                     executor))
         nominal_tfe = runs[0]["study"]["nominal"]["tfe"]
-        every = [p for r in runs for p in r["sequence"] if p is not None]
+        # the best-known front: every evaluation of the large-budget runs, of every method
+        every = [p for r in runs[:len(references)] for p in r["sequence"] if p is not None]
         soft_end = min(every, key=lambda p: p[1])
         ref = reference_point(soft_end[0], nominal_tfe)
         best_hv = hypervolume(every, ref)
+        union_hv = hypervolume([p for r in runs for p in r["sequence"] if p is not None], ref)
         limits = runs[0]["study"]["travel_limits"]
         ref_points = {p["point"]: p for p in runs[0]["study"]["points"]}
         rows = []
@@ -157,7 +170,7 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
                          "worst_limit_excess_percent": max(excess) if excess else None,
                          "search": r["study"].get("search")})
         summary = {}
-        for config in [reference, *configs]:
+        for config in [*references, *configs]:
             mine = [row for row in rows if row["name"] == config.name]
             summary[config.name] = {
                 "runs": len(mine),
@@ -169,9 +182,12 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
                     row["worst_limit_excess_percent"] for row in mine if row["worst_limit_excess_percent"] is not None)
                 if any(row["worst_limit_excess_percent"] is not None for row in mine) else None}
         report["excitations"][name] = {"excitation": excitation.describe(), "reference_point": list(ref),
-                                       "best_known_hypervolume": best_hv, "best_known_front_size": _front_size(every),
+                                       "best_known_hypervolume": best_hv,
+                                       "best_known_from": [c.name for c in references],
+                                       "union_of_every_run_hypervolume": union_hv, "best_known_front_size": _front_size(every),
                                        "runs": rows, "summary": summary}
-        say(f"{name}: best-known HV {best_hv:.6g} (reference travel {ref[0] * 1e3:.3f} mm, TFE {ref[1]:.4f})")
+        say(f"{name}: best-known HV {best_hv:.6g} (reference travel {ref[0] * 1e3:.3f} mm, TFE {ref[1]:.4f}); "
+            f"the union of every run's evaluations: {100 * union_hv / best_hv:.2f} % of it")
         for k, v in summary.items():
             say(f"  {k:34s} evaluations {v['median_evaluations']:6.0f}  wall {v['median_wall_s']:6.1f} s  "
                 f"HV {100 * v['median_hv_fraction']:6.2f} %  (at 800 evaluations {100 * v['median_hv_fraction_at_800']:6.2f} %)"
@@ -209,9 +225,10 @@ def main(argv=None) -> int:
     engine = executors.local(args.workers)
     try:
         if args.quick:
-            measure(args.out, quick=True, seeds=(0,), configs=(Config("epsilon", 16, points=3),
-                                                               Config("comocma", 48, points=3)),
-                    reference=Config("epsilon", 24, points=3, hv_fraction=0.0), executor=engine)
+            measure(args.out, quick=True, seeds=(0,), configs=(Config("epsilon", 16, points=3, fill=16),
+                                                               Config("comocma", 48, points=3, fill=16)),
+                    references=(Config("epsilon", 24, points=3, hv_fraction=0.0, fill=0),
+                                Config("comocma", 64, points=3, hv_fraction=0.0, fill=0)), executor=engine)
         else:
             measure(args.out, executor=engine)
     finally:

@@ -423,7 +423,8 @@ def pareto_figures(pareto: dict, parameters: Parameters, excitation, folder, fmt
     (b-d) spring, damper and friction characteristics of those three points; (e-f) their
     seat-acceleration PSDs and transmissibilities, simulated here on `excitation` (with
     `timestep`, else the study's recorded `timestep`, else the default step).
-    Writes `pareto_front.<fmt>` and `pareto.<fmt>`; returns the paths.
+    Writes `pareto_front.<fmt>` and `pareto.<fmt>`, and `pareto_hypervolume.<fmt>` (the front's
+    HV after n evaluations) when the study has one; returns the paths.
     """
     from .simulation import DEFAULT_TIMESTEP_S, simulate
 
@@ -472,6 +473,8 @@ def pareto_figures(pareto: dict, parameters: Parameters, excitation, folder, fmt
     _transmissibility_axes(axes[1, 2], results, labels)
     axes[1, 2].set_title("(f) transmissibility")
     written.append(save(fig, _target(folder, "pareto", fmt)))
+    if (pareto.get("hypervolume") or {}).get("attainment"):
+        written.append(attainment_figure(pareto, _target(folder, "pareto_hypervolume", fmt)))
     return written
 
 
@@ -679,4 +682,25 @@ def front_quality_figure(report: dict, path) -> Path:
             ax.set(xlabel=xlabel, ylabel="HV / best-known HV (%)", ylim=(90, 100.2),
                    title=f"{name} excitation: HV against {xlabel}")
         row[0].legend(fontsize=8, loc="lower right")
+    return save(fig, path)
+
+
+@_styled
+def attainment_figure(pareto: dict, path) -> Path:
+    """HV of the study's front after n evaluations (`hypervolume.attainment` of a Pareto
+    result dict), with the final value marked: how quickly the search reached its front."""
+    hv = pareto.get("hypervolume")
+    if not hv or not hv.get("attainment"):
+        raise SeatrigError("the Pareto result has no hypervolume (the nominal design failed: no reference point)")
+    n = [a[0] for a in hv["attainment"]]
+    value = [a[1] for a in hv["attainment"]]
+    fig, ax = _figure()
+    ax.plot(n, value, color="C0")
+    ax.axhline(hv["value"], color="0.5", lw=0.8, ls="--", label=f"final HV {hv['value']:.4g} {hv['units']}")
+    ref = hv["reference_point"]
+    name = "VDV ratio" if pareto.get("criterion") == "vdv" else "TFE"
+    ax.set(xlabel="evaluations", ylabel=f"hypervolume ({hv['units']})",
+           title=f"front's HV after n evaluations (reference: travel {ref['travel'] * 1e3:.2f} mm, "
+                 f"{name} {ref.get('vdv_ratio' if name != 'TFE' else 'tfe'):.4f})")
+    ax.legend(loc="lower right")
     return save(fig, path)

@@ -185,8 +185,9 @@ def test_interrupted_study_resumes_to_the_same_front(short, tmp_path, method, bu
     assert seen[-1] == stop_at
     again = pareto_study(PARAMS, short, 3, None, budget=budget, seed=1, method=method, out_dir=tmp_path,
                          resume=True)
-    if method == "comocma":  # replayed from the journal (an ε search replays its checkpoint instead)
-        assert again.reused_evaluations >= 17 + 2 * 16
+    if method == "comocma":  # replayed from the journal (an ε search replays its checkpoint instead):
+        # three iterations, each one kernel's incumbent and its 8 candidates
+        assert again.reused_evaluations == 3 * (1 + 8)
     assert _without_reuse(again.to_dict()) == _without_reuse(reference)
 
 
@@ -226,9 +227,12 @@ def test_front_quality_script_quick(tmp_path):
     report = json.loads((tmp_path / "q" / "front_quality.json").read_text())
     assert set(report["excitations"]) == {"default", "shock"}
     for data in report["excitations"].values():
-        # the best-known front is the union of every run: no run can exceed it
-        assert all(0 < run["hv_fraction"] <= 1 + 1e-12 for run in data["runs"])
-        assert max(run["hv_fraction"] for run in data["runs"]) < 1 + 1e-12
+        # the best-known front is the union of the large-budget runs: none of them exceeds it,
+        # and the union of every run holds at least as much
+        large = [run for run in data["runs"] if run["name"] in data["best_known_from"]]
+        assert len(large) == 2 and all(0 < run["hv_fraction"] <= 1 + 1e-12 for run in large)
+        assert data["union_of_every_run_hypervolume"] >= data["best_known_hypervolume"] * (1 - 1e-12)
+        assert all(run["hv_fraction"] > 0 for run in data["runs"])
         assert {run["config"]["method"] for run in data["runs"]} == {"epsilon", "comocma"}
         for run in data["runs"]:
             n = [c[0] for c in run["curve_evaluations"]]

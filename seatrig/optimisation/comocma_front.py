@@ -34,10 +34,12 @@ from .objective import from_unit
 from .settings import SearchSettings
 from .stopping import HypervolumeStopping
 
-#: Kernels, kernels asked per iteration and their start step (unit-box), from
-#: scripts/front_quality.py's measurements (README, "The Pareto front").
+#: Kernels and their start step (unit box), from scripts/front_quality.py's measurements
+#: (README, "The Pareto front"). One kernel is asked per iteration, as in COMO-CMA-ES
+#: itself: Sofomore's ask of n > 1 kernels can pick one kernel twice when fewer than n are
+#: left in its round (and its tell then fails), and one kernel's popsize candidates plus an
+#: incumbent are enough work for a few workers.
 KERNELS = 5
-KERNELS_PER_ASK = 2
 SIGMA0 = 0.25
 #: Normalised criteria given to a failed (diverged) evaluation: far outside the search box.
 FAILED_POINT = (10.0, 10.0)
@@ -90,7 +92,7 @@ def comocma_search(evaluator: BatchEvaluator, archive: FrontArchive, search: Sea
         if stop:
             break
         with _own_random_state(state):
-            X = moes.ask(min(KERNELS_PER_ASK, len(moes._active_indices)))
+            X = moes.ask(1)
         keys = [journal_key("comocma", None, x) for x in X]
         new = list(dict.fromkeys(k for k in keys if k not in seen))
         if len(archive) - since + len(new) > search.budget:

@@ -1,15 +1,19 @@
 """The Pareto study (MODEL.md §11): the front of TFE (or, with `criterion="vdv"`, of the VDV
-ratio) against travel, one optimisation per travel limit, and the non-dominated filter.
+ratio) against travel, measured by its hypervolume, and its best design at each travel limit.
 
-`pareto_study` repeats `cmaes.optimize` for `points` travel limits spread over the useful
-range (from the stiffest corner of the bounds to the unconstrained optimum's travel, or a
-range the user gives), from the loosest limit down, each warm-started at its neighbour's
-optimum with a smaller step; dominated points are removed and reported.
+`pareto_study` evaluates the nominal design and the bounds' 16 corners, then runs one of
+`METHODS`: "epsilon", `cmaes.optimize` for `points` travel limits spread over the useful
+range (from the stiffest corner to the unconstrained optimum's travel, or a range the user
+gives), from the loosest limit down, each warm-started with a smaller step at the archive's
+best design within its limit; or "comocma", one COMO-CMA-ES search (`comocma_front`). Every evaluation goes
+into one non-dominated archive (`front.FrontArchive`); the gap filling (`gap_filling`)
+comes last; each search stops by the HV rule (`stopping`) or its budget. The named point of
+each limit is the archive's best design within it, simulated again in full.
 
 Files in `out_dir`: study.json (the study's checkpoint: settings, nominal and corner
-evaluations) and journal.jsonl (the nominal and corner evaluations), one folder per point
-under points/ (each an optimisation's folder), and at the end pareto.json, pareto_study.json,
-pareto.csv and evaluations.csv (`outputs`).
+evaluations) and journal.jsonl (the nominal, corner, COMO-CMA-ES, gap-filling and final
+evaluations), one folder per ε point under points/ (each an optimisation's folder), and at
+the end pareto.json, pareto_study.json, pareto.csv, front.csv and evaluations.csv (`outputs`).
 """
 
 from __future__ import annotations
@@ -36,7 +40,7 @@ from .interrupts import OptimisationInterrupted
 from .journal import JOURNAL_NAME, Journal, journal_key
 from .front import FrontArchive, is_feasible, reference_point
 from .gap_filling import DEFAULT_FILL_BUDGET, fill_gaps
-from .objective import design_values, to_unit
+from .objective import design_values, in_bounds, to_unit
 from .outputs import write_study_files
 from .results import OptimisationResult, ParetoResult
 from .settings import DEFAULT_POINTS, SIGMA0, WARM_SIGMA0, SearchSettings
@@ -99,19 +103,24 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
                  progress: Callable[[dict], None] | None = None, evaluate: Callable = evaluate_design,
                  method: str = DEFAULT_METHOD, stopping: HypervolumeStopping | None = None,
                  fill: int = DEFAULT_FILL_BUDGET, **search_options) -> ParetoResult:
-    """The Pareto front of TFE against travel: one optimisation per travel limit.
+    """The Pareto front of TFE against travel, and its best design at `points` travel limits.
 
-    `search`: the `SearchSettings` of every point (its sigma0 is not used: see below), or
-    give them as keywords (`bounds=..., budget=..., seed=...`). The limits are `points`
-    values evenly spread over `travel_range` (lo, hi in m). Without a range: lo is
-    RANGE_LOW_MARGIN times the smallest travel among the bounds' 16 corner designs (the
-    stiffest useful design), hi is the travel of the unconstrained optimum (a looser limit
-    changes nothing); that unconstrained run is the study's first point. The limits are done
-    from the loosest down, each optimisation starting at the previous optimum with step
-    WARM_SIGMA0 (the first at the best corner or nominal design that meets its limit, step
-    SIGMA0). Each point has `budget` evaluations. Points whose optimum is dominated by
-    another's are removed (and listed in `dominated`). `executor`, `out_dir`, `resume`,
-    `progress` (info also has point and points), `evaluate`: as for `optimize`.
+    `search`: the `SearchSettings` of every search (its sigma0 is not used: see below), or
+    give them as keywords (`bounds=..., budget=..., seed=...`; without `budget`, the
+    method's default, METHOD_BUDGETS). The limits are `points` values evenly spread over
+    `travel_range` (lo, hi in m). Without a range: lo is RANGE_LOW_MARGIN times the smallest
+    travel among the bounds' 16 corner designs (the stiffest useful design), hi is the travel
+    of the unconstrained optimum (method "epsilon": its first search, without a limit) or of
+    the lowest-criterion design found ("comocma"). `method` "epsilon": one CMA-ES per limit,
+    from the loosest down, each starting with step WARM_SIGMA0 at the archive's best design
+    within its limit (the first at the best corner or nominal design, step SIGMA0), `budget`
+    evaluations each at most; "comocma": one COMO-CMA-ES search of `budget` evaluations at
+    most. Then `fill` evaluations at most fill the front's largest gaps (`gap_filling`).
+    `stopping`: the HV rule every search obeys (default `HypervolumeStopping()`). Each
+    limit's point is the archive's best design within it; points that repeat a neighbour's
+    design are removed (and listed in `dominated`). `executor`, `out_dir`, `resume`,
+    `progress` (info also has point and points; point is None for COMO-CMA-ES and "fill" for
+    the gap filling), `evaluate`: as for `optimize`.
     """
     if isinstance(points, bool) or not isinstance(points, int) or points < 2:
         raise SeatrigError(f"points {points!r} is not allowed: a Pareto study needs at least 2 points")
@@ -151,8 +160,8 @@ def study_settings(parameters: Parameters, excitation: Excitation, points: int, 
                    fill: int = DEFAULT_FILL_BUDGET) -> dict:
     """Everything that decides the study's answer, as study.json and its journal record it."""
     stopping = stopping if stopping is not None else HypervolumeStopping()
-    return {"method": method, "stopping": stopping.to_dict(), "fill": fill, "points": points, "travel_range": list(travel_range) if travel_range else None,
-            "bounds": search.bounds.to_dict(), "budget": search.budget, "seed": search.seed,
+    return {"method": method, "stopping": stopping.to_dict(), "fill": fill, "points": points,
+            "travel_range": list(travel_range) if travel_range else None, "bounds": search.bounds.to_dict(), "budget": search.budget, "seed": search.seed,
             "penalty": search.penalty, "timestep": float(search.timestep), "parameters": parameters.to_dict(),
             "excitation": excitation.fingerprint, "cases": getattr(evaluate, "fingerprint", None),
             "criterion": search.criterion, "seatrig": __version__}
@@ -160,7 +169,8 @@ def study_settings(parameters: Parameters, excitation: Excitation, points: int, 
 
 @dataclasses.dataclass
 class _Study:
-    """A Pareto study with its arguments checked: corners, range, one optimisation per limit."""
+    """A Pareto study with its arguments checked: the nominal and corner designs, the method's
+    search (one optimisation per limit, or COMO-CMA-ES), the gap filling, the named points."""
 
     parameters: Parameters
     excitation: Excitation
@@ -234,7 +244,8 @@ class _Study:
         if not any(c.get("travel") is not None for c in corners):
             raise SeatrigError("every corner design of the bounds failed to simulate; check the bounds and parameters")
         archive = FrontArchive(key)
-        archive.add(nominal)
+        # (a nominal design outside the bounds counts as an evaluation but is no design of the front)
+        archive.add(nominal if in_bounds(nominal["design"], self.search.bounds) else {**nominal, key: None})
         archive.extend(corners)
         if self.method == "epsilon":
             search = self.epsilon_constraint(archive, nominal, corners)
@@ -303,8 +314,9 @@ class _Study:
         return rule
 
     def epsilon_constraint(self, archive: FrontArchive, nominal: dict, corners: list[dict]) -> dict:
-        """Today's method: one CMA-ES per travel limit, from the loosest down, each warm-started
-        at its neighbour's optimum; every evaluation goes into `archive`."""
+        """The ε-constraint method: one CMA-ES per travel limit, from the loosest down, each
+        warm-started at the archive's best design within its limit (found by the searches of
+        the looser limits, or a corner); every evaluation goes into `archive`."""
         key = self.search.criterion_key
         corner_travels = [c["travel"] for c in corners if c.get("travel") is not None]
         points = self.points
@@ -337,12 +349,14 @@ class _Study:
             if i in results:
                 continue
             limit = limits[i - 1]
+            best = archive.best_within(limit)
             if previous is None:
                 starts = [c for c in [nominal] + corners if c.get(key) is not None and c["travel"] <= limit]
                 x0 = min(starts, key=lambda c: c[key])["design"] if starts else self.parameters.design
                 sigma = SIGMA0
-            else:
-                x0, sigma = previous.design, WARM_SIGMA0
+            else:  # warm: the best design evaluated so far within this limit (the neighbour's
+                # search usually made it; measured: a corner can beat it, on another branch of the front)
+                x0, sigma = (best or {"design": previous.design})["design"], WARM_SIGMA0
             result = self.optimise_point(i, limit, x0, sigma, nominal, archive)
             archive.extend(result.records)
             results[i] = result

@@ -280,8 +280,10 @@ def run_study(parameters: Parameters, excitation: Excitation, out_dir, points: i
     figures = {}
     fc = plots.force_characteristics([parameters, best], figdir, labels=["conventional", "optimised"], bounds=bounds)
     figures["force_characteristics"], figures["design_variables"] = fc
-    figures["pareto_front"], figures["pareto"] = plots.pareto_figures(pareto, parameters, excitation, figdir,
-                                                                      timestep=timestep)
+    figures["pareto_front"], figures["pareto"], *hv_figure = plots.pareto_figures(pareto, parameters, excitation,
+                                                                                figdir, timestep=timestep)
+    if hv_figure:
+        figures["pareto_hypervolume"] = hv_figure[0]
     figures["comparison"] = plots.comparison_figure(conventional, optimised, figdir / "comparison.png")
     figures["lab"] = plots.lab_figure(labs, figdir / "lab_characteristics.png")
     figures["time_histories"] = plots.response_figures(optimised, figdir / "optimised", "png")[0]
@@ -329,6 +331,10 @@ def run_study(parameters: Parameters, excitation: Excitation, out_dir, points: i
                                 "removed_because": pt.get("removed_because")} for pt in pareto.get("dominated", [])],
                    "nominal": _nominal_in_study(nominal, out / "pareto"),
                    "evaluations": pareto.get("evaluations"),
+                   "method": pareto.get("method"),
+                   "front_size": len(pareto.get("front") or []),
+                   "hypervolume": {k: v for k, v in (pareto.get("hypervolume") or {}).items() if k != "attainment"}
+                   or None,
                    "folder": str(out / "pareto")},
         "settings": {"points": points, "budget": pareto.get("budget", budget), "seed": seed, "timestep": timestep,
                      "bounds": bounds.to_dict()},
