@@ -27,7 +27,8 @@ the median of several repetitions; times are wall-clock seconds (`time.perf_coun
   each pool's start-up, the time from creating the engine to the first result, in a fresh
   process that has imported seatrig but run nothing (as a command creates its engine):
   spawning and importing the workers against starting threads;
-- wall time of the default Pareto study (when `seatrig.optimisation.pareto_study` exists);
+- the default `seatrig pareto`: the whole command's wall time and its evaluations (median
+  of 3 seeds, each a fresh process);
 - time and peak resident memory of 60 s, 10 min and 1 h excitations, each in a fresh
   subprocess, so that linearity in duration is visible.
 
@@ -50,6 +51,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 from typing import Any, Callable
 
 import mujoco
@@ -60,14 +62,15 @@ from .errors import SeatrigError
 from .evaluation import ExcitationRef, evaluate_design, resolve_excitation
 from .excitation import Excitation, band_limited_noise, default_excitation, load_csv
 from .parameters import DESIGN_VARIABLES, DesignBounds, Parameters
-from .optimisation import pareto_study
 from .simulation import CHANNELS, DEFAULT_TIMESTEP_S, Stepper, simulate
 
 #: Targets of issue 6 on the 2-core reference machine.
 TARGET_STEP_RATIO = 1.6          # full simulation / bare mj_step loop, per step (never > 2)
 TARGET_REAL_TIME_FACTOR = 300.0  # simulated s per wall s on one core at the default step
 TARGET_SCALING = 0.9             # N workers >= 0.9 N x one worker
-TARGET_PARETO_S = 300.0          # default Pareto study (10 points) wall time
+TARGET_PARETO_S = 60.0           # the default `seatrig pareto`, whole command (issue 14), median of 3 seeds
+TARGET_PARETO_EVALUATIONS = 800  # ... with at most a third of the 2400 evaluations before issue 14
+PARETO_SEEDS = (0, 1, 2)
 TARGET_MEMORY_1H_MB = 2048.0     # a 1 h record at 1 kHz: "well under 2 GB"
 
 FULL_DURATIONS_S = (60.0, 600.0, 3600.0)
@@ -462,24 +465,32 @@ def _run_pool_start_child(pool: str, workers: int, quick: bool, timestep: float)
 
 # --- the default Pareto study -----------------------------------------------------------------
 
-def measure_pareto(quick: bool) -> dict:
-    """Wall time of the default `seatrig pareto` study: `optimisation.pareto_study` with its
-    defaults on the default excitation, on the CLI's default engine (`executors.local()`,
-    one worker per core), once (a study is minutes; this figure is a single run). Not run
-    in quick mode."""
+def measure_pareto(quick: bool, seeds=PARETO_SEEDS) -> dict:
+    """The default `seatrig pareto` (issue 14): the whole command, start-up and figures
+    included, in a fresh process per seed (`seatrig pareto --seed S --out TMP`), with its
+    evaluations and front's HV read from pareto_study.json; the median over `seeds`. Not run
+    in quick mode (each run is about a minute)."""
     if quick:
-        return {"status": "skipped (quick mode)", "wall_s": None}
-    excitation = default_excitation()
-    start = time.perf_counter()
-    with executors.local() as engine:
-        outcome = pareto_study(Parameters.nominal(), excitation, executor=engine)
-        engine_text = engine.description
-    wall = time.perf_counter() - start
-    points = getattr(outcome, "points", None)
-    settings = getattr(outcome, "settings", {}) or {}
-    return {"status": "measured", "wall_s": wall, "repeats": 1, "engine": engine_text,
-            "points_requested": settings.get("points"), "budget_per_point": settings.get("budget"),
-            "points_on_front": len(points) if points is not None else None}
+        return {"status": "skipped (quick mode)", "wall_s": None, "evaluations": None}
+    runs = []
+    for seed in seeds:
+        with tempfile.TemporaryDirectory() as tmp:
+            start = time.perf_counter()
+            done = subprocess.run([sys.executable, "-m", "seatrig.cli", "pareto", "--seed", str(seed), "--out", tmp],
+                                  capture_output=True, text=True)
+            wall = time.perf_counter() - start
+            if done.returncode != 0:
+                return {"status": f"failed: {done.stderr.strip().splitlines()[-1:]}", "wall_s": None,
+                        "evaluations": None}
+            study = json.loads((Path(tmp) / "pareto_study.json").read_text("utf-8"))
+        runs.append({"seed": seed, "wall_s": wall, "evaluations": study["evaluations"],
+                     "hypervolume": (study.get("hypervolume") or {}).get("value"), "method": study.get("method"),
+                     "points_on_front": len(study["points"])})
+    return {"status": "measured", "runs": runs, "repeats": len(runs),
+            "wall_s": statistics.median(r["wall_s"] for r in runs),
+            "evaluations": statistics.median(r["evaluations"] for r in runs),
+            "hypervolume": statistics.median(r["hypervolume"] for r in runs if r["hypervolume"] is not None),
+            "method": runs[0]["method"], "points_on_front": runs[0]["points_on_front"]}
 
 
 # --- time and memory over the excitation's duration -------------------------------------------
@@ -598,8 +609,11 @@ def check_targets(report: dict) -> dict:
                                     "met": step["real_time_factor"] >= TARGET_REAL_TIME_FACTOR},
         "scaling_ge_0.9N": {"value": through["efficiency"], "target": TARGET_SCALING,
                             "met": through["efficiency"] >= TARGET_SCALING},
-        "pareto_le_300s": {"value": pareto["wall_s"], "target": TARGET_PARETO_S,
-                           "met": None if pareto["wall_s"] is None else pareto["wall_s"] <= TARGET_PARETO_S},
+        "pareto_le_60s": {"value": pareto["wall_s"], "target": TARGET_PARETO_S,
+                          "met": None if pareto["wall_s"] is None else pareto["wall_s"] <= TARGET_PARETO_S},
+        "pareto_evaluations_le_800": {"value": pareto.get("evaluations"), "target": TARGET_PARETO_EVALUATIONS,
+                                      "met": None if pareto.get("evaluations") is None
+                                      else pareto["evaluations"] <= TARGET_PARETO_EVALUATIONS},
         "memory_1h_lt_2GB": {"value": one_hour, "target": TARGET_MEMORY_1H_MB,
                              "met": None if one_hour is None else one_hour < TARGET_MEMORY_1H_MB},
     }
@@ -662,9 +676,10 @@ def format_table(report: dict) -> str:
              f"{'engine start-up to first result, processes / threads':58s} "
              f"{pools['processes_startup_s']:>7.2f} / {pools['threads_startup_s']:.2f} s   (of which the cold first "
              f"evaluation {pools['first_evaluation_s']:.2f} s; default pool: {pools['default_pool']})",
-             (f"{'default Pareto study, wall (1 run)':58s} {pareto['wall_s']:>14.1f} s   <= {TARGET_PARETO_S:g} s  "
-              f"{_verdict(targets['pareto_le_300s']['met'])}\n{'  study':58s} {pareto['points_requested']} points x "
-              f"{pareto['budget_per_point']} evaluations on {pareto['engine']}, {pareto['points_on_front']} on the front")
+             (f"{'default seatrig pareto, whole command (median of 3 seeds)':58s} {pareto['wall_s']:>14.1f} s   "
+              f"<= {TARGET_PARETO_S:g} s  {_verdict(targets['pareto_le_60s']['met'])}\n"
+              f"{'  its evaluations (median)':58s} {pareto['evaluations']:>14.0f}     <= {TARGET_PARETO_EVALUATIONS}  "
+              f"{_verdict(targets['pareto_evaluations_le_800']['met'])}")
              if pareto["wall_s"] is not None else
              f"{'default Pareto study, wall':58s} {pareto['status']}",
              "",

@@ -65,9 +65,10 @@ def test_step_cost_times_the_full_simulation_against_bare_steps_of_its_own_model
     assert (cost["full_tfe"], cost["full_travel_m"]) == (float(result.tfe), float(result.travel))
 
 
-def _report(ratio=1.2, real_time=400.0, efficiency=0.95, pareto_s=None, longest_s=60.0, peak_mb=300.0):
+def _report(ratio=1.2, real_time=400.0, efficiency=0.95, pareto_s=None, longest_s=60.0, peak_mb=300.0,
+            evaluations=None):
     return {"step_cost": {"ratio": ratio, "real_time_factor": real_time},
-            "throughput": {"efficiency": efficiency}, "pareto": {"wall_s": pareto_s},
+            "throughput": {"efficiency": efficiency}, "pareto": {"wall_s": pareto_s, "evaluations": evaluations},
             "durations": [{"duration_s": 10.0, "peak_rss_mb": 250.0},
                           {"duration_s": longest_s, "peak_rss_mb": peak_mb}]}
 
@@ -80,9 +81,12 @@ def _report(ratio=1.2, real_time=400.0, efficiency=0.95, pareto_s=None, longest_
     ("real_time_factor_ge_300", _report(real_time=299.5), False),
     ("scaling_ge_0.9N", _report(efficiency=0.901), True),
     ("scaling_ge_0.9N", _report(efficiency=0.899), False),
-    ("pareto_le_300s", _report(pareto_s=299.0), True),
-    ("pareto_le_300s", _report(pareto_s=301.0), False),
-    ("pareto_le_300s", _report(pareto_s=None), None),
+    ("pareto_le_60s", _report(pareto_s=59.9), True),
+    ("pareto_le_60s", _report(pareto_s=60.1), False),
+    ("pareto_le_60s", _report(pareto_s=None), None),
+    ("pareto_evaluations_le_800", _report(evaluations=800), True),
+    ("pareto_evaluations_le_800", _report(evaluations=801), False),
+    ("pareto_evaluations_le_800", _report(evaluations=None), None),
     ("memory_1h_lt_2GB", _report(longest_s=3600.0, peak_mb=2047.0), True),
     ("memory_1h_lt_2GB", _report(longest_s=3600.0, peak_mb=2049.0), False),
     ("memory_1h_lt_2GB", _report(longest_s=600.0, peak_mb=100.0), None),  # no 1 h run: not measured
@@ -93,7 +97,8 @@ def test_target_verdicts_follow_the_measured_numbers(target, report, met):
     expected_value = {"step_ratio_le_1.6": report["step_cost"]["ratio"],
                       "real_time_factor_ge_300": report["step_cost"]["real_time_factor"],
                       "scaling_ge_0.9N": report["throughput"]["efficiency"],
-                      "pareto_le_300s": report["pareto"]["wall_s"],
+                      "pareto_le_60s": report["pareto"]["wall_s"],
+                      "pareto_evaluations_le_800": report["pareto"]["evaluations"],
                       "memory_1h_lt_2GB": report["durations"][-1]["peak_rss_mb"] if met is not None else None}[target]
     assert verdict["value"] == expected_value
 
