@@ -105,6 +105,15 @@ def test_pool_option_is_refused_in_one_line_off_the_local_workers(options, words
         assert "process" in engine.description
 
 
+@pytest.mark.parametrize("command", [["optimize", "--travel-limit", "0.01"], ["pareto"]])
+def test_a_refused_pool_option_writes_nothing(command, tmp_path, capsys):
+    from seatrig.cli import main
+    out = tmp_path / "never"
+    assert main([*command, "--pool", "threads", "--dask-local", "1", "--out", str(out)]) == 2
+    assert "--pool threads applies to local workers only" in capsys.readouterr().err
+    assert not out.exists()
+
+
 def test_unreachable_scheduler_is_a_quick_one_line_error():
     start = time.monotonic()
     with pytest.raises(SeatrigError, match="cannot reach the Dask scheduler"):

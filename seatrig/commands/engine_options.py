@@ -32,13 +32,19 @@ def add_engine_options(parser: argparse.ArgumentParser) -> None:
                              "threads start at once and share the excitation; see README Performance)")
 
 
-def engine_from(args):
-    """The `seatrig.executors.Engine` the engine options name (the caller shuts it down)."""
-    from .. import executors
+def check_engine_options(args) -> None:
+    """SeatrigError for engine options that do not go together (before anything is written)."""
     pool = getattr(args, "pool", None)
     if pool is not None and (args.scheduler or args.dask_local):
         raise SeatrigError(f"--pool {pool} applies to local workers only: not with "
                            f"{'--scheduler' if args.scheduler else '--dask-local'}")
+
+
+def engine_from(args):
+    """The `seatrig.executors.Engine` the engine options name (the caller shuts it down)."""
+    from .. import executors
+    check_engine_options(args)
+    pool = getattr(args, "pool", None)
     if args.scheduler:
         return executors.dask(args.scheduler)
     if args.dask_local:

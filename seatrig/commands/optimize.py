@@ -19,7 +19,7 @@ if TYPE_CHECKING:  # (imported when used: `seatrig --help` stays quick)
     from ..optimisation import SearchSettings
 from .common import (add_model_options, check_timestep, excitation_from, finite_float, parameters_from,
                      positive_int, whole_number)
-from .engine_options import add_engine_options, engine_from
+from .engine_options import add_engine_options, check_engine_options, engine_from
 from .stopping import engine_stopping_cleanly, interrupted, stopping_cleanly
 
 
@@ -159,6 +159,7 @@ def _search_inputs(args) -> _SearchInputs:
     search = SearchSettings(bounds=bounds, budget=budget, seed=args.seed, timestep=args.timestep,
                             criterion=args.criterion)
     from .. import files
+    check_engine_options(args)  # refused before the output folder is made
     files.ensure_writable_folder(args.out)
     if not args.cases:
         return _SearchInputs(parameters, excitation_from(args), search)
