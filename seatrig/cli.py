@@ -89,7 +89,15 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     with library_messages(args.verbose):
-        return _run(args)
+        status = _run(args)
+    if argv is None:
+        # The process's own command has finished: a Ctrl-C now has nothing left to stop, and
+        # one arriving while the interpreter shuts down (its SIGINT handler back at the
+        # default) would end the process by the signal (status -2) instead of `status`.
+        # (A caller passing argv, a test or a script, keeps its own handler.)
+        from .optimisation.interrupts import ignore_further_interrupts
+        ignore_further_interrupts()
+    return status
 
 
 def _run(args) -> int:

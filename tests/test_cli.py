@@ -115,3 +115,21 @@ def test_parameters_marks_each_design_variable_once():
     for name in ("d_s", "d_o", "l_o", "delta_f"):
         assert lines[name].count("(design variable)") == 1, lines[name]
     assert "(design variable)" not in lines["m1"]
+
+
+def test_a_finished_command_ignores_a_late_ctrl_c_only_when_it_is_the_process_s_own(tmp_path):
+    """After the command line's own command (argv from sys.argv) has finished, SIGINT is
+    ignored for the interpreter's shutdown (where a Ctrl-C would kill it with -2 instead of
+    its status); main(argv) called by a script or test leaves the caller's handler alone."""
+    import subprocess
+    import sys
+    code = ("import signal, sys\n"
+            "from seatrig.cli import main\n"
+            "before = signal.getsignal(signal.SIGINT)\n"
+            "assert main(['parameters']) == 0 and signal.getsignal(signal.SIGINT) is before\n"
+            "sys.argv = ['seatrig', 'parameters']\n"
+            "status = main()\n"
+            "print('ignored' if signal.getsignal(signal.SIGINT) == signal.SIG_IGN else 'armed', status)\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "ignored 0"
