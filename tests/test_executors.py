@@ -336,6 +336,16 @@ def test_dask_local_cluster_gives_the_local_answer(short, serial_answer, dask_en
     assert on_dask.to_dict() == serial_answer.to_dict()
 
 
+def test_both_pareto_methods_give_the_serial_front_on_dask(short, dask_engine):
+    from seatrig.optimisation import pareto_study
+    for method, budget in (("epsilon", 8), ("comocma", 27)):
+        kw = dict(points=2, budget=budget, seed=2, method=method, fill=8)
+        serial = pareto_study(PARAMS, short, **kw).to_dict()
+        on_dask = pareto_study(PARAMS, short, executor=dask_engine, **kw).to_dict()
+        assert on_dask["front"] == serial["front"] and on_dask["hypervolume"] == serial["hypervolume"]
+        assert [p["design"] for p in on_dask["points"]] == [p["design"] for p in serial["points"]]
+
+
 def test_dask_scatters_a_recorded_excitation_once_and_gives_the_serial_answer(
         recorded, recorded_serial_answer, dask_engine, monkeypatch):
     import distributed

@@ -16,18 +16,21 @@ box, with the two criteria (travel, the study's criterion) scaled by the search 
   the number of workers. A resume replays the loop from the start with every journaled
   evaluation reused (no simulation), which restores the search exactly: the journal is the
   checkpoint.
-- Stopping: the study's HV rule (`stopping.HypervolumeStopping`) over the whole run, the
-  evaluation budget, or all kernels stopped (pycma's rules).
+- Stopping: the study's HV rule (`stopping.HypervolumeStopping`) over the whole run, with
+  its window widened to two rounds of every kernel, the evaluation budget, or all kernels
+  stopped (pycma's rules).
 """
 
 from __future__ import annotations
 
-import contextlib
 from typing import Callable
+
+import dataclasses
 
 import numpy as np
 
 from .batch import BatchEvaluator
+from .checkpoint import random_state
 from .front import FrontArchive, is_feasible
 from .journal import journal_key
 from .objective import from_unit
@@ -55,17 +58,6 @@ def search_box(nominal: dict, corners: list[dict], key: str, travel_hi: float | 
     return float(travel), float(max(r[key] for r in simulated))
 
 
-@contextlib.contextmanager
-def _own_random_state(state: dict):
-    outer = np.random.get_state()
-    np.random.set_state(state["np_random"])
-    try:
-        yield
-    finally:
-        state["np_random"] = np.random.get_state()
-        np.random.set_state(outer)
-
-
 def comocma_search(evaluator: BatchEvaluator, archive: FrontArchive, search: SearchSettings, x_start,
                    box: tuple[float, float], stopping: HypervolumeStopping,
                    reference: Callable[[], tuple[float, float] | None],
@@ -77,11 +69,15 @@ def comocma_search(evaluator: BatchEvaluator, archive: FrontArchive, search: Sea
     import comocma
     key = search.criterion_key
     state = {"np_random": np.random.RandomState(search.seed).get_state()}
-    with _own_random_state(state):
+    with random_state(state):
         solvers = comocma.get_cmas(kernels * [list(map(float, x_start))], SIGMA0,
                                    {"bounds": [0.0, 1.0], "popsize": search.popsize, "seed": search.seed + 1,
                                     "verbose": -9, "verb_log": 0, "verb_disp": 0, "tolx": 1e-4})
         moes = comocma.Sofomore(solvers, [1.0, 1.0], {"verb_log": 0, "verb_disp": 0, "archive": False})
+    # COMO-CMA-ES moves one kernel per iteration: the front can rest for a few iterations while
+    # the kernels spread (measured: a 24-evaluation window stopped it after 54-216 evaluations
+    # at 87.5 % of the best-known HV), so the rule looks back over two rounds of every kernel.
+    stopping = dataclasses.replace(stopping, window=max(stopping.window, 2 * kernels * (search.popsize + 1)))
     since, seen, iterations, stop = len(archive), {}, 0, None
     travel_box, value_box = box
     while True:
@@ -91,7 +87,7 @@ def comocma_search(evaluator: BatchEvaluator, archive: FrontArchive, search: Sea
         stop = stopping.reason(archive.sequence, reference(), since)
         if stop:
             break
-        with _own_random_state(state):
+        with random_state(state):
             X = moes.ask(1)
         keys = [journal_key("comocma", None, x) for x in X]
         new = list(dict.fromkeys(k for k in keys if k not in seen))
@@ -107,7 +103,7 @@ def comocma_search(evaluator: BatchEvaluator, archive: FrontArchive, search: Sea
         for k in keys:
             r = seen[k]
             F.append([r["travel"] / travel_box, r[key] / value_box] if is_feasible(r, key) else list(FAILED_POINT))
-        with _own_random_state(state):
+        with random_state(state):
             moes.tell(X, F)
         iterations += 1
         if progress is not None:
@@ -117,5 +113,5 @@ def comocma_search(evaluator: BatchEvaluator, archive: FrontArchive, search: Sea
                       "best_feasible_tfe": best if key == "tfe" else None, "criterion": search.criterion,
                       "best_feasible_value": best, "point": None, "travel_limit": None})
     return {"evaluations": len(archive) - since, "iterations": iterations, "stop": stop,
-            "records": list(seen.values()), "kernels": kernels}
+            "records": list(seen.values()), "kernels": kernels, "hv_window": stopping.window}
 

@@ -309,8 +309,9 @@ class _Study:
 
         def rule(records: list[dict]) -> str | None:
             sequence = before + [(r["travel"], r[key]) if is_feasible(r, key) else None for r in records]
-            return self.stopping.reason(sequence, self.reference(sequence), len(before))
-        rule.settings = self.stopping.to_dict()
+            reason = self.stopping.reason(sequence, self.reference(sequence), len(before))
+            return reason and self.stopping.limit_also_settled(records, key, reason)
+        rule.settings = {**self.stopping.to_dict(), "per_limit": "also the limit's own best"}
         return rule
 
     def epsilon_constraint(self, archive: FrontArchive, nominal: dict, corners: list[dict]) -> dict:
@@ -400,7 +401,8 @@ class _Study:
         limits[-1] = hi
         return {"lo": lo, "hi": hi, "limits": limits, "range_source": range_source, "records": outcome["records"],
                 "summary": {"method": "comocma", "kernels": outcome["kernels"], "iterations": outcome["iterations"],
-                            "evaluations": outcome["evaluations"], "stop": outcome["stop"]}}
+                            "evaluations": outcome["evaluations"], "stop": outcome["stop"],
+                            "hv_window": outcome["hv_window"]}}
 
     def named_points(self, archive: FrontArchive, limits: list[float], nominal: dict, per_point: dict) -> list[dict]:
         """One result dict per travel limit: the archive's best design within it, simulated once

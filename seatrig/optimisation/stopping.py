@@ -3,8 +3,9 @@
 A search stops when the front has stopped growing: over its last `window` evaluations the
 study archive's hypervolume (`front`) grew by no more than `fraction` of its present value
 (both HVs taken with the present reference point). Each of the ε-constraint method's
-per-limit searches applies it to its own evaluations (plus its `budget` cap); the
-multi-objective search applies it to the whole run. The rule is part of the settings a
+per-limit searches applies it to its own evaluations, and stops only when its own best
+design within the limit has settled by the same measure too (`limit_also_settled`), or at
+its `budget`; the multi-objective search and the gap filling apply it to their whole run. The rule is part of the settings a
 resume must match.
 """
 
@@ -56,6 +57,18 @@ class HypervolumeStopping:
             return (f"hypervolume grew by {100 * (now - before) / now:.3g} % over the last {self.window} "
                     f"evaluations (rule: at most {100 * self.fraction:g} %)")
         return None
+
+    def limit_also_settled(self, records: list[dict], key: str, reason: str) -> str | None:
+        """For one travel limit's search (records with `feasible` for its limit): `reason`
+        with a note when the limit's own best feasible `key` also improved by at most
+        `fraction` (relative) over the last `window` evaluations, else None (go on). The
+        front's HV alone would stop a stiff limit early: its part of the HV is small (TFE near
+        the nominal's), so its optimum would be left unconverged."""
+        values = [r[key] if r.get("feasible") and r.get(key) is not None else math.inf for r in records]
+        now, before = min(values, default=math.inf), min(values[:len(values) - self.window], default=math.inf)
+        if not (math.isfinite(now) and math.isfinite(before)) or before - now > self.fraction * now:
+            return None  # (no design within the limit yet, or the first came inside the window)
+        return f"{reason}; this limit's best improved by {100 * (before - now) / now:.3g} %"
 
     def to_dict(self) -> dict:
         return {"rule": "hypervolume", "fraction": self.fraction, "window": self.window}
