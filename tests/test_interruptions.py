@@ -234,8 +234,8 @@ def test_pareto_stopped_and_killed_at_random_moments_ends_with_the_uninterrupted
     keys, reference_keys = journal_keys(out), journal_keys(ref)
     study = json.loads((ref / "pareto_study.json").read_text())
     named = {tuple(p["design"].values()) for p in study["points"] + study["dominated"]}
-    searched = sum(study["search"]["evaluations_per_point"].values())
-    # nominal, corners, every search's candidates, the final re-simulation of each named design
+    searched = sum(study["search"]["evaluations_per_point"].values()) + study["search"]["gap_filling"]["evaluations"]
+    # nominal, corners, every search's candidates and the gap filling, the final re-simulation of each named design
     assert len(keys) == len(reference_keys) == 1 + 16 + searched + len(named)
     assert collections.Counter(keys) == collections.Counter(reference_keys)
 
@@ -303,9 +303,9 @@ def test_pareto_ctrl_c_in_the_corners_and_in_a_point_repeats_nothing(short, tmp_
     rest = Counting()
     again = pareto_study(PARAMS, short, evaluate=rest, out_dir=tmp_path / "b", resume=True, **kw)
     d = full.to_dict()
-    searched = sum(d["search"]["evaluations_per_point"].values())
+    searched = sum(d["search"]["evaluations_per_point"].values()) + d["search"]["gap_filling"]["evaluations"]
     named = {tuple(p["design"].values()) for p in d["points"] + d["dominated"]}
-    # nominal, corners, the searches' candidates, one final re-simulation per named design
+    # nominal, corners, the searches' candidates and the gap filling, one final re-simulation per named design
     assert total + rest.finished == full_count.finished == 1 + 16 + searched + len(named)
     assert without_reuse(again.points) == without_reuse(full.points)
     assert again.to_dict()["front"] == d["front"] and again.to_dict()["hypervolume"] == d["hypervolume"]

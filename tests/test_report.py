@@ -244,7 +244,8 @@ def test_the_page_is_self_contained_and_records_how_to_rerun(report_run):
         embedded.append(base64.b64decode(payload))
     # every figure file is on the page (the front alone is panel (a) of the Pareto figure)
     figures = {key: (out / path).read_bytes() for key, path in data["figures"].items() if key != "pareto_front"}
-    assert sorted(embedded) == sorted(figures.values()) and len(embedded) == 6
+    assert sorted(embedded) == sorted(figures.values()) and len(embedded) == 7
+    assert "pareto_hypervolume" in data["figures"]  # the front's HV after n evaluations
     assert all(image[:8] == b"\x89PNG\r\n\x1a\n" for image in embedded)
     assert not re.search(r'(src|href)="(?!data:)', html), "the page refers to an outside file"
     for word in ("mujoco", "numpy", "matplotlib", "cma"):
@@ -317,14 +318,17 @@ def test_a_failed_nominal_evaluation_is_said_not_formatted(tmp_path, monkeypatch
     still comes out and says what failed (it used to format None and crash)."""
     from seatrig import evaluation
     nominal = Parameters.nominal().design
-    real = evaluation.simulate
 
-    def failing_nominal(parameters, excitation, timestep):
-        if parameters.design == nominal and parameters.m2 == Parameters.nominal().m2:
-            raise SimulationDiverged("simulation diverged at t = 0.123 s: stand-in fault")
-        return real(parameters, excitation, timestep)
+    def failing_nominal(real):
+        def simulate(parameters, excitation, timestep):
+            if parameters.design == nominal and parameters.m2 == Parameters.nominal().m2:
+                raise SimulationDiverged("simulation diverged at t = 0.123 s: stand-in fault")
+            return real(parameters, excitation, timestep)
+        return simulate
 
-    monkeypatch.setattr(evaluation, "simulate", failing_nominal)
+    # both ways an evaluation simulates: in full (the designs written out) and criteria only
+    monkeypatch.setattr(evaluation, "simulate", failing_nominal(evaluation.simulate))
+    monkeypatch.setattr(evaluation, "simulate_criteria", failing_nominal(evaluation.simulate_criteria))
     data = report.build_report(Parameters.nominal(), ex.band_limited_noise(duration=5.0), tmp_path / "r", points=2,
                                budget=8, tolerance_samples=2)
     html = (tmp_path / "r" / "report.html").read_text()
