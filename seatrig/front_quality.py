@@ -184,13 +184,15 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
         report["excitations"][name] = {"excitation": excitation.describe(), "reference_point": list(ref),
                                        "best_known_hypervolume": best_hv,
                                        "best_known_from": [c.name for c in references],
-                                       "union_of_every_run_hypervolume": union_hv, "best_known_front_size": _front_size(every),
+                                       "union_of_every_run_hypervolume": union_hv,
+                                       "best_known_front_size": _front_size(every),
                                        "runs": rows, "summary": summary}
         say(f"{name}: best-known HV {best_hv:.6g} (reference travel {ref[0] * 1e3:.3f} mm, TFE {ref[1]:.4f}); "
             f"the union of every run's evaluations: {100 * union_hv / best_hv:.2f} % of it")
         for k, v in summary.items():
             say(f"  {k:34s} evaluations {v['median_evaluations']:6.0f}  wall {v['median_wall_s']:6.1f} s  "
-                f"HV {100 * v['median_hv_fraction']:6.2f} %  (at 800 evaluations {100 * v['median_hv_fraction_at_800']:6.2f} %)"
+                f"HV {100 * v['median_hv_fraction']:6.2f} %  "
+                f"(at 800 evaluations {100 * v['median_hv_fraction_at_800']:6.2f} %)"
                 f"  worst limit +{v['median_worst_limit_excess_percent'] or 0:.2f} % TFE")
     files.write_json(out / "front_quality.json", report)
     from . import plots

@@ -96,7 +96,8 @@ def comocma_search(evaluator: BatchEvaluator, archive: FrontArchive, search: Sea
             break
         designs = {k: from_unit(x, search.bounds) for k, x in zip(keys, X)}
         for k, record in zip(new, evaluator([designs[k] for k in new], new)):
-            record.update(method="comocma", iteration=iterations + 1, x=[float(v) for v in np.asarray(X[keys.index(k)])])
+            x = np.asarray(X[keys.index(k)])
+            record.update(method="comocma", iteration=iterations + 1, x=[float(v) for v in x])
             seen[k] = record
             archive.add(record)
         F = []

@@ -5,9 +5,9 @@ ratio) against travel, measured by its hypervolume, and its best design at each 
 `METHODS`: "epsilon", `cmaes.optimize` for `points` travel limits spread over the useful
 range (from the stiffest corner to the unconstrained optimum's travel, or a range the user
 gives), from the loosest limit down, each warm-started with a smaller step at the archive's
-best design within its limit; or "comocma", one COMO-CMA-ES search (`comocma_front`). Every evaluation goes
-into one non-dominated archive (`front.FrontArchive`); the gap filling (`gap_filling`)
-comes last; each search stops by the HV rule (`stopping`) or its budget. The named point of
+best design within its limit; or "comocma", one COMO-CMA-ES search (`comocma_front`).
+Every evaluation goes into one non-dominated archive (`front.FrontArchive`); the gap
+filling (`gap_filling`) comes last; each search stops by the HV rule (`stopping`) or its budget. The named point of
 each limit is the archive's best design within it, simulated again in full.
 
 Files in `out_dir`: study.json (the study's checkpoint: settings, nominal and corner
@@ -161,7 +161,8 @@ def study_settings(parameters: Parameters, excitation: Excitation, points: int, 
     """Everything that decides the study's answer, as study.json and its journal record it."""
     stopping = stopping if stopping is not None else HypervolumeStopping()
     return {"method": method, "stopping": stopping.to_dict(), "fill": fill, "points": points,
-            "travel_range": list(travel_range) if travel_range else None, "bounds": search.bounds.to_dict(), "budget": search.budget, "seed": search.seed,
+            "travel_range": list(travel_range) if travel_range else None, "bounds": search.bounds.to_dict(),
+            "budget": search.budget, "seed": search.seed,
             "penalty": search.penalty, "timestep": float(search.timestep), "parameters": parameters.to_dict(),
             "excitation": excitation.fingerprint, "cases": getattr(evaluate, "fingerprint", None),
             "criterion": search.criterion, "seatrig": __version__}

@@ -5,8 +5,8 @@ study archive's hypervolume (`front`) grew by no more than `fraction` of its pre
 (both HVs taken with the present reference point). Each of the ε-constraint method's
 per-limit searches applies it to its own evaluations, and stops only when its own best
 design within the limit has settled by the same measure too (`limit_also_settled`), or at
-its `budget`; the multi-objective search and the gap filling apply it to their whole run. The rule is part of the settings a
-resume must match.
+its `budget`; the multi-objective search and the gap filling apply it to their whole run.
+The rule is part of the settings a resume must match.
 """
 
 from __future__ import annotations
