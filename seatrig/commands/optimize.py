@@ -43,7 +43,8 @@ def register(sub) -> None:
                        description="Find the front of TFE (or the VDV ratio) against travel and name its best "
                                    "design at U travel limits spread between the stiffest and the softest useful "
                                    "designs. --method epsilon (default): one CMA-ES per limit, each warm-started "
-                                   "from its neighbour; --method comocma: one multi-objective COMO-CMA-ES search. "
+                                   "at the best design found so far within its limit; --method comocma: one "
+                                   "multi-objective COMO-CMA-ES search. "
                                    "Every evaluation goes into one non-dominated archive, measured by its "
                                    "hypervolume; searches stop when that stops growing. Writes DIR/pareto.json, "
                                    "DIR/pareto.csv, DIR/front.csv, DIR/evaluations.csv and figures.")
