@@ -38,16 +38,15 @@ worker still runs one thread (`--nthreads 1`): the measured figures are in the R
 from __future__ import annotations
 
 import concurrent.futures
-import contextlib
 import hashlib
 import multiprocessing
 import os
 import signal
 import sys
-import threading
 from pathlib import Path
 
 from .errors import SeatrigError
+from .sigint import sigint_held
 
 #: Seconds to wait for a Dask scheduler to answer before giving up.
 CONNECT_TIMEOUT_S = 5.0
@@ -136,38 +135,6 @@ def _report_ready() -> int:
     """The first task of each local worker: wait until every worker of the pool has started."""
     _READY.wait(timeout=WORKER_START_S)
     return os.getpid()
-
-
-@contextlib.contextmanager
-def _sigint_blocked():
-    """Ctrl-C held off while worker processes are spawned, raised when the block ends.
-
-    SIGINT is blocked in this thread, and a worker spawned meanwhile inherits the mask
-    through fork and exec; and since the kernel may hand the signal to another thread of
-    this process, whose Python handler would still raise KeyboardInterrupt here halfway
-    through a spawn, the main thread's handler only records it until the end."""
-    main = threading.current_thread() is threading.main_thread()
-    pending: list[int] = []
-    previous = None
-    if main:
-        try:
-            previous = signal.signal(signal.SIGINT, lambda signum, frame: pending.append(signum))
-        except (ValueError, TypeError):  # not the main interpreter, or a handler Python cannot restore
-            main = False
-    masked = hasattr(signal, "pthread_sigmask")
-    before = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if masked else None
-    try:
-        yield
-    finally:
-        if masked:
-            signal.pthread_sigmask(signal.SIG_SETMASK, before)
-        if main:  # (a handler installed outside Python, reported as None, becomes Python's default)
-            signal.signal(signal.SIGINT, previous if previous is not None else signal.default_int_handler)
-            if pending:
-                if callable(previous):
-                    previous(signal.SIGINT, None)
-                elif previous != signal.SIG_IGN:
-                    raise KeyboardInterrupt
 
 
 def _start_method() -> str:
@@ -316,7 +283,7 @@ class _LocalPool(concurrent.futures.Executor):
             max_workers=self.workers, mp_context=context, initializer=_start_worker,
             initargs=(dict(self._shared), ready))
         try:  # a Ctrl-C held during the spawns is raised as the block ends: inside this try
-            with _sigint_blocked():  # no worker is idle yet, so each of these submits spawns one
+            with sigint_held(block_thread=True):  # no worker is idle yet: each of these submits spawns one
                 waits = [pool.submit(_report_ready) for _ in range(self.workers)]
             ready.wait(timeout=WORKER_START_S)
             for wait in waits:

@@ -425,3 +425,20 @@ def test_sigints_after_the_resume_hint_cannot_change_the_exit_status(short_csv, 
     assert process.returncode == 130, (process.returncode, sent, stderr)
     check_attempts([(signal.SIGINT, process.returncode, stderr)])
     assert "Traceback" not in stderr and "Exception ignored" not in stderr, stderr
+
+
+@pytest.mark.parametrize("block_thread", [False, True])
+def test_a_sigint_inside_a_held_block_is_raised_at_its_end(block_thread):
+    """`sigint_held` (behind interrupts_deferred and the pool's start-up): the block runs to its
+    end, then the Ctrl-C is a KeyboardInterrupt; the handler and the thread's mask are put back."""
+    from seatrig.sigint import sigint_held
+    handler, mask = signal.getsignal(signal.SIGINT), signal.pthread_sigmask(signal.SIG_BLOCK, set())
+    finished = False
+    with pytest.raises(KeyboardInterrupt):
+        with sigint_held(block_thread=block_thread):
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(1000):  # bytecode boundaries, where Python runs its signal handlers
+                pass
+            finished = True
+    assert finished
+    assert signal.getsignal(signal.SIGINT) is handler and signal.pthread_sigmask(signal.SIG_BLOCK, set()) == mask

@@ -15,6 +15,8 @@ import signal
 import threading
 from pathlib import Path
 
+from ..sigint import sigint_held
+
 
 class OptimisationInterrupted(KeyboardInterrupt):
     """Ctrl-C during a run: the last complete generation is checkpointed in `folder` and every
@@ -28,29 +30,11 @@ class OptimisationInterrupted(KeyboardInterrupt):
         super().__init__(f"interrupted{after}; state {where}")
 
 
-@contextlib.contextmanager
 def interrupts_deferred():
     """Hold a Ctrl-C (SIGINT) that arrives inside the block until its end, so that a file
-    append and the bookkeeping that goes with it are never cut in two. Only the main thread
-    receives KeyboardInterrupt, so elsewhere (an executor's callback thread) this does nothing."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    pending: list[int] = []
-    try:
-        previous = signal.signal(signal.SIGINT, lambda signum, frame: pending.append(signum))
-    except (ValueError, TypeError):  # not the main interpreter, or a handler Python cannot restore
-        yield
-        return
-    try:
-        yield
-    finally:  # (a handler installed outside Python, reported as None, becomes Python's default)
-        signal.signal(signal.SIGINT, previous if previous is not None else signal.default_int_handler)
-        if pending:
-            if callable(previous):
-                previous(signal.SIGINT, None)
-            elif previous != signal.SIG_IGN:
-                raise KeyboardInterrupt
+    append and the bookkeeping that goes with it are never cut in two (`sigint.sigint_held`;
+    in a thread other than the main one it does nothing)."""
+    return sigint_held()
 
 
 @contextlib.contextmanager
