@@ -111,6 +111,14 @@ def test_hv_stopping_rule():
     assert rule.reason(stalled, reference, since=9) is None  # this search has made only 3 evaluations
     assert HypervolumeStopping(fraction=0.0).reason(stalled, reference, 0) is None  # off
     assert rule.reason(stalled, None, 0) is None  # no reference point (the nominal design failed)
+    # a limit's search stops only once its own best within the limit has settled as well
+    settled = [{"feasible": True, "tfe": 0.9}] * 4 + [{"feasible": True, "tfe": 0.8995}] * 4
+    still_gaining = [{"feasible": True, "tfe": 0.9}] * 4 + [{"feasible": True, "tfe": 0.85}] * 4
+    first_within_late = [{"feasible": False, "tfe": 0.7}] * 4 + [{"feasible": True, "tfe": 0.9}] * 4
+    assert "this limit's best improved by 0.0556 %" in rule.limit_also_settled(settled, "tfe", "HV rested")
+    assert rule.limit_also_settled(still_gaining, "tfe", "HV rested") is None
+    assert rule.limit_also_settled(first_within_late, "tfe", "HV rested") is None
+    assert rule.limit_also_settled([{"feasible": False, "tfe": 0.7}] * 8, "tfe", "HV rested") is None
     for bad in ({"fraction": 1.0}, {"fraction": -0.1}, {"window": 0}, {"fraction": float("nan")}):
         with pytest.raises(Exception, match="not allowed"):
             HypervolumeStopping(**bad)

@@ -72,8 +72,7 @@ class FrontArchive:
     def __init__(self, key: str = "tfe"):
         self.key = key
         self.sequence: list[tuple[float, float] | None] = []
-        self._front = _sorted_list([])
-        self._records: dict[tuple[float, float], dict] = {}
+        self._front = _sorted_list([])  # each kept pair carries its record as moarchiving's `info`
 
     def __len__(self) -> int:
         """The number of evaluations added (failed ones included)."""
@@ -87,12 +86,7 @@ class FrontArchive:
             return False
         pair = (float(record["travel"]), float(record[self.key]))
         self.sequence.append(pair)
-        if self._front.add(list(pair)) is None:
-            return False
-        kept = {tuple(p) for p in self._front}
-        self._records = {p: r for p, r in self._records.items() if p in kept}
-        self._records[pair] = record
-        return True
+        return self._front.add(list(pair), info=record) is not None
 
     def extend(self, records: Iterable[dict]) -> None:
         for record in records:
@@ -101,7 +95,7 @@ class FrontArchive:
     @property
     def front(self) -> list[dict]:
         """The non-dominated feasible records, by increasing travel (so decreasing criterion)."""
-        return [self._records[tuple(p)] for p in self._front]
+        return list(self._front.infos)
 
     def best_within(self, travel_limit: float | None) -> dict | None:
         """The record of lowest criterion whose travel is at most `travel_limit` m (None: any
@@ -125,7 +119,3 @@ class FrontArchive:
             if n % step == 0 or n == len(self.sequence):
                 curve.append((n, float(running.hypervolume)))
         return curve
-
-    def hypervolume_after(self, evaluations: int, reference: tuple[float, float]) -> float:
-        """HV of the front of the first `evaluations` evaluations."""
-        return hypervolume([p for p in self.sequence[:evaluations] if p is not None], reference)
