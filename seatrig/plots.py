@@ -455,7 +455,7 @@ def pareto_figures(pareto: dict, parameters: Parameters, excitation, folder, fmt
         if nominal and nominal.get(key) is not None:  # a failed nominal evaluation has nothing to draw
             ax.plot([nominal["travel"] * 1e3], [nominal[key]], "s", color="C3", ms=8, label="nominal (conventional)")
         ax.set(xlabel="suspension travel s_tx (mm)", ylabel=f"{name} (-)", title="(a) Pareto front")
-        ax.legend(loc="lower left")  # the front falls from upper left to lower right
+        ax.legend(loc="lower left", fontsize="small")  # the front falls from upper left to lower right
 
     fig, ax = _figure()
     front(ax)
