@@ -3,7 +3,8 @@
 User errors (`SeatrigError`) print one line on stderr and exit with status 2; a diverged
 simulation exits with status 3; Ctrl-C exits with status 130. Warnings of the libraries
 underneath (Python warnings of numpy, scipy..., MuJoCo's own) are kept from the user and
-shown, as log lines on stderr, only with `seatrig --verbose`. Sub-commands live in their
+shown, as log lines on stderr, only with `seatrig --verbose`; `seatrig --quiet` silences the
+long commands' progress (`seatrig.progress`). Sub-commands live in their
 own modules and register themselves through `COMMANDS`.
 """
 
@@ -39,6 +40,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", action="store_true",
                         help="also show the warnings of the libraries seatrig uses (numpy, scipy, MuJoCo...) "
                              "on stderr; without it only seatrig's own messages are shown")
+    from .commands.common import QUIET_HELP
+    parser.add_argument("-q", "--quiet", action="store_true", help=QUIET_HELP + "; also after the command name")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
         importlib.import_module(name).register(sub)

@@ -46,31 +46,40 @@ def parse_tolerance(text: str, parameters: Parameters) -> tuple[str, float]:
 
 
 def _evaluate_all(parameter_sets: list[Parameters], excitation: Excitation, executor, evaluate,
-                  timestep: float) -> list[tuple]:
+                  timestep: float, progress: Callable[[int, int], None] | None = None) -> list[tuple]:
     """(TFE, travel in m) of each parameter set simulated with `timestep` (s); (None, None)
-    where the simulation failed."""
+    where the simulation failed. `progress(done, total)` after each one (in order)."""
+    n = len(parameter_sets)
+    tell = progress or (lambda done, total: None)
     if evaluate is not None:
-        return [evaluate(p) for p in parameter_sets]
+        values = []
+        for p in parameter_sets:
+            values.append(evaluate(p))
+            tell(len(values), n)
+        return values
     from .evaluation import evaluate_design
     from .executors import share
     shared = share(executor, excitation)
-    designs = [p.design for p in parameter_sets]
     if executor is None:
-        records = [evaluate_design(p, shared, d, timestep) for p, d in zip(parameter_sets, designs)]
+        tasks = (lambda p=p: evaluate_design(p, shared, p.design, timestep) for p in parameter_sets)
     else:
-        n = len(designs)
-        records = list(executor.map(evaluate_design, parameter_sets, [shared] * n, designs, [timestep] * n))
+        futures = [executor.submit(evaluate_design, p, shared, p.design, timestep) for p in parameter_sets]
+        tasks = (f.result for f in futures)
+    records = []
+    for task in tasks:
+        records.append(task())
+        tell(len(records), n)
     return [(r["tfe"], r["travel"]) if r["tfe"] is not None else (None, None) for r in records]
 
 
 def sensitivities(parameters: Parameters, excitation: Excitation, bounds: DesignBounds | None = None,
                   relative_step: float = DEFAULT_RELATIVE_STEP, executor=None,
                   evaluate: Callable[[Parameters], tuple] | None = None,
-                  timestep: float = DEFAULT_TIMESTEP_S) -> dict:
+                  timestep: float = DEFAULT_TIMESTEP_S, progress: Callable[[int, int], None] | None = None) -> dict:
     """d TFE / d x and d travel / d x (per SI unit of x) and elasticities (x/f df/dx) of
     each design variable at `parameters`' design, with uncertainties (the change of the
     estimate when the step is halved). At a bound the stencil is cut there (one-sided).
-    Simulated with `timestep` (s)."""
+    Simulated with `timestep` (s); `progress(done, total)` after each simulation."""
     bounds = bounds or DesignBounds()
     if not (0 < relative_step <= 0.25):
         raise SeatrigError(f"relative step {relative_step!r} must be in (0, 0.25]")
@@ -86,7 +95,7 @@ def sensitivities(parameters: Parameters, excitation: Excitation, bounds: Design
                 except SeatrigError as exc:
                     raise SeatrigError(f"sensitivity step for {name} leaves the allowed range: {exc}") from None
             points[(name, scale)] = (hi, lo, len(sets) - 2)
-    values = _evaluate_all(sets, excitation, executor, evaluate, timestep)
+    values = _evaluate_all(sets, excitation, executor, evaluate, timestep, progress)
     base_tfe, base_travel = values[0]
     if base_tfe is None:
         raise SeatrigError("the design itself diverged: no sensitivities")
@@ -149,13 +158,13 @@ def monte_carlo(parameters: Parameters, excitation: Excitation, tolerances: dict
                 samples: int = 200, seed: int = 0, travel_limit: float | None = None,
                 distribution: str = "uniform", executor=None,
                 evaluate: Callable[[Parameters], tuple] | None = None,
-                timestep: float = DEFAULT_TIMESTEP_S) -> dict:
+                timestep: float = DEFAULT_TIMESTEP_S, progress: Callable[[int, int], None] | None = None) -> dict:
     """Distribution of TFE and travel under tolerances, simulated with `timestep` (s);
-    P(travel > travel_limit)."""
+    P(travel > travel_limit). `progress(done, total)` after each simulation."""
     if not tolerances:
         raise SeatrigError("no tolerances given: use --tolerance NAME=±X (for example d_s=±0.02e-3)")
     sets = draw_samples(parameters, tolerances, samples, seed, distribution)
-    values = _evaluate_all(sets, excitation, executor, evaluate, timestep)
+    values = _evaluate_all(sets, excitation, executor, evaluate, timestep, progress)
     ok = [(t, s) for t, s in values if t is not None]
     diverged = len(values) - len(ok)
     tfe = np.array([t for t, _ in ok])

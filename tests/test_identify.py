@@ -278,7 +278,7 @@ def test_body_fit_refuses_unknown_names_and_incoherent_records(seated_tests, tmp
     assert not any(tmp_path.iterdir())  # refused before anything was written
 
 
-def test_identify_cli_body_fit_writes_its_files_and_refuses_half_given_options(seated_tests, tmp_path):
+def test_identify_cli_body_fit_writes_its_files_and_refuses_half_given_options(seated_tests, tmp_path, capsys):
     from seatrig.cli import main
     for (floor, seat), name in zip(seated_tests, "ab"):
         floor.to_csv(tmp_path / f"floor_{name}.csv")
@@ -288,6 +288,9 @@ def test_identify_cli_body_fit_writes_its_files_and_refuses_half_given_options(s
     assert main(["identify", "--floor", str(tmp_path / "floor_a.csv"), "--seat", str(tmp_path / "seat_a.csv"),
                  "--fit", "k12,c12", "--check-floor", str(tmp_path / "floor_b.csv"), "--check-seat",
                  str(tmp_path / "seat_b.csv"), "--budget", "12", "--workers", "1", "--out", str(out)]) == 0
+    # stderr is not a terminal here: the fit's progress as plain lines, the first as it starts
+    progress = [line for line in capsys.readouterr().err.splitlines() if line.startswith("progress: body fit: ")]
+    assert progress and " evaluations  gen 1  best mismatch " in progress[0]
     data = json.loads((out / "identify_body.json").read_text())
     assert set(data["values"]) == {"k12", "c12"} and "predictive_check" in data and "profile" in data
     toml = tomllib.loads((out / "identified.toml").read_text())

@@ -455,4 +455,4 @@ def test_search_progress_line_shows_point_evaluations_and_best():
     assert first.startswith("point 3/4 [") and "16/32 evaluations" in first and "gen 2" in first \
         and "best feasible TFE 0.8123" in first and "#" * 15 + "." * 15 in first
     assert "8/32 evaluations" in second and "best feasible TFE -" in second and second.endswith("\n")
-    assert Progress(stream=io.StringIO()).enabled is False  # not a terminal: silent
+    assert Progress(stream=io.StringIO()).mode == "lines"  # not a terminal: plain lines (tests/test_progress.py)

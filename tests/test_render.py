@@ -196,7 +196,7 @@ def test_no_offscreen_backend_names_the_backends_tried(tmp_path, excitation_csv)
     assert not out.exists() and list(tmp_path.iterdir()) == []
 
 
-def test_progress_bar_reaches_the_total_and_stays_quiet_off_a_terminal():
+def test_progress_bar_reaches_the_total_and_off_a_terminal_writes_plain_lines():
     import io
     shown = io.StringIO()
     bar = render.Progress(7, stream=shown, enabled=True)
@@ -205,8 +205,15 @@ def test_progress_bar_reaches_the_total_and_stays_quiet_off_a_terminal():
     bar.finish()
     text = shown.getvalue()
     assert "7/7 frames" in text and "#" * 30 in text and text.endswith("\n")
-    quiet = io.StringIO()  # StringIO is not a terminal: no bar by default
-    bar = render.Progress(3, stream=quiet)
+    log = io.StringIO()  # StringIO is not a terminal: plain lines, the last state at the end
+    bar = render.Progress(3, stream=log, label="render", clock=lambda: 0.0)
+    for _ in range(3):
+        bar.step()
+    bar.finish()
+    assert [line.split("frames")[0] for line in log.getvalue().splitlines()] == ["progress: render: 1/3 ",
+                                                                                  "progress: render: 3/3 "]
+    quiet = io.StringIO()
+    bar = render.Progress(3, stream=quiet, quiet=True)
     bar.step()
     bar.finish()
     assert quiet.getvalue() == ""

@@ -79,6 +79,12 @@ def test_cli_end_to_end(tmp_path):
     assert (tmp_path / "rob" / "robustness.png").stat().st_size > 10_000
     assert set(data["sensitivities"]["variables"]) == {"d_s", "d_o", "l_o", "delta_f"}
     assert len(data["monte_carlo"]["values"]) == 4 and "p_exceed" in data["monte_carlo"]
+    # stderr is a pipe: a plain progress line at the start of each phase and the last state of each
+    progress = [line for line in r.stderr.splitlines() if line.startswith("progress: ")]
+    assert progress[0].startswith("progress: sensitivities: 1/17 simulations"), r.stderr
+    assert any(line.startswith("progress: sensitivities: 17/17 simulations") for line in progress)
+    assert any(line.startswith("progress: Monte Carlo: 1/4 simulations") for line in progress)
+    assert progress[-1].startswith("progress: Monte Carlo: 4/4 simulations") and "\r" not in r.stderr
     bad = subprocess.run([sys.executable, "-m", "seatrig.cli", "robustness", "--tolerance", "zz=1", "--out", str(tmp_path / "x")],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "not a numeric parameter" in bad.stderr and bad.stderr.count("\n") == 1

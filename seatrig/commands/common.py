@@ -45,6 +45,21 @@ def add_parameters_option(parser: argparse.ArgumentParser) -> None:
                              "'seatrig parameters --toml'; 'seatrig identify' writes one); --set applies on top")
 
 
+QUIET_HELP = ("no progress on stderr (shown as a status line on a terminal; off a terminal, output to a file or "
+              "a pipe, as a plain line every 5 s, or every SEATRIG_PROGRESS_INTERVAL seconds, and at each phase)")
+
+
+def add_quiet_option(parser: argparse.ArgumentParser) -> None:
+    """-q/--quiet after the command name too (`seatrig optimize ... --quiet`); the same as
+    `seatrig --quiet optimize ...` (SUPPRESS: the global option's value is not overwritten)."""
+    parser.add_argument("-q", "--quiet", action="store_true", default=argparse.SUPPRESS, help=QUIET_HELP)
+
+
+def quiet(args) -> bool:
+    """Whether --quiet was given, before or after the command name."""
+    return bool(getattr(args, "quiet", False))
+
+
 def parameters_from(args) -> Parameters:
     """The nominal seat, then --parameters FILE.toml (if given), then each --set."""
     base = Parameters.nominal()

@@ -8,7 +8,8 @@ from .. import files, parameter_files
 from ..errors import SeatrigError
 from ..parameters import Parameters
 from ..simulation import DEFAULT_TIMESTEP_S
-from .common import add_parameters_option, check_timestep, parameters_from, positive_int, whole_number
+from .common import add_parameters_option, add_quiet_option, check_timestep, parameters_from, positive_int, quiet, \
+    whole_number
 
 RECORD_HELP = ("CSV with a header row t (s), u (m, imposed deflection of the seat frame against the floor), "
                "F (N, measured force on the frame, positive resisting +u); '# mounted: ...' names the parts "
@@ -64,6 +65,7 @@ def register(sub) -> None:
                         "oil, v_s, delta_f ...), after --parameters; repeatable")
     p.add_argument("--out", required=True, metavar="DIR", help="folder for identified.toml, identify.json and the figure")
     p.add_argument("--format", default="png", help="figure format: png, svg or pdf (default png)")
+    add_quiet_option(p)
     p.set_defaults(func=run)
 
 
@@ -155,12 +157,22 @@ def _seated_records(args):
 def _fit_body(args, base, seated_records, out) -> dict:
     from .. import executors
     from ..identification.body import fit_body, predictive_check
+    from ..progress import Progress
     names = [n.strip() for n in args.fit.split(",") if n.strip()]
     engine = executors.dask(args.scheduler) if args.scheduler else executors.local(args.workers)
     (floor, seat), *check = seated_records
+    bar = Progress(unit="evaluations", label="body fit", quiet=quiet(args))
+
+    def progress(info: dict) -> None:
+        bar.show(info["evaluations"], info["budget"],
+                 f"gen {info['generation']}  best mismatch {info['best']:.3g}  {bar.elapsed:.0f} s")
+
     with engine:
-        body = fit_body(base, floor, seat, names, out, engine=engine, budget=args.budget, seed=args.seed,
-                        resume=args.resume, timestep=args.timestep)
+        try:
+            body = fit_body(base, floor, seat, names, out, engine=engine, budget=args.budget, seed=args.seed,
+                            resume=args.resume, timestep=args.timestep, progress=progress)
+        finally:
+            bar.finish()
     fitted = base.replace(**body["values"])
     body["fit_check"] = predictive_check(fitted, floor, seat, args.timestep)
     if check:

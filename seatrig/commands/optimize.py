@@ -17,8 +17,8 @@ if TYPE_CHECKING:  # (imported when used: `seatrig --help` stays quick)
     from ..evaluation import CasesObjective
     from ..excitation import Excitation
     from ..optimisation import SearchSettings
-from .common import (add_model_options, check_timestep, excitation_from, finite_float, parameters_from,
-                     positive_int, whole_number)
+from .common import (add_model_options, add_quiet_option, check_timestep, excitation_from, finite_float,
+                     parameters_from, positive_int, quiet, whole_number)
 from .engine_options import add_engine_options, check_engine_options, engine_from
 from .stopping import engine_stopping_cleanly, interrupted, stopping_cleanly
 
@@ -115,6 +115,7 @@ def _add_search_options(p, default_budget: int, command: str) -> None:
     p.add_argument("--resume", action="store_true",
                    help="continue the interrupted or killed run in --out (same options): gives the same "
                         "answer, reusing every evaluation its journal holds")
+    add_quiet_option(p)
 
 
 def _search_progress(bar):
@@ -127,7 +128,7 @@ def _search_progress(bar):
             if info.get("points") else ""
         bar.show(info["evaluations"], info["budget"],
                  f"gen {info['generation']}  best feasible {name} {'-' if best is None else f'{best:.4f}'}  "
-                 f"{time.perf_counter() - bar.start:.0f} s", label=point)
+                 f"{bar.elapsed:.0f} s", label=point)
     return show
 
 
@@ -204,7 +205,7 @@ def _run_optimize(args) -> int:
                            "and a seat suspension moves a few centimetres (did you give millimetres?)")
     inputs = _search_inputs(args)
     parameters, excitation, cases = inputs.parameters, inputs.excitation, inputs.cases
-    bar = Progress(unit="evaluations")
+    bar = Progress(unit="evaluations", quiet=quiet(args))
     engine = engine_from(args)
     for note in engine.notes:
         print(f"note: {note}", file=sys.stderr)
@@ -297,7 +298,7 @@ def _run_pareto(args) -> int:
         check = getattr(plots, "check_output", None)
         if check is not None:
             check(args.out, args.format)
-    bar = Progress(unit="evaluations")
+    bar = Progress(unit="evaluations", quiet=quiet(args))
     engine = engine_from(args)
     for note in engine.notes:
         print(f"note: {note}", file=sys.stderr)

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .common import add_model_options, check_timestep, excitation_from, finite_float, parameters_from
+from .common import (add_model_options, add_quiet_option, check_timestep, excitation_from, finite_float,
+                     parameters_from, quiet)
 
 
 def register(sub) -> None:
@@ -43,7 +44,8 @@ def register(sub) -> None:
                    help="render two designs side by side: the one given by --set (nominal by default) and the best "
                         "design of an optimisation or Pareto folder (its result.json, or the lowest-TFE point of "
                         "pareto.json; a path to either file also works)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar (it is shown only on a terminal anyway)")
+    p.add_argument("--no-progress", action="store_true", help="no progress on stderr (the same as --quiet)")
+    add_quiet_option(p)
     p.set_defaults(func=run)
 
 
@@ -64,7 +66,7 @@ def run(args) -> int:
     render.output_format(args.out, args.format)
     excitation = excitation_from(args)
     info = render.render_video(designs, excitation, settings, args.out, fmt=args.format, timestep=args.timestep,
-                               progress=False if args.no_progress else None)
+                               progress=False if args.no_progress or quiet(args) else None)
     for note in excitation.source.get("notes", []):
         print(f"note: {note}")
     print(f"video         {info['out']} ({info['format']}, {info['frames']} frames, {info['width']}x{info['height']}, "

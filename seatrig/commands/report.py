@@ -6,7 +6,8 @@ import sys
 
 from ..errors import SeatrigError
 from ..excitation import band_limited_noise
-from .common import add_model_options, check_timestep, excitation_from, parameters_from, positive_int, whole_number
+from .common import (add_model_options, add_quiet_option, check_timestep, excitation_from, parameters_from,
+                     positive_int, quiet, whole_number)
 from .engine_options import add_engine_options, engine_from
 from .stopping import engine_stopping_cleanly, stopping_cleanly
 
@@ -28,7 +29,13 @@ def register(sub) -> None:
     p.add_argument("--resume", action="store_true",
                    help="continue the Pareto study saved in DIR/pareto (refused if it was made with another "
                         "excitation, settings or seatrig version)")
+    add_quiet_option(p)
     p.set_defaults(func=run)
+
+
+def _say(message: str) -> None:
+    """A phase of the report, as a line on stderr (flushed: output to a file or pipe shows it at once)."""
+    print(f"... {message}", file=sys.stderr, flush=True)
 
 
 def run(args) -> int:
@@ -55,7 +62,7 @@ def _run(args) -> int:
     with engine_stopping_cleanly(engine):
         data = report.build_report(parameters, excitation, args.out, points=args.points, budget=args.budget,
                                    seed=args.seed, timestep=args.timestep, resume=args.resume, executor=engine,
-                                   progress=lambda message: print(f"... {message}", file=sys.stderr))
+                                   progress=None if quiet(args) else _say)
     t, paper = data["table"], report.PAPER_TABLE3
     print(f"conventional  TFE {t['conventional_tfe']:.3f}   s_tx {t['conventional_travel_mm']:.2f} mm")
     print(f"optimised     TFE {t['optimised_tfe']:.3f}   s_tx {t['optimised_travel_mm']:.2f} mm   "

@@ -6,8 +6,8 @@ from __future__ import annotations
 from .. import files, results, robustness
 from ..errors import SeatrigError
 from ..parameters import DESIGN_VARIABLES
-from .common import (add_model_options, check_timestep, excitation_from, finite_float, parameters_from,
-                     positive_int, whole_number)
+from .common import (add_model_options, add_quiet_option, check_timestep, excitation_from, finite_float,
+                     parameters_from, positive_int, quiet, whole_number)
 
 
 def register(sub) -> None:
@@ -37,6 +37,7 @@ def register(sub) -> None:
     p.add_argument("--workers", type=positive_int, default=None, metavar="N", help="worker processes (default: cores)")
     p.add_argument("--format", default="png", help="figure format: png, svg or pdf")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    add_quiet_option(p)
     p.set_defaults(func=run)
 
 
@@ -57,6 +58,7 @@ def _design_from(args, parameters):
 
 def run(args) -> int:
     from .. import executors, plots
+    from ..progress import Progress
     check_timestep(args)
     parameters = _design_from(args, parameters_from(args))
     tolerances = dict(robustness.parse_tolerance(t, parameters) for t in args.tolerance)
@@ -66,11 +68,18 @@ def run(args) -> int:
     if hasattr(plots, "check_output"):
         plots.check_output(out, args.format)
     excitation = excitation_from(args)
+    bar = Progress(unit="simulations", quiet=quiet(args))
+
+    def progress(label):
+        return lambda done, total: bar.show(done, total, f"{bar.elapsed:.0f} s", label=label)
+
     with executors.local(args.workers) as pool:
         sens = robustness.sensitivities(parameters, excitation, relative_step=args.relative_step, executor=pool,
-                                        timestep=args.timestep)
+                                        timestep=args.timestep, progress=progress("sensitivities"))
         mc = robustness.monte_carlo(parameters, excitation, tolerances, args.samples, args.seed,
-                                    args.travel_limit, args.distribution, executor=pool, timestep=args.timestep)
+                                    args.travel_limit, args.distribution, executor=pool, timestep=args.timestep,
+                                    progress=progress("Monte Carlo"))
+    bar.finish()
     summary = {"design": parameters.design, "excitation": excitation.describe(), "timestep": args.timestep,
                "sensitivities": sens,
                "monte_carlo": mc}

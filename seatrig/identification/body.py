@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -97,8 +97,10 @@ def default_bounds(base: Parameters, names: Sequence[str]) -> dict[str, tuple[fl
 
 def fit_body(base: Parameters, floor: Excitation, seat_acceleration: np.ndarray, names: Sequence[str],
              out_dir, engine=None, budget: int = 240, seed: int = 1, sigma0: float = 0.25,
-             resume: bool = False, timestep: float = DEFAULT_TIMESTEP_S, bounds=None) -> dict:
-    """CMA-ES fit of `names` (see the module docstring); returns the result dictionary."""
+             resume: bool = False, timestep: float = DEFAULT_TIMESTEP_S, bounds=None,
+             progress: Callable[[dict], None] | None = None) -> dict:
+    """CMA-ES fit of `names` (see the module docstring); returns the result dictionary.
+    `progress(info)` after each generation: generation, evaluations, budget, best (objective)."""
     import cma
 
     from ..executors import serial, share
@@ -151,6 +153,9 @@ def fit_body(base: Parameters, floor: Excitation, seat_acceleration: np.ndarray,
         es.tell(xs, [r["objective"] for r in results])
         evaluations += len(xs)
         history += [{"values": dict(zip(names, v)), **r} for v, r in zip(value_lists, results)]
+        if progress is not None:
+            progress({"generation": es.countiter, "evaluations": evaluations, "budget": budget,
+                      "best": min(r["objective"] for r in history)})
     best = min(history, key=lambda r: r["objective"])
     best_values = [best["values"][n] for n in names]
     # profile of the objective around the optimum
