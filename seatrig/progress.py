@@ -119,8 +119,11 @@ class Progress:
 
     def _write(self, text: str) -> None:
         self._pending = None
-        self.stream.write(text + "\n")
-        self.stream.flush()
+        try:
+            self.stream.write(text + "\n")
+            self.stream.flush()
+        except OSError:  # stderr closed (a pipe whose reader left): progress is never a reason to stop a run
+            self.mode, self.enabled = None, False
 
     @property
     def elapsed(self) -> float:

@@ -139,13 +139,15 @@ def interrupted_then_resumed(argv, out: Path, plan, damage=None):
 
 
 def check_attempts(log) -> None:
-    """SIGINT ends cleanly (status 130, one line with the resume hint); SIGKILL is -9."""
+    """SIGINT ends cleanly (status 130, one line with the resume hint besides the notes and the
+    progress lines, which stderr gets off a terminal); SIGKILL is -9."""
     stopped = 0
     for signum, status, stderr in log:
         if signum == signal.SIGINT:
             assert status in (0, 130), stderr
             if status == 130:
-                lines = [line for line in stderr.splitlines() if line.strip() and not line.startswith("seatrig: note:")]
+                lines = [line for line in stderr.splitlines() if line.strip()
+                         and not line.startswith(("seatrig: note:", "progress: "))]
                 assert len(lines) == 1 and "--resume" in lines[0] and "state saved" in lines[0], stderr
         elif signum == signal.SIGKILL:
             assert status in (0, -signal.SIGKILL), stderr

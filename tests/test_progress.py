@@ -100,6 +100,18 @@ def test_quiet_and_disabled_write_nothing_and_a_terminal_gets_the_status_line():
     assert bar.mode == "bar" and out.getvalue().startswith("\r[") and "2/2 frames" in out.getvalue()
 
 
+def test_a_closed_stream_stops_the_lines_not_the_run():
+    class Closed(io.StringIO):
+        def write(self, text):
+            raise BrokenPipeError(32, "Broken pipe")
+
+    bar = Progress(stream=Closed(), clock=FakeClock())
+    bar.show(1, 2)  # no exception: the run goes on, silently
+    bar.show(2, 2, label="next phase")
+    bar.finish()
+    assert bar.mode is None
+
+
 def test_the_interval_comes_from_the_environment_and_a_bad_one_is_refused(monkeypatch):
     monkeypatch.delenv(INTERVAL_ENV, raising=False)
     assert line_interval() == LINE_INTERVAL_S
