@@ -30,6 +30,19 @@ DISTRIBUTIONS = ("uniform", "normal")
 
 def parse_tolerance(text: str, parameters: Parameters) -> tuple[str, float]:
     """`NAME=±X`, `NAME=+-X` or `NAME=±X%` -> (name, absolute half-width in SI units)."""
+    name, value, relative = parse_tolerance_spec(text, parameters)
+    return name, tolerance_width(parameters, name, value, relative)
+
+
+def tolerance_width(parameters: Parameters, name: str, value: float, relative: bool) -> float:
+    """The absolute half-width (SI units) of a tolerance of `value` (SI units, or percent of
+    the parameter's value at `parameters` when `relative`)."""
+    return abs(getattr(parameters, name)) * value / 100.0 if relative else value
+
+
+def parse_tolerance_spec(text: str, parameters: Parameters) -> tuple[str, float, bool]:
+    """`NAME=±X` or `NAME=±X%` -> (name, X, whether X is in percent of the parameter's value),
+    checked (a numeric parameter, X finite and > 0); SeatrigError naming what is allowed."""
     m = re.fullmatch(r"\s*([A-Za-z_][A-Za-z0-9_]*)\s*=\s*(?:±|\+-|\+/-)?\s*([0-9.eE+-]+)\s*(%?)\s*", text)
     if not m:
         raise SeatrigError(f"--tolerance {text!r} is not NAME=±X or NAME=±X% (for example d_s=±0.02e-3 or d_o=±2%)")
@@ -42,7 +55,7 @@ def parse_tolerance(text: str, parameters: Parameters) -> tuple[str, float]:
         raise SeatrigError(f"--tolerance {text!r}: {number!r} is not a number") from None
     if not (math.isfinite(value) and value > 0):
         raise SeatrigError(f"--tolerance {text!r}: the half-width must be finite and > 0")
-    return name, abs(getattr(parameters, name)) * value / 100.0 if percent else value
+    return name, value, bool(percent)
 
 
 def _evaluate_all(parameter_sets: list[Parameters], excitation: Excitation, executor, evaluate,
@@ -119,6 +132,14 @@ def sensitivities(parameters: Parameters, excitation: Excitation, bounds: Design
     return out
 
 
+def exceedance(travels, travel_limit: float) -> dict:
+    """P(travel > travel_limit) (m) of Monte Carlo samples' travels (m; None: a sample that
+    failed, which fails the limit): {estimate, ci95 (Wilson), count}."""
+    count = sum(1 for s in travels if s is None or s > travel_limit)
+    lo, hi = wilson_interval(count, len(travels))
+    return {"estimate": count / len(travels) if travels else None, "ci95": [lo, hi], "count": count}
+
+
 def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
     """Wilson score interval for a binomial proportion (95 % by default)."""
     if n == 0:
@@ -177,8 +198,6 @@ def monte_carlo(parameters: Parameters, excitation: Excitation, tolerances: dict
            "travel": stats(travel) if travel.size else None,
            "values": [{"tfe": t, "travel": s} for t, s in values]}
     if travel_limit is not None:
-        exceed = int(np.sum(travel > travel_limit)) + diverged  # a diverged sample fails the limit
-        lo, hi = wilson_interval(exceed, samples)
         out["travel_limit"] = travel_limit
-        out["p_exceed"] = {"estimate": exceed / samples, "ci95": [lo, hi], "count": exceed}
+        out["p_exceed"] = exceedance([s for _, s in values], travel_limit)  # a diverged sample fails the limit
     return out

@@ -36,6 +36,7 @@ def register(sub) -> None:
                                    "every finished evaluation (journal.jsonl), so --resume loses nothing.")
     p.add_argument("--travel-limit", type=finite_float, required=True, metavar="METRES",
                    help="largest allowed suspension travel s_tx = max u - min u, in m (e.g. 0.0123)")
+    _add_tolerance_options(p)
     _add_search_options(p, DEFAULT_BUDGET, "optimize")
     p.set_defaults(func=run_optimize)
 
@@ -88,6 +89,56 @@ def _fraction(text: str) -> float:
 _seed = whole_number(0)
 
 
+def _add_tolerance_options(p) -> None:
+    from ..optimisation.tolerance import DEFAULT_SAMPLES, DISTRIBUTIONS
+    p.add_argument("--margin", type=finite_float, default=0.0, metavar="METRES",
+                   help="hold the travel to --travel-limit minus this margin, in m (default 0; >= 0 and below the "
+                        "limit), e.g. 0.0005: room for what the model and the tolerances do not cover")
+    p.add_argument("--tolerance", metavar="NAME=±X", action="append", default=[],
+                   help="a manufacturing tolerance, as 'seatrig robustness --tolerance': half-width absolute "
+                        "(d_s=±0.01e-3) or relative to each candidate's value (F_fs=±10%%); repeatable; needs "
+                        "--max-exceedance")
+    p.add_argument("--max-exceedance", type=finite_float, default=None, metavar="P",
+                   help="with --tolerance: keep only designs whose seeded Monte Carlo over the tolerances exceeds "
+                        "the (effective) travel limit with probability <= P, in [0, 1), and whose nominal travel "
+                        "meets it; at most floor(P N) of the N samples may exceed it")
+    p.add_argument("--samples", type=positive_int, default=None, metavar="N",
+                   help=f"with --tolerance: Monte Carlo samples per candidate, the same seeded draws (--seed) for "
+                        f"every candidate (default {DEFAULT_SAMPLES}; a candidate costs up to 1 + N simulations, "
+                        "one whose nominal travel already exceeds the limit only 1)")
+    p.add_argument("--distribution", choices=DISTRIBUTIONS, default=None,
+                   help="with --tolerance: uniform in ±X (default) or normal with X = 3 sigma")
+
+
+def _tolerance_from(args, parameters: Parameters, bounds: DesignBounds):
+    """The ToleranceConstraint of --tolerance/--max-exceedance/--samples/--distribution (None
+    without --tolerance), checked before anything is written."""
+    if not getattr(args, "tolerance", None):
+        given = [name for name, value in (("--max-exceedance", getattr(args, "max_exceedance", None)),
+                                          ("--samples", getattr(args, "samples", None)),
+                                          ("--distribution", getattr(args, "distribution", None))) if value is not None]
+        if given:
+            raise SeatrigError(f"{given[0]} applies to the tolerance Monte Carlo: give --tolerance NAME=±X too")
+        return None
+    from ..optimisation import ToleranceConstraint
+    from ..optimisation.tolerance import DEFAULT_SAMPLES
+    if args.max_exceedance is None:
+        raise SeatrigError("--tolerance needs --max-exceedance P: the largest allowed probability of exceeding the "
+                           "travel limit, e.g. 0.1")
+    if not 0 <= args.max_exceedance < 1:
+        raise SeatrigError(f"--max-exceedance {args.max_exceedance!r} is not allowed: a probability in [0, 1), "
+                           "e.g. 0.1")
+    if args.cases:
+        raise SeatrigError("--tolerance and --cases do not go together (yet): the Monte Carlo runs on one load case")
+    samples = DEFAULT_SAMPLES if args.samples is None else args.samples
+    if samples < 2:
+        raise SeatrigError(f"--samples {samples} is not allowed: the Monte Carlo needs 2 samples or more")
+    constraint = ToleranceConstraint.from_text(args.tolerance, parameters, args.max_exceedance, samples=samples,
+                                               seed=args.seed, distribution=args.distribution or "uniform")
+    constraint.check_within(parameters, bounds)
+    return constraint
+
+
 def _add_search_options(p, default_budget: int, command: str) -> None:
     add_model_options(p)
     p.add_argument("--bounds", metavar="NAME=LO:HI", action="append", default=[],
@@ -126,8 +177,9 @@ def _search_progress(bar):
         point = {"fill": "gap filling", None: "COMO-CMA-ES"}.get(info.get("point"), f"point {info.get('point')}/"
                                                                               f"{info.get('points')}") \
             if info.get("points") else ""
+        samples = f"  {info['tolerance_samples']} tolerance samples" if "tolerance_samples" in info else ""
         bar.show(info["evaluations"], info["budget"],
-                 f"gen {info['generation']}  best feasible {name} {'-' if best is None else f'{best:.4f}'}  "
+                 f"gen {info['generation']}  best feasible {name} {'-' if best is None else f'{best:.4f}'}{samples}  "
                  f"{bar.elapsed:.0f} s", label=point)
     return show
 
@@ -142,6 +194,7 @@ class _SearchInputs:
     search: SearchSettings
     cases: list[LoadCase] | None = None
     evaluate: CasesObjective | None = None  # with --cases; None: the optimiser's default evaluation
+    tolerance: object | None = None  # optimize --tolerance: a ToleranceConstraint
 
     @property
     def objective(self) -> dict:
@@ -160,11 +213,12 @@ def _search_inputs(args) -> _SearchInputs:
         budget = METHOD_BUDGETS[args.method]
     search = SearchSettings(bounds=bounds, budget=budget, seed=args.seed, timestep=args.timestep,
                             criterion=args.criterion)
+    tolerance = _tolerance_from(args, parameters, bounds)
     from .. import files
     check_engine_options(args)  # refused before the output folder is made
     files.ensure_writable_folder(args.out)
     if not args.cases:
-        return _SearchInputs(parameters, excitation_from(args), search)
+        return _SearchInputs(parameters, excitation_from(args), search, tolerance=tolerance)
     from ..cases import load_cases
     from ..evaluation import CasesObjective
     if args.excitation:
@@ -203,6 +257,8 @@ def _run_optimize(args) -> int:
     if args.travel_limit > 0.5:
         raise SeatrigError(f"--travel-limit {args.travel_limit!r} m is not allowed: travel is in metres "
                            "and a seat suspension moves a few centimetres (did you give millimetres?)")
+    from ..optimisation.cmaes import checked_margin
+    margin = checked_margin(args.margin, args.travel_limit, "--margin")
     inputs = _search_inputs(args)
     parameters, excitation, cases = inputs.parameters, inputs.excitation, inputs.cases
     bar = Progress(unit="evaluations", quiet=quiet(args))
@@ -214,13 +270,14 @@ def _run_optimize(args) -> int:
     try:
         with engine_stopping_cleanly(engine):
             result = optimize(parameters, excitation, args.travel_limit, inputs.search, executor=engine,
-                              out_dir=args.out, resume=args.resume, progress=_search_progress(bar), **inputs.objective)
+                              out_dir=args.out, resume=args.resume, progress=_search_progress(bar), margin=margin,
+                              tolerance=inputs.tolerance, **inputs.objective)
             if cases is not None:
                 # what optimising for the first case alone would have given in every case
                 single_dir = f"{args.out}/single_case"
                 single = optimize(parameters, excitation, args.travel_limit, inputs.search, executor=engine,
                                   out_dir=single_dir, resume=args.resume and _optimisation().resumable(single_dir),
-                                  progress=_search_progress(bar))
+                                  progress=_search_progress(bar), margin=margin)
                 single_in_cases = engine.submit(inputs.evaluate, parameters, None, single.design,
                                                 args.timestep).result()
     except OptimisationInterrupted as exc:
@@ -239,14 +296,17 @@ def _run_optimize(args) -> int:
         files.write_json(f"{args.out}/result.json", d)
     print(f"engine        {engine.description}, {wall:.1f} s, {result.evaluations} evaluations ({result.stop})")
     print(f"design        {', '.join(f'{k}={v:.4g}' for k, v in result.design.items())}")
+    limit = _mm(result.travel_limit) + (f" minus margin {_mm(margin)} = {_mm(result.effective_travel_limit)}"
+                                        if margin else "")
     if d["nominal"]["tfe"] is None:
         print(f"TFE           {result.tfe:.4f}   (nominal design failed: {_failure(d['nominal'])})")
-        print(f"travel s_tx   {_mm(result.travel)}   (limit {_mm(result.travel_limit)})")
+        print(f"travel s_tx   {_mm(result.travel)}   (limit {limit})")
     else:
         print(f"TFE           {result.tfe:.4f}   (nominal {d['nominal']['tfe']:.4f}, "
               f"{d['change_vs_nominal'].get('tfe_percent', float('nan')):+.1f} %)")
-        print(f"travel s_tx   {_mm(result.travel)}   (limit {_mm(result.travel_limit)}, "
-              f"nominal {_mm(d['nominal']['travel'])})")
+        print(f"travel s_tx   {_mm(result.travel)}   (limit {limit}, nominal {_mm(d['nominal']['travel'])})")
+    if result.tolerance is not None:
+        _print_tolerance(result.tolerance, inputs.tolerance)
     _print_vdv_and_exposure(d)
     if single is not None:
         print(f"{'case':24s} {'TFE':>7s} {'travel':>11s}   single-case optimum ({cases[0].name}): {'TFE':>7s} {'travel':>11s}")
@@ -258,10 +318,35 @@ def _run_optimize(args) -> int:
               f"reused from {args.out}/journal.jsonl (not simulated again)")
     print(f"written       {args.out}/result.json, {args.out}/evaluations.csv")
     if not result.feasible:
-        raise SeatrigError(f"travel limit {args.travel_limit:g} m is below anything reached within the bounds: "
+        held = f"travel limit {result.effective_travel_limit:g} m" + (f" ({args.travel_limit:g} m minus the margin)"
+                                                                      if margin else "")
+        if result.tolerance is not None:
+            raise SeatrigError(f"no design evaluated met the {held} with P(exceed) <= {args.max_exceedance:g} under "
+                               f"the tolerances: smallest travel seen {_mm(result.smallest_travel_seen)} in "
+                               f"{result.evaluations} evaluations (result.json holds the least-violating design)")
+        raise SeatrigError(f"{held} is below anything reached within the bounds: "
                            f"smallest travel seen {_mm(result.smallest_travel_seen)} in {result.evaluations} "
                            f"evaluations (result.json holds the least-violating design)")
     return 0
+
+
+def _print_tolerance(summary: dict, constraint) -> None:
+    """The answer's probability of exceeding the limit under the tolerances, the nominal
+    design's, and what the Monte Carlo cost."""
+    def probability(p: dict | None, screened: bool | None) -> str:
+        if p is None:
+            return "not estimated (its nominal travel exceeds the limit)" if screened else "not estimated"
+        lo, hi = p["ci95"]
+        return f"{p['estimate']:.3f} (95 % CI {lo:.3f}-{hi:.3f}; {p['count']} of {summary['samples']} samples)"
+    print(f"tolerances    {constraint.describe()}")
+    print(f"P(exceed)     P(travel > {_mm(summary['travel_limit'])}) = "
+          f"{probability(summary['p_exceed'], summary['screened'])}, at most {summary['max_exceedance']:g} allowed")
+    if summary.get("p_exceed_stated_limit"):
+        p = summary["p_exceed_stated_limit"]
+        print(f"              P(travel > {_mm(p['travel_limit'])}) = {probability(p, False)}")
+    print(f"              nominal design: {probability(summary['nominal']['p_exceed'], summary['nominal']['screened'])}")
+    print(f"Monte Carlo   {summary['samples_simulated']} samples for the candidates that met the limit "
+          f"({summary['screened_candidates']} screened out by their nominal travel)")
 
 
 def _print_vdv_and_exposure(d: dict) -> None:

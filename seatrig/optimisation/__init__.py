@@ -6,6 +6,8 @@ The package, one concern per module:
   checked once, and the defaults;
 - `objective`: the penalised objective, the choice of the answer, the unit-box scaling;
 - `cmaes`: one optimisation (`optimize`), pycma's ask/tell loop under one travel limit;
+- `tolerance`: that limit under manufacturing tolerances (`ToleranceConstraint`: a seeded
+  Monte Carlo per candidate, common random numbers, the screen by the nominal travel);
 - `pareto`: the Pareto study (`pareto_study`), corners, the non-dominated filter;
 - `batch`: evaluating a generation on an engine, journaling each result as it completes;
 - `journal`: the evaluation journal (journal.jsonl), which makes an interruption lose nothing;
@@ -28,6 +30,7 @@ from .objective import FAILED_OBJECTIVE, best_feasible, from_unit, in_bounds, le
 from .outputs import EVALUATION_COLUMNS, PARETO_COLUMNS, write_evaluations, write_pareto_csv
 from .pareto import RANGE_LOW_MARGIN, corner_designs, non_dominated, pareto_study
 from .results import OptimisationResult, ParetoResult
+from .tolerance import DEFAULT_SAMPLES, ToleranceConstraint
 from .settings import (CRITERIA, DEFAULT_BUDGET, DEFAULT_POINTS, PENALTY_WEIGHT, SIGMA0, WARM_SIGMA0,
                        SearchSettings, check_timestep)
 
@@ -36,4 +39,5 @@ __all__ = ["optimize", "pareto_study", "SearchSettings", "OptimisationInterrupte
            "resumable", "Journal", "journal_key", "non_dominated", "corner_designs", "write_evaluations",
            "write_pareto_csv", "DEFAULT_BUDGET", "DEFAULT_POINTS", "SIGMA0", "WARM_SIGMA0", "PENALTY_WEIGHT",
            "FAILED_OBJECTIVE", "TOLFUN", "TOLX", "RANGE_LOW_MARGIN", "EVALUATION_COLUMNS", "PARETO_COLUMNS",
-           "evaluate_design", "CasesObjective", "CASE_OBJECTIVES", "ExcitationRef", "check_timestep", "CRITERIA"]
+           "evaluate_design", "CasesObjective", "CASE_OBJECTIVES", "ExcitationRef", "check_timestep", "CRITERIA",
+           "ToleranceConstraint", "DEFAULT_SAMPLES"]

@@ -41,9 +41,11 @@ class BatchEvaluator:
         engine = executor if executor is not None else serial()
         return cls(engine, evaluate, parameters, share(executor, excitation), timestep, journal, broken_hint)
 
-    def __call__(self, designs: list[dict], keys: list[str] | None = None, full: bool = False) -> list[dict]:
+    def __call__(self, designs: list[dict], keys: list[str] | None = None, full: bool = False,
+                 parameters: list[Parameters] | None = None) -> list[dict]:
         """The records of `designs`, in their order (`keys`: their journal keys); `reused` counts
-        those taken from the journal instead of being simulated. `full=True` asks for the full
+        those taken from the journal instead of being simulated. `parameters`: each design's
+        own parameters (a tolerance sample's), instead of the run's. `full=True` asks for the full
         record (exposure, max |u|, end-stop contact: see `evaluate_design`): from the evaluation
         itself where it takes `full`, else (a wrapped or stand-in evaluation) from
         `evaluate_design` of the same design on the same engine, so the designs written out
@@ -56,20 +58,20 @@ class BatchEvaluator:
         """
         engine, journal = self.engine, self.journal
         keys = keys if keys is not None else [None] * len(designs)
+        parameters = parameters if parameters is not None else [self.parameters] * len(designs)
         results: list[dict | None] = [None] * len(designs)
         reused = 0
         pending = []
         options = {"full": True} if full and _takes_full(self.evaluate) else {}
         try:
-            for i, (design, key) in enumerate(zip(designs, keys)):
+            for i, (design, key, base) in enumerate(zip(designs, keys, parameters)):
                 found = journal.get(key) if journal is not None and key is not None else None
                 if found is not None:
                     results[i] = found
                     reused += 1
                     continue
                 with children_shielded(engine):  # (a Ctrl-C held there is raised once the task is tracked)
-                    future = engine.submit(self.evaluate, self.parameters, self.excitation, design, self.timestep,
-                                           **options)
+                    future = engine.submit(self.evaluate, base, self.excitation, design, self.timestep, **options)
                     pending.append((i, design, key, future))
                     if journal is not None and key is not None:
                         future.add_done_callback(lambda f, key=key: journal.record_future(key, f))

@@ -47,6 +47,7 @@ from .objective import best_feasible, design_values, from_unit, in_bounds, least
 from .outputs import write_evaluations, write_optimisation_files
 from .results import OptimisationResult
 from .settings import SearchSettings
+from .tolerance import ToleranceConstraint, largest_excess, measured, needs_samples, screened
 
 #: pycma stopping tolerances: change of f (TFE) and of x (fraction of each range).
 TOLFUN = 1e-5
@@ -58,9 +59,10 @@ def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float
              out_dir=None, resume: bool = False, progress: Callable[[dict], None] | None = None,
              x0: dict | None = None, evaluate: Callable = evaluate_design, nominal: dict | None = None,
              point: int | None = None, stop_rule: Callable[[list[dict]], str | None] | None = None,
-             resimulate: bool = True, **search_options) -> OptimisationResult:
+             resimulate: bool = True, margin: float = 0.0, tolerance: ToleranceConstraint | None = None,
+             **search_options) -> OptimisationResult:
     """Minimise TFE (or the VDV ratio: `criterion="vdv"`) over the design variables subject
-    to travel <= `travel_limit` (m).
+    to travel <= `travel_limit` - `margin` (m: the effective limit; `margin` 0 by default).
 
     `search`: the `SearchSettings` (bounds, budget, seed, penalty, popsize, sigma0, timestep,
     criterion),
@@ -80,6 +82,10 @@ def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float
     `settings` attribute, if any, is part of the run's settings). `resimulate=False` skips
     the answer's final full re-simulation (a Pareto study re-simulates the designs it names
     itself): the answer's numbers are then those of its evaluation, without exposure.
+    `tolerance`: a `ToleranceConstraint`; a design is then feasible only if its nominal
+    travel meets the effective limit and its seeded Monte Carlo over the tolerances gives
+    P(travel > effective limit) <= its max_exceedance (see `optimisation.tolerance`; the
+    samples run on `executor` and are journaled; `budget` counts the candidates, not them).
 
     With `out_dir`, every finished evaluation is journaled as it completes (`Journal`,
     out_dir/journal.jsonl) and a resume takes those results instead of simulating the same
@@ -88,7 +94,16 @@ def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float
     once the evaluations in flight have finished and been journaled.
     """
     travel_limit = _checked_limit(travel_limit)
+    margin = checked_margin(margin, travel_limit)
     search = SearchSettings.from_options(search, search_options)
+    if tolerance is not None:
+        if not isinstance(tolerance, ToleranceConstraint):
+            raise SeatrigError(f"tolerance {tolerance!r} is not allowed: must be a ToleranceConstraint")
+        if travel_limit is None:
+            raise SeatrigError("a tolerance constraint needs a travel limit")
+        if getattr(evaluate, "fingerprint", None) is not None:
+            raise SeatrigError("tolerances and load cases do not go together (yet): give --tolerance or --cases")
+        tolerance.check_within(parameters, search.bounds)
     start = dict(parameters.design if x0 is None else x0)
     unknown = sorted(set(start) - set(DESIGN_VARIABLES))
     if unknown:
@@ -98,13 +113,15 @@ def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float
     if resume and folder is None:
         raise SeatrigError("--resume needs the output folder of the interrupted run (--out DIR)")
 
-    settings = run_settings(parameters, excitation, travel_limit, search, x_start, evaluate)
+    settings = run_settings(parameters, excitation, travel_limit, search, x_start, evaluate, margin, tolerance)
     if stop_rule is not None and getattr(stop_rule, "settings", None) is not None:
         settings["stopping"] = stop_rule.settings
     journal = Journal(folder / JOURNAL_NAME, settings) if folder is not None else None
-    run = _CmaesRun(parameters, excitation, travel_limit, search, settings, folder, point, progress,
+    held = None if travel_limit is None else travel_limit - margin
+    run = _CmaesRun(parameters, excitation, held, search, settings, folder, point, progress,
                     BatchEvaluator.on(executor, evaluate, parameters, excitation, search.timestep, journal,
-                                      broken_hint="; the run can be continued with --resume"), stop_rule, resimulate)
+                                      broken_hint="; the run can be continued with --resume"), stop_rule, resimulate,
+                    stated_limit=travel_limit, margin=margin, tolerance=tolerance)
     run.start(x_start, resume, nominal)
     try:
         run.run_generations()
@@ -122,11 +139,29 @@ def _checked_limit(travel_limit) -> float | None:
     return float(travel_limit)
 
 
+def checked_margin(margin, travel_limit: float | None, name: str = "margin") -> float:
+    """The margin (m) below the travel limit as a float: finite, >= 0 and below the limit (0
+    without a limit); SeatrigError naming what is allowed."""
+    if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not math.isfinite(margin) or margin < 0:
+        raise SeatrigError(f"{name} {margin!r} m is not allowed: must be a finite number of metres >= 0")
+    if travel_limit is None:
+        if margin:
+            raise SeatrigError(f"{name} {margin!r} m is not allowed without a travel limit")
+        return 0.0
+    if margin >= travel_limit:
+        raise SeatrigError(f"{name} {margin!r} m is not allowed: must be below the travel limit {travel_limit!r} m "
+                           "(the search holds the travel to the limit minus the margin)")
+    return float(margin)
+
+
 def run_settings(parameters: Parameters, excitation: Excitation, travel_limit: float | None,
-                 search: SearchSettings, x_start, evaluate: Callable) -> dict:
+                 search: SearchSettings, x_start, evaluate: Callable, margin: float = 0.0,
+                 tolerance: ToleranceConstraint | None = None) -> dict:
     """Everything that decides the run's answer, as its checkpoint and journal record it (a
     resume must match every entry)."""
-    return {"travel_limit": travel_limit, "bounds": search.bounds.to_dict(), "budget": search.budget,
+    return {"travel_limit": travel_limit, "margin": margin,
+            "tolerance": None if tolerance is None else tolerance.to_dict(),
+            "bounds": search.bounds.to_dict(), "budget": search.budget,
             "seed": search.seed, "penalty": search.penalty, "popsize": search.popsize, "sigma0": search.sigma0,
             "x0": [float(v) for v in x_start], "timestep": float(search.timestep),
             "parameters": parameters.to_dict(), "excitation": excitation.fingerprint,
@@ -146,7 +181,8 @@ def _new_strategy(x_start, search: SearchSettings, state: dict):
 @dataclasses.dataclass
 class _CmaesRun:
     """One optimisation in progress: `state` holds pycma (`es`), its random state, the
-    evaluated records, the generation count and the nominal evaluation."""
+    evaluated records, the generation count and the nominal evaluation. `travel_limit` is
+    the limit the search holds (`stated_limit` - `margin`)."""
 
     parameters: Parameters
     excitation: Excitation
@@ -159,6 +195,9 @@ class _CmaesRun:
     evaluator: BatchEvaluator
     stop_rule: Callable[[list[dict]], str | None] | None = None
     resimulate: bool = True
+    stated_limit: float | None = None
+    margin: float = 0.0
+    tolerance: ToleranceConstraint | None = None
     state: dict = dataclasses.field(default_factory=dict)
 
     @property
@@ -187,6 +226,7 @@ class _CmaesRun:
                 try:
                     nominal = self.evaluator([design], [journal_key("nominal", self.point, design_values(design))],
                                              full=True)[0]
+                    nominal = self.with_tolerance([nominal], "nominal-sample", [design_values(design)])[0]
                 except KeyboardInterrupt:
                     raise OptimisationInterrupted(self.folder, 0) from None
             state["nominal"] = nominal
@@ -217,7 +257,7 @@ class _CmaesRun:
                 X = es.ask()
             designs = [from_unit(x, search.bounds) for x in X]
             keys = [journal_key("candidate", self.point, x) for x in X]
-            evaluated = [self.penalised(r) for r in self.evaluator(designs, keys)]
+            evaluated = [self.penalised(r) for r in self.with_tolerance(self.evaluator(designs, keys), "sample", X)]
             with random_state(state):
                 es.tell(X, [r["objective"] for r in evaluated])
             state["generation"] += 1
@@ -229,11 +269,50 @@ class _CmaesRun:
                 write_evaluations(self.folder / "evaluations.csv", records)
             if self.progress is not None:
                 best = best_feasible(self.candidates_seen(), search.criterion_key)
-                self.progress({"generation": state["generation"], "evaluations": len(records),
-                               "budget": search.budget, "best_feasible_tfe": best["tfe"] if best else None,
-                               "criterion": search.criterion,
-                               "best_feasible_value": best[search.criterion_key] if best else None,
-                               "point": self.point, "travel_limit": self.travel_limit})
+                info = {"generation": state["generation"], "evaluations": len(records),
+                        "budget": search.budget, "best_feasible_tfe": best["tfe"] if best else None,
+                        "criterion": search.criterion,
+                        "best_feasible_value": best[search.criterion_key] if best else None,
+                        "point": self.point, "travel_limit": self.travel_limit}
+                if self.tolerance is not None:
+                    info["tolerance_samples"] = _samples_simulated(records)
+                self.progress(info)
+
+    def with_tolerance(self, records: list[dict], kind: str, key_values) -> list[dict]:
+        """`records` with their `tolerance` block (optimisation.tolerance): each candidate that
+        passes the screen gets its Monte Carlo, all samples of the batch at once on the engine,
+        each journaled under (kind, the candidate's key values, the sample's index); the
+        screened ones get their estimated quantile travel. Unchanged without a constraint."""
+        constraint, limit = self.tolerance, self.travel_limit
+        if constraint is None:
+            return records
+        out = [dict(r) for r in records]
+        designs, keys, sets, owners = [], [], [], []
+        for i, r in enumerate(out):
+            if not needs_samples(r, limit, constraint):
+                continue
+            try:
+                drawn = constraint.draw(self.parameters.with_design(**r["design"]))
+            except SeatrigError as exc:  # a sample the tolerances cannot reach here: no result, not a crash
+                r["tolerance"] = {"screened": False, "travels": None, "travel_quantile": None, "p_exceed": None,
+                                  "travel_limit": limit, "error": str(exc)}
+                continue
+            for j, p in enumerate(drawn):
+                designs.append(p.design)
+                sets.append(p)
+                keys.append(journal_key(kind, self.point, [*key_values[i], j]))
+                owners.append(i)
+        travels: dict[int, list] = {}
+        for i, r in zip(owners, self.evaluator(designs, keys, parameters=sets) if designs else []):
+            travels.setdefault(i, []).append(r["travel"] if r.get("tfe") is not None else None)
+        for i, values in travels.items():
+            out[i]["tolerance"] = measured(values, constraint, limit)
+        nominal = self.state.get("nominal")
+        excess = largest_excess(self.state["records"] + ([nominal] if nominal else []) + out)
+        for r in out:
+            if "tolerance" not in r and r.get("tfe") is not None and r.get("travel") is not None:
+                r["tolerance"] = screened(r, excess, limit)
+        return out
 
     def finish(self) -> OptimisationResult:
         """The answer re-simulated, as an OptimisationResult (and its files)."""
@@ -250,15 +329,21 @@ class _CmaesRun:
                                f"{records[0]['error'] if records else 'none'}); check the parameters and excitation")
         key = journal_key("final", self.point, design_values(answer["design"]))
         try:
-            final = self.penalised(self.evaluator([answer["design"]], [key], full=True)[0]) if self.resimulate \
-                else answer
+            if self.resimulate:  # (the answer's Monte Carlo holds for its re-simulation: the same design)
+                final = self.evaluator([answer["design"]], [key], full=True)[0]
+                if "tolerance" in answer:
+                    final = {**final, "tolerance": answer["tolerance"]}
+                final = self.penalised(final)
+            else:
+                final = answer
         except KeyboardInterrupt:
             raise OptimisationInterrupted(self.folder, state["generation"]) from None
         if final.get("tfe") is None:
             raise SeatrigError(f"re-simulating the answer failed: {final['error']}")
         travels = [r["travel"] for r in seen if r.get("travel") is not None]
         result = OptimisationResult(
-            design=final["design"], tfe=final["tfe"], travel=final["travel"], travel_limit=self.travel_limit,
+            design=final["design"], tfe=final["tfe"], travel=final["travel"], travel_limit=self.stated_limit,
+            margin=self.margin, effective_travel_limit=self.travel_limit, tolerance=self.tolerance_summary(final),
             feasible=bool(feasible and final["feasible"]), evaluations=len(records), seed=search.seed,
             excitation=self.excitation.describe(), nominal=nominal_summary(nominal),
             bounds=search.bounds.to_dict(), budget=search.budget, stop=stop, generations=state["generation"],
@@ -276,11 +361,41 @@ class _CmaesRun:
         return result
 
 
+    def tolerance_summary(self, final: dict) -> dict | None:
+        """result.json's `tolerance`: the constraint, the answer's P(travel > limit) with its
+        Wilson 95 % interval and its samples' travels, the nominal design's, and what the
+        Monte Carlo cost (samples simulated, candidates screened out)."""
+        if self.tolerance is None:
+            return None
+        from ..robustness import exceedance
+        mine = final.get("tolerance") or {}
+        nominal = self.state["nominal"].get("tolerance") or {}
+        records = self.state["records"]
+        out = {**self.tolerance.to_dict(), "travel_limit": self.travel_limit,
+               "p_exceed": mine.get("p_exceed"), "travel_quantile": mine.get("travel_quantile"),
+               "screened": mine.get("screened"), "travels": mine.get("travels"),
+               "failed_samples": mine.get("failed_samples"),
+               "nominal": {"p_exceed": nominal.get("p_exceed"), "screened": nominal.get("screened")},
+               "samples_simulated": _samples_simulated(records + [self.state["nominal"]]),
+               "screened_candidates": sum(1 for r in records if (r.get("tolerance") or {}).get("screened"))}
+        if self.margin and mine.get("travels"):  # also against the limit as stated
+            out["p_exceed_stated_limit"] = {**exceedance(mine["travels"], self.stated_limit),
+                                            "travel_limit": self.stated_limit}
+        return out
+
+
+def _samples_simulated(records: list[dict]) -> int:
+    """Monte Carlo samples behind `records` (those with a measured tolerance block)."""
+    return sum(len(r["tolerance"]["travels"]) for r in records if (r.get("tolerance") or {}).get("travels"))
+
+
 def nominal_summary(nominal: dict) -> dict:
     """The nominal evaluation as results report it: design, TFE, VDV ratio, travel and
     exposure, and the error when it failed (its TFE and travel are then None)."""
     out = {"design": nominal["design"], "tfe": nominal.get("tfe"), "vdv_ratio": nominal.get("vdv_ratio"),
            "travel": nominal.get("travel"), "exposure": nominal.get("exposure")}
+    if nominal.get("tolerance") is not None:
+        out["p_exceed"] = nominal["tolerance"].get("p_exceed")
     if nominal.get("tfe") is None:
         out["error"] = nominal.get("error") or "the nominal design could not be evaluated"
     return out

@@ -28,13 +28,23 @@ FAILED_OBJECTIVE = 1e3
 
 def penalised(record: dict, travel_limit: float | None, weight: float = PENALTY_WEIGHT, key: str = "tfe") -> dict:
     """The record with objective (record[key] plus the penalty), violation (relative travel
-    excess) and feasible added."""
+    excess) and feasible added.
+
+    A record with a `tolerance` block (`optimisation.tolerance`) is held to the limit twice:
+    its nominal travel and its Monte Carlo's quantile travel (measured, or estimated for a
+    screened candidate, which is never feasible); the violation is the larger excess. A
+    quantile of None (more samples failed than may exceed) is a failed evaluation."""
     out = dict(record)
-    if record.get("tfe") is None or record.get(key) is None or record.get("travel") is None:
+    tolerance = record.get("tolerance")
+    if record.get("tfe") is None or record.get(key) is None or record.get("travel") is None \
+            or (tolerance is not None and tolerance.get("travel_quantile") is None):
         out.update(objective=FAILED_OBJECTIVE, violation=math.inf, feasible=False)
         return out
     violation = 0.0 if travel_limit is None else max(0.0, record["travel"] / travel_limit - 1.0)
-    out.update(objective=record[key] + weight * violation, violation=violation, feasible=violation == 0.0)
+    if tolerance is not None and travel_limit is not None:
+        violation = max(violation, tolerance["travel_quantile"] / travel_limit - 1.0)
+    feasible = violation == 0.0 and not (tolerance or {}).get("screened")
+    out.update(objective=record[key] + weight * violation, violation=violation, feasible=feasible)
     return out
 
 

@@ -1,5 +1,6 @@
 """The result files of a search, all written atomically: evaluations.csv (every evaluation:
-design, TFE, travel, penalty, feasibility, wall time, VDV ratio), result.json, and for a Pareto study
+design, TFE, travel, penalty, feasibility, wall time, VDV ratio; with tolerances also
+P(travel > limit), the quantile travel and whether the screen skipped the Monte Carlo), result.json, and for a Pareto study
 pareto.json (the named points, each shaped like result.json, sorted by travel, with the
 front's hypervolume and non-dominated archive), pareto_study.json (range, limits, dominated
 points, nominal, settings, search), pareto.csv and front.csv."""
@@ -15,7 +16,8 @@ from .. import files
 from ..parameters import DESIGN_VARIABLES
 
 EVALUATION_COLUMNS = ("point", "generation", "candidate", *DESIGN_VARIABLES, "tfe", "travel", "objective",
-                      "violation", "feasible", "diverged", "error", "wall_time_s", "vdv_ratio", "kind")
+                      "violation", "feasible", "diverged", "error", "wall_time_s", "vdv_ratio", "kind",
+                      "p_exceed", "travel_quantile", "screened")
 
 
 def write_evaluations(path: Path, records: list[dict]) -> None:
@@ -24,7 +26,7 @@ def write_evaluations(path: Path, records: list[dict]) -> None:
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(EVALUATION_COLUMNS)
     for r in records:
-        row = {**r, **r["design"]}
+        row = {**r, **r["design"], **_tolerance_cells(r.get("tolerance"))}
         cells = []
         for c in EVALUATION_COLUMNS:
             v = row.get(c)
@@ -39,6 +41,17 @@ def write_evaluations(path: Path, records: list[dict]) -> None:
             cells.append(v)
         writer.writerow(cells)
     files.write_text(path, buf.getvalue())
+
+
+def _tolerance_cells(tolerance: dict | None) -> dict:
+    """A candidate's Monte Carlo under tolerances (optimize --tolerance) as evaluations.csv's
+    cells: P(travel > limit), the quantile travel (m; estimated where screened) and whether
+    the screen skipped its samples; empty without one."""
+    if not tolerance:
+        return {}
+    p = tolerance.get("p_exceed")
+    return {"p_exceed": None if p is None else p["estimate"], "travel_quantile": tolerance.get("travel_quantile"),
+            "screened": tolerance.get("screened")}
 
 
 PARETO_COLUMNS = ("point", "travel_limit", *DESIGN_VARIABLES, "tfe", "travel", "feasible", "evaluations",

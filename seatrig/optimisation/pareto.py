@@ -433,7 +433,7 @@ class _Study:
             own = info.get("own_design")
             result = OptimisationResult(
                 design=final["design"], tfe=final["tfe"], travel=final["travel"], travel_limit=limit,
-                feasible=bool(feasible and final["travel"] <= limit), evaluations=info.get("evaluations", 0),
+                effective_travel_limit=limit, feasible=bool(feasible and final["travel"] <= limit), evaluations=info.get("evaluations", 0),
                 seed=self.search.seed, excitation=self.excitation.describe(), nominal=summary,
                 bounds=self.search.bounds.to_dict(), budget=self.search.budget, stop=info.get("stop", ""),
                 generations=info.get("generations", 0), smallest_travel_seen=None, failed_evaluations=0,

@@ -18,7 +18,10 @@ class OptimisationResult:
     `exposure` (`seatrig.exposure.exposure_of`, 8 h; None from an evaluation without it) are
     those of the final re-simulation of `design`; `criterion` is what was minimised. `feasible` is
     False when no evaluated design met the limit (then `design` is the least-violating one
-    and `smallest_travel_seen` says how close the search came).
+    and `smallest_travel_seen` says how close the search came). `travel_limit` is the limit
+    as given, `effective_travel_limit` = travel_limit - `margin` the one the search held;
+    `tolerance` (None without one): the tolerance constraint and the answer's Monte Carlo
+    (`_CmaesRun.tolerance_summary`).
     """
 
     design: dict
@@ -46,6 +49,9 @@ class OptimisationResult:
     exposure: dict | None = None
     max_deflection: float | None = None
     buffer_contact: bool | None = None
+    margin: float = 0.0
+    effective_travel_limit: float | None = None
+    tolerance: dict | None = None
 
     def to_dict(self) -> dict:
         nominal_tfe, nominal_travel = self.nominal.get("tfe"), self.nominal.get("travel")
@@ -60,7 +66,9 @@ class OptimisationResult:
                 "vdv_ratio": self.vdv_ratio, "travel": self.travel,
                 "max_deflection": self.max_deflection, "buffer_contact": self.buffer_contact,
                 "exposure": self.exposure,
-                "travel_limit": self.travel_limit, "feasible": self.feasible,
+                "travel_limit": self.travel_limit, "margin": self.margin,
+                "effective_travel_limit": self.effective_travel_limit, "tolerance": self.tolerance,
+                "feasible": self.feasible,
                 "evaluations": self.evaluations, "seed": self.seed, "excitation": self.excitation,
                 "nominal": dict(self.nominal), "change_vs_nominal": change,
                 "bounds": self.bounds, "budget": self.budget, "stop": self.stop,
@@ -69,7 +77,7 @@ class OptimisationResult:
                 **({"cases": self.cases} if self.cases is not None else {}),
                 "penalty_weight": self.settings.get("penalty"), "popsize": self.settings.get("popsize"),
                 "sigma0": self.settings.get("sigma0"), "timestep": self.settings.get("timestep"),
-                "units": {"travel": "m", "travel_limit": "m", "max_deflection": "m", "vdv_ratio": "-", "d_s": "m", "d_o": "m", "l_o": "m", "delta_f": "-"},
+                "units": {"travel": "m", "travel_limit": "m", "margin": "m", "effective_travel_limit": "m", "max_deflection": "m", "vdv_ratio": "-", "d_s": "m", "d_o": "m", "l_o": "m", "delta_f": "-"},
                 "versions": _versions()}
 
 
