@@ -17,7 +17,7 @@ from seatrig.errors import SeatrigError
 from seatrig.excitation import band_limited_noise
 from seatrig.optimisation import (OptimisationInterrupted, ToleranceConstraint, evaluate_design, optimize, penalised,
                                   to_unit)
-from seatrig.optimisation.tolerance import largest_excess, measured, screened
+from seatrig.optimisation.tolerance import OVER_THE_LIMIT, largest_excess, measured, screened
 from seatrig import DesignBounds
 from seatrig.simulation import DEFAULT_TIMESTEP_S
 
@@ -74,13 +74,26 @@ def test_the_answer_meets_the_exceedance_that_the_plain_answer_misses(floor, rob
     assert tolerance["tolerances"] == {"F_fs": {"half_width": 10.0, "relative": True, "unit": "%"},
                                        "d_s": {"half_width": 2e-5, "relative": False, "unit": "SI"}}
     assert d["travel_limit"] == d["effective_travel_limit"] == LIMIT and d["margin"] == 0.0
-    # the screen saved simulations: fewer samples than candidates x samples
-    assert 0 < tolerance["screened_candidates"] < BUDGET
-    assert tolerance["samples_simulated"] <= (BUDGET + 1 - tolerance["screened_candidates"]) * SAMPLES
+    # the screen: a Monte Carlo only for the candidates that could become the answer
+    measured, screened_out = tolerance["measured_candidates"], tolerance["screened_candidates"]
+    assert 0 < measured < BUDGET and measured + sum(screened_out.values()) == BUDGET
+    assert all(n > 0 for n in screened_out.values()), screened_out
+    assert tolerance["samples_simulated"] == (measured + (d["nominal"]["p_exceed"] is not None)) * SAMPLES
     rows = list(csv.DictReader(open(folder / "evaluations.csv")))
     assert len(rows) == BUDGET and {r["screened"] for r in rows} == {"0", "1"}
-    assert all(r["feasible"] == "0" for r in rows if r["screened"] == "1")
+    assert all(r["feasible"] == "0" and r["p_exceed"] == "" for r in rows if r["screened"] == "1")
     assert all(float(r["p_exceed"]) <= P for r in rows if r["feasible"] == "1")
+    # it hides no better answer: every screened candidate within the limit is no better than the answer
+    assert all(float(r["tfe"]) >= result.tfe for r in rows if r["screened"] == "1" and float(r["travel"]) <= LIMIT)
+
+
+def test_without_the_screen_every_candidate_gets_its_monte_carlo(floor):
+    everyone = ToleranceConstraint.from_text(TOLERANCES, PARAMS, P, samples=SAMPLES, seed=SEED, screen=False)
+    result = optimize(PARAMS, floor, LIMIT, budget=16, seed=SEED, tolerance=everyone)
+    assert result.tolerance["measured_candidates"] == 16 and result.tolerance["samples_simulated"] == 17 * SAMPLES
+    assert all(r["tolerance"]["screened"] is False for r in result.records)
+    assert all(r["feasible"] == (r["travel"] <= LIMIT and r["tolerance"]["p_exceed"]["count"] <= 2)
+               for r in result.records)
 
 
 def test_the_search_repeats_with_two_worker_processes(floor, constraint, robust):
@@ -152,7 +165,7 @@ def test_the_quantile_travel_decides_the_count_and_the_penalty_grades_it():
     excess = largest_excess([record])
     assert excess == pytest.approx(2e-3)
     shadow = {"tfe": 0.8, "travel": 8.2e-3}
-    shadow["tolerance"] = screened(shadow, excess, 8e-3)
+    shadow["tolerance"] = screened(shadow, excess, 8e-3, OVER_THE_LIMIT)
     ranked = penalised(shadow, 8e-3)
     assert not ranked["feasible"] and ranked["violation"] == pytest.approx(10.2 / 8 - 1)
 

@@ -333,20 +333,22 @@ def _run_optimize(args) -> int:
 def _print_tolerance(summary: dict, constraint) -> None:
     """The answer's probability of exceeding the limit under the tolerances, the nominal
     design's, and what the Monte Carlo cost."""
-    def probability(p: dict | None, screened: bool | None) -> str:
+    def probability(p: dict | None, why: str | None) -> str:
         if p is None:
-            return "not estimated (its nominal travel exceeds the limit)" if screened else "not estimated"
+            return f"not estimated ({why})" if why else "not estimated"
         lo, hi = p["ci95"]
         return f"{p['estimate']:.3f} (95 % CI {lo:.3f}-{hi:.3f}; {p['count']} of {summary['samples']} samples)"
     print(f"tolerances    {constraint.describe()}")
     print(f"P(exceed)     P(travel > {_mm(summary['travel_limit'])}) = "
-          f"{probability(summary['p_exceed'], summary['screened'])}, at most {summary['max_exceedance']:g} allowed")
+          f"{probability(summary['p_exceed'], summary['why'])}, at most {summary['max_exceedance']:g} allowed")
     if summary.get("p_exceed_stated_limit"):
         p = summary["p_exceed_stated_limit"]
-        print(f"              P(travel > {_mm(p['travel_limit'])}) = {probability(p, False)}")
-    print(f"              nominal design: {probability(summary['nominal']['p_exceed'], summary['nominal']['screened'])}")
-    print(f"Monte Carlo   {summary['samples_simulated']} samples for the candidates that met the limit "
-          f"({summary['screened_candidates']} screened out by their nominal travel)")
+        print(f"              P(travel > {_mm(p['travel_limit'])}) = {probability(p, None)}")
+    print(f"              nominal design: {probability(summary['nominal']['p_exceed'], summary['nominal']['why'])}")
+    screened = ", ".join(f"{n} {why}" for why, n in summary["screened_candidates"].items())
+    nominal = " and the nominal design" if summary["nominal"]["p_exceed"] is not None else ""
+    print(f"Monte Carlo   {summary['samples_simulated']} samples, for the {summary['measured_candidates']} "
+          f"candidates that could become the answer{nominal} (screened, ranked by an estimate: {screened})")
 
 
 def _print_vdv_and_exposure(d: dict) -> None:

@@ -47,7 +47,7 @@ from .objective import best_feasible, design_values, from_unit, in_bounds, least
 from .outputs import write_evaluations, write_optimisation_files
 from .results import OptimisationResult
 from .settings import SearchSettings
-from .tolerance import ToleranceConstraint, largest_excess, measured, needs_samples, screened
+from .tolerance import NOT_BETTER, OVER_THE_LIMIT, ToleranceConstraint, largest_excess, measured, screen_reason, screened
 
 #: pycma stopping tolerances: change of f (TFE) and of x (fraction of each range).
 TOLFUN = 1e-5
@@ -279,17 +279,23 @@ class _CmaesRun:
                 self.progress(info)
 
     def with_tolerance(self, records: list[dict], kind: str, key_values) -> list[dict]:
-        """`records` with their `tolerance` block (optimisation.tolerance): each candidate that
-        passes the screen gets its Monte Carlo, all samples of the batch at once on the engine,
-        each journaled under (kind, the candidate's key values, the sample's index); the
-        screened ones get their estimated quantile travel. Unchanged without a constraint."""
-        constraint, limit = self.tolerance, self.travel_limit
+        """`records` with their `tolerance` block (optimisation.tolerance): each evaluated
+        candidate that passes the screen gets its Monte Carlo, all samples of the batch at once
+        on the engine, each journaled under (kind, the candidate's key values, the sample's
+        index); the screened ones get their estimated quantile travel. Unchanged without a
+        constraint."""
+        constraint, limit, key = self.tolerance, self.travel_limit, self.search.criterion_key
         if constraint is None:
             return records
+        best = best_feasible(self.candidates_seen(), key) if "nominal" in self.state else None
+        best = math.inf if best is None else best[key]
         out = [dict(r) for r in records]
-        designs, keys, sets, owners = [], [], [], []
+        designs, keys, sets, owners, why = [], [], [], [], {}
         for i, r in enumerate(out):
-            if not needs_samples(r, limit, constraint):
+            if r.get("tfe") is None or r.get(key) is None or r.get("travel") is None:
+                continue  # a failed evaluation: infeasible as it is
+            why[i] = screen_reason(r, limit, constraint, best, key)
+            if why[i] is not None:
                 continue
             try:
                 drawn = constraint.draw(self.parameters.with_design(**r["design"]))
@@ -309,9 +315,9 @@ class _CmaesRun:
             out[i]["tolerance"] = measured(values, constraint, limit)
         nominal = self.state.get("nominal")
         excess = largest_excess(self.state["records"] + ([nominal] if nominal else []) + out)
-        for r in out:
-            if "tolerance" not in r and r.get("tfe") is not None and r.get("travel") is not None:
-                r["tolerance"] = screened(r, excess, limit)
+        for i, reason in why.items():
+            if reason is not None:
+                out[i]["tolerance"] = screened(out[i], excess, limit, reason)
         return out
 
     def finish(self) -> OptimisationResult:
@@ -364,7 +370,7 @@ class _CmaesRun:
     def tolerance_summary(self, final: dict) -> dict | None:
         """result.json's `tolerance`: the constraint, the answer's P(travel > limit) with its
         Wilson 95 % interval and its samples' travels, the nominal design's, and what the
-        Monte Carlo cost (samples simulated, candidates screened out)."""
+        Monte Carlo cost (samples simulated, candidates measured and screened)."""
         if self.tolerance is None:
             return None
         from ..robustness import exceedance
@@ -373,11 +379,14 @@ class _CmaesRun:
         records = self.state["records"]
         out = {**self.tolerance.to_dict(), "travel_limit": self.travel_limit,
                "p_exceed": mine.get("p_exceed"), "travel_quantile": mine.get("travel_quantile"),
-               "screened": mine.get("screened"), "travels": mine.get("travels"),
+               "screened": mine.get("screened"), "why": mine.get("why"), "travels": mine.get("travels"),
                "failed_samples": mine.get("failed_samples"),
-               "nominal": {"p_exceed": nominal.get("p_exceed"), "screened": nominal.get("screened")},
+               "nominal": {"p_exceed": nominal.get("p_exceed"), "screened": nominal.get("screened"),
+                           "why": nominal.get("why")},
                "samples_simulated": _samples_simulated(records + [self.state["nominal"]]),
-               "screened_candidates": sum(1 for r in records if (r.get("tolerance") or {}).get("screened"))}
+               "measured_candidates": sum(1 for r in records if (r.get("tolerance") or {}).get("screened") is False),
+               "screened_candidates": {why: sum(1 for r in records if (r.get("tolerance") or {}).get("why") == why)
+                                       for why in (OVER_THE_LIMIT, NOT_BETTER)}}
         if self.margin and mine.get("travels"):  # also against the limit as stated
             out["p_exceed_stated_limit"] = {**exceedance(mine["travels"], self.stated_limit),
                                             "travel_limit": self.stated_limit}

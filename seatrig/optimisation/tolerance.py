@@ -13,11 +13,15 @@ Affordable and deterministic:
   seed, the search's), so the estimates of two candidates differ by the designs, not by
   the luck of their samples, and the search repeats exactly; a tolerance in percent is of
   the candidate's own value, as `seatrig robustness --from result.json` takes it;
-- screening: a candidate whose nominal travel already exceeds the limit is infeasible
-  whatever its samples do, so it gets no Monte Carlo; it is ranked as if its quantile travel
-  exceeded its nominal one by the largest such excess measured so far in the run (a
-  deterministic function of the records: a resume ranks it alike), so it never ranks
-  better than it would with a measured excess of that size;
+- screening: a candidate gets its Monte Carlo only if it could become the answer, i.e. its
+  nominal travel meets the limit (else it is infeasible whatever its samples do) and its
+  criterion beats the best design found feasible so far (else it cannot be the answer,
+  which is the best feasible one). Every other candidate is ranked for CMA-ES as if its
+  quantile travel exceeded its nominal one by the largest such excess measured so far in
+  the run (a deterministic function of the records: a resume ranks it alike) and is never
+  feasible itself. So the answer is always a design whose Monte Carlo was run, and most of
+  the samples are spent where the answer is decided (measured on the default floor: the
+  candidates that could become the answer were 20 of the 191 within the limit);
 - the samples run on the search's engine, each journaled (kind "sample"), so a resume
   simulates none of them again.
 """
@@ -30,8 +34,8 @@ import math
 from ..errors import SeatrigError
 from ..parameters import DESIGN_VARIABLES, DesignBounds, Parameters
 
-#: Monte Carlo samples per candidate by default. Each costs a simulation, so the search costs
-#: up to 1 + N simulations per candidate (fewer with the screen); 16 samples resolve P down to
+#: Monte Carlo samples per candidate by default. Each costs a simulation, so a candidate costs
+#: 1 + N simulations where it gets one (see the screen above); 16 samples resolve P down to
 #: 1/16 (with P = 0.1: at most 1 of the 16 may exceed).
 DEFAULT_SAMPLES = 16
 DISTRIBUTIONS = ("uniform", "normal")
@@ -43,8 +47,9 @@ class ToleranceConstraint:
 
     `tolerances`: (name, X, relative) each: half-width X in SI units, or in percent of the
     parameter's value when `relative`; `distribution`: "uniform" in +/- X or "normal" with
-    X = 3 sigma (as `seatrig robustness`); `seed`: the draws' seed; `screen`: skip the Monte
-    Carlo of a candidate whose nominal travel exceeds the limit (it is infeasible anyway).
+    X = 3 sigma (as `seatrig robustness`); `seed`: the draws' seed; `screen`: run the Monte
+    Carlo only for the candidates that could become the answer (False: for every candidate,
+    to measure what the screen changes).
     """
 
     tolerances: tuple
@@ -142,11 +147,16 @@ def measured(travels: list, constraint: ToleranceConstraint, travel_limit: float
             "p_exceed": exceedance(travels, travel_limit), "travel_limit": travel_limit}
 
 
-def screened(record: dict, excess: float, travel_limit: float) -> dict:
-    """The tolerance record of a candidate screened out by its nominal travel: its quantile
-    travel estimated as the nominal one plus `excess` (m), the largest measured so far."""
+#: Why the screen gave a candidate no Monte Carlo.
+OVER_THE_LIMIT = "nominal travel over the limit"
+NOT_BETTER = "not better than the best feasible design"
+
+
+def screened(record: dict, excess: float, travel_limit: float, why: str) -> dict:
+    """The tolerance record of a candidate the screen gave no Monte Carlo (`why`): its
+    quantile travel estimated as the nominal one plus `excess` (m), the largest measured so far."""
     travel = record.get("travel")
-    return {"screened": True, "travels": None, "failed_samples": None, "p_exceed": None,
+    return {"screened": True, "why": why, "travels": None, "failed_samples": None, "p_exceed": None,
             "travel_quantile": None if travel is None else travel + excess, "travel_limit": travel_limit}
 
 
@@ -159,9 +169,13 @@ def largest_excess(records: list[dict]) -> float:
     return max([0.0, *excesses])
 
 
-def needs_samples(record: dict, travel_limit: float, constraint: ToleranceConstraint) -> bool:
-    """Whether a candidate gets its Monte Carlo: it evaluated, and (with the screen) its
-    nominal travel meets the limit."""
-    if record.get("tfe") is None or record.get("travel") is None:
-        return False
-    return not constraint.screen or record["travel"] <= travel_limit
+def screen_reason(record: dict, travel_limit: float, constraint: ToleranceConstraint, best: float,
+                  key: str = "tfe") -> str | None:
+    """Why an evaluated candidate gets no Monte Carlo (None: it gets one): with the screen on,
+    its nominal travel exceeds the limit, or its record[key] (the criterion) is not below
+    `best`, the best feasible value so far (inf: none yet)."""
+    if not constraint.screen:
+        return None
+    if record["travel"] > travel_limit:
+        return OVER_THE_LIMIT
+    return None if record[key] < best else NOT_BETTER
