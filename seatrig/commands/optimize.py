@@ -104,8 +104,9 @@ def _add_tolerance_options(p) -> None:
                         "meets it; at most floor(P N) of the N samples may exceed it")
     p.add_argument("--samples", type=positive_int, default=None, metavar="N",
                    help=f"with --tolerance: Monte Carlo samples per candidate, the same seeded draws (--seed) for "
-                        f"every candidate (default {DEFAULT_SAMPLES}; a candidate costs up to 1 + N simulations, "
-                        "one whose nominal travel already exceeds the limit only 1)")
+                        f"every candidate (default {DEFAULT_SAMPLES}); only a candidate that could become the answer "
+                        "gets them (nominal travel within the limit, TFE better than the best feasible design so "
+                        "far): N + 1 simulations, the others 1")
     p.add_argument("--distribution", choices=DISTRIBUTIONS, default=None,
                    help="with --tolerance: uniform in ±X (default) or normal with X = 3 sigma")
 
