@@ -40,10 +40,11 @@ def psd(x, sample_rate: float):
     return signal.welch(x, fs=sample_rate, nperseg=_nperseg(x.size, sample_rate))
 
 
-def transmissibility(floor_acceleration, seat_acceleration, sample_rate: float):
-    """H1 estimate of the seat/floor transmissibility: (f, H1 = P_fs / P_ff complex, coherence)."""
+def transmissibility(floor_acceleration, seat_acceleration, sample_rate: float, nperseg: int | None = None):
+    """H1 estimate of the seat/floor transmissibility: (f, H1 = P_fs / P_ff complex, coherence);
+    Welch segments of `nperseg` samples (default: WELCH_SEGMENT_S, or the record if shorter)."""
     x, y = np.asarray(floor_acceleration, float), np.asarray(seat_acceleration, float)
-    nper = _nperseg(x.size, sample_rate)
+    nper = nperseg or _nperseg(x.size, sample_rate)
     f, pxx = signal.welch(x, fs=sample_rate, nperseg=nper)
     _, pxy = signal.csd(x, y, fs=sample_rate, nperseg=nper)
     _, coh = signal.coherence(x, y, fs=sample_rate, nperseg=nper)

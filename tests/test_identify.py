@@ -107,14 +107,17 @@ def test_noisy_records_are_fitted_back_within_the_stated_tolerances(noisy_fit, t
     assert set(data["standard_errors"]) >= {"spring_rate", "d_o", "l_o", "breakaway_force", "sliding_force"}
 
 
-def test_a_buffer_never_reached_and_a_laminar_only_damper_are_flagged_not_numbered(true_seat):
+@pytest.mark.parametrize("noise_seed", [2, 3, 4])
+def test_a_buffer_never_reached_and_a_laminar_only_damper_are_flagged_not_numbered(true_seat, noise_seed):
+    # (several noise realisations: which of the two collinear quantities is held, and whether
+    # the refit after holding it finds the other, must not hang on the last bits of one record)
     tests = (lab.LabTest("force_deflection", "triangle", 0.1, 5e-3, 2, lab.COMPONENTS),
              lab.LabTest("damper_slow", "sine", 0.83, 1e-3, 3, ("damper",)))
     records = []
     for test in tests:
         r = lab.test_record(true_seat, test)
         records.append(make_record(test.name, lab.record_kind(test), r["t"], r["u"], r["F"], test.mounted))
-    fit = fit_suspension(noisy(records, seed=2))
+    fit = fit_suspension(noisy(records, seed=noise_seed))
     data = summary(fit)
     for name in ("q_C", "k_b1", "k_b3"):
         assert data[name] is None and name not in data["standard_errors"]
@@ -214,13 +217,22 @@ def test_record_reader_takes_semicolons_comments_and_the_mounted_line(tmp_path):
 # --- the seated body (item 3) ----------------------------------------------------------------
 
 BODY_TRUE = dict(m2=60.0, k12=40000.0, c12=700.0)
+#: The seat of the seated tests: one that slides (no breakaway force, a fifth of the paper's
+#: kinetic friction). Where the friction sticks, every change of a body parameter moves the
+#: stick/slip events, and the transmissibility mismatch is rough on the scale of the noise (with
+#: the paper's seat it is not monotonic within +/-0.5 kg of the true m2): the fit then lands
+#: anywhere within about 10 % and its prediction depends on the search's path, so on the last
+#: bits of the arithmetic. On this seat the mismatch is smooth and the fit's accuracy is the
+#: method's (measured over seeds 1-3: within 2.4 %, unseen-record mismatch 530-3500x below the
+#: nominal body's).
+SLIDING_SEAT = dict(F_fs=0.0, delta_f=0.2)
 
 
 @pytest.fixture(scope="module")
 def seated_tests():
     """Two seated tests of the same (non-nominal) body on different floors, seat noise 5 % of RMS."""
     from seatrig.simulation import simulate
-    true = Parameters.nominal().replace(**BODY_TRUE)
+    true = Parameters.nominal().replace(**BODY_TRUE, **SLIDING_SEAT)
     rng = np.random.default_rng(0)
     out = []
     for seed in (3, 7):
@@ -235,22 +247,24 @@ def body_fit(seated_tests, tmp_path_factory):
     from seatrig.identification.body import fit_body
     folder = tmp_path_factory.mktemp("body")
     floor, seat = seated_tests[0]
-    return folder, fit_body(Parameters.nominal(), floor, seat, ["m2", "k12", "c12"], folder, budget=150, seed=1)
+    return folder, fit_body(Parameters.nominal().replace(**SLIDING_SEAT), floor, seat, ["m2", "k12", "c12"], folder,
+                            budget=150, seed=1)
 
 
 def test_body_fitted_to_a_noisy_seated_test_predicts_tfe_on_another_excitation(body_fit, seated_tests):
     from seatrig.identification.body import predictive_check
     _, result = body_fit
     for name, value in BODY_TRUE.items():
-        assert result["values"][name] == pytest.approx(value, rel=0.1), name
+        assert result["values"][name] == pytest.approx(value, rel=0.05), name
         assert result["profile"][name]["determined"] and result["profile"][name]["relative_rise"] > 0
-    fitted = Parameters.nominal().replace(**result["values"])
+    fitted = Parameters.nominal().replace(**SLIDING_SEAT, **result["values"])
     floor, seat = seated_tests[1]
     check = predictive_check(fitted, floor, seat)
     assert abs(check["tfe_error"]) < 0.02
     # TFE barely depends on the body; the transmissibility does: the fitted body explains the unseen
-    # record far better than the nominal body
-    assert check["objective"] < 0.2 * predictive_check(Parameters.nominal(), floor, seat)["objective"]
+    # record far better than the nominal body (measured: 530-3500x over seeds; asked: 50x)
+    nominal_body = Parameters.nominal().replace(**SLIDING_SEAT)
+    assert check["objective"] < 0.02 * predictive_check(nominal_body, floor, seat)["objective"]
 
 
 def test_body_fit_resumes_from_its_journal_without_simulating_again(body_fit, seated_tests, monkeypatch):
@@ -261,7 +275,8 @@ def test_body_fit_resumes_from_its_journal_without_simulating_again(body_fit, se
         raise AssertionError("a journaled evaluation was simulated again")
     monkeypatch.setattr(body, "evaluate_body", no_simulation)
     floor, seat = seated_tests[0]
-    again = body.fit_body(Parameters.nominal(), floor, seat, ["m2", "k12", "c12"], folder, budget=150, seed=1,
+    again = body.fit_body(Parameters.nominal().replace(**SLIDING_SEAT), floor, seat, ["m2", "k12", "c12"], folder,
+                          budget=150, seed=1,
                           resume=True)
     assert again["values"] == first["values"] and again["reused_from_journal"] >= first["evaluations"]
 
@@ -271,6 +286,11 @@ def test_body_fit_refuses_unknown_names_and_incoherent_records(seated_tests, tmp
     floor, seat = seated_tests[0]
     with pytest.raises(SeatrigError, match="'mass' is not a parameter"):
         fit_body(Parameters.nominal(), floor, seat, ["mass"], tmp_path)
+    # one Welch segment makes the coherence exactly 1: a record too short to average is refused
+    short_floor = ex.band_limited_noise(duration=8.0, seed=3)
+    with pytest.raises(SeatrigError, match="too short for an averaged transmissibility"):
+        fit_body(Parameters.nominal(), short_floor, np.random.default_rng(5).normal(0, 1.0, short_floor.n), ["m2"],
+                 tmp_path)
     long_floor = ex.band_limited_noise(duration=60.0, seed=3)
     unrelated = np.random.default_rng(5).normal(0, 1.0, long_floor.n)
     with pytest.raises(SeatrigError, match="coherent"):
@@ -380,3 +400,13 @@ def test_records_from_arrays_are_checked_as_files_are():
     t[300] += 0.5e-3
     with pytest.raises(SeatrigError, match="record lab: sampling is not uniform .* data row 301"):
         make_record("lab", "damper", t, u, 100 * u)
+
+
+def test_body_fit_with_seed_0_is_reproducible(seated_tests, tmp_path):
+    # pycma reads seed 0 as "seed from the clock": two runs with the default --seed 0 differed
+    from seatrig.identification.body import fit_body
+    floor, seat = seated_tests[0]
+    base = Parameters.nominal().replace(**SLIDING_SEAT)
+    first, second = (fit_body(base, floor, seat, ["m2", "k12"], tmp_path / name, budget=12, seed=0)
+                     for name in ("a", "b"))
+    assert first["values"] == second["values"]

@@ -37,6 +37,12 @@ from ..simulation import DEFAULT_TIMESTEP_S, simulate
 
 MIN_COHERENCE = 0.8
 BAND_HZ = (0.5, 20.0)
+#: The transmissibility and its coherence are averaged over at least this many Welch segments
+#: (Hann, 50 % overlap): with one segment the coherence is exactly 1 whatever the records are,
+#: and unrelated records reach 0.8 at ~1/K of the frequencies for K segments.
+MIN_SEGMENTS = 8
+#: Shortest Welch segment (s): a frequency resolution of 0.25 Hz or finer at the band's 0.5 Hz.
+MIN_SEGMENT_S = 4.0
 #: Default bounds: the given value divided and multiplied by this factor.
 DEFAULT_RANGE_FACTOR = 4.0
 PROFILE_STEP = 0.1
@@ -46,12 +52,32 @@ FAILED_OBJECTIVE = 1e6
 BODY_PARAMETERS = ("m1", "m2", "m3", "c12", "c23", "c2", "k12", "k23", "k2")
 
 
+def welch_segment(n: int, sample_rate: float) -> int:
+    """Samples per Welch segment of a seated record of `n` samples: the criteria's default
+    (8.192 s), halved down to MIN_SEGMENT_S until the record holds MIN_SEGMENTS segments;
+    a record too short for that is refused."""
+    segment = int(2 ** round(math.log2(criteria.WELCH_SEGMENT_S * sample_rate)))
+    count = lambda m: (n - m) // (m // 2) + 1 if n >= m else 0  # noqa: E731  (50 % overlap)
+    while count(segment) < MIN_SEGMENTS and segment // 2 >= MIN_SEGMENT_S * sample_rate:
+        segment //= 2
+    if count(segment) < MIN_SEGMENTS:
+        needed = segment * (MIN_SEGMENTS + 1) / 2 / sample_rate
+        raise SeatrigError(f"the seated records are {n / sample_rate:.4g} s long: too short for an averaged "
+                           f"transmissibility estimate ({MIN_SEGMENTS} Welch segments of {segment / sample_rate:.4g} s, "
+                           f"50 % overlap, need at least {needed:.4g} s)")
+    return segment
+
+
+def _transmissibility(floor_a: np.ndarray, seat_a: np.ndarray, sample_rate: float):
+    return criteria.transmissibility(floor_a, seat_a, sample_rate, welch_segment(floor_a.size, sample_rate))
+
+
 def measured_target(floor: Excitation, seat_acceleration: np.ndarray) -> dict:
     """The measured transmissibility over the coherent band: {f, H (complex), band}."""
     if seat_acceleration.size != floor.n:
         raise SeatrigError(f"the seat record has {seat_acceleration.size} samples and the floor record {floor.n}: "
                            "they must be sampled together")
-    f, h, coh = criteria.transmissibility(floor.a, seat_acceleration, floor.sample_rate)
+    f, h, coh = _transmissibility(floor.a, seat_acceleration, floor.sample_rate)
     band = (f >= BAND_HZ[0]) & (f <= BAND_HZ[1]) & (coh >= MIN_COHERENCE) & np.isfinite(h) & (np.abs(h) > 0)
     if np.count_nonzero(band) < 5:
         raise SeatrigError(f"the floor and seat records are coherent (>= {MIN_COHERENCE}) at only "
@@ -78,7 +104,7 @@ def evaluate_body(parameters: Parameters, excitation, names: Sequence[str], valu
     try:
         p = parameters.replace(**dict(zip(names, (float(v) for v in values))))
         result = simulate(p, excitation, timestep=timestep)
-        _, h, _ = criteria.transmissibility(excitation.a, result.a1, excitation.sample_rate)
+        _, h, _ = _transmissibility(excitation.a, result.a1, excitation.sample_rate)
         return {"objective": mismatch(h[band], target_H), "failed": None}
     except (SeatrigError, SimulationDiverged) as exc:
         return {"objective": FAILED_OBJECTIVE, "failed": str(exc)}
@@ -141,7 +167,8 @@ def fit_body(base: Parameters, floor: Excitation, seat_acceleration: np.ndarray,
 
     # pycma needs two dimensions or more: a single parameter gets a second, inert coordinate
     start = list(x0) + ([0.5] if len(names) == 1 else [])
-    es = cma.CMAEvolutionStrategy(start, sigma0, {"bounds": [0.0, 1.0], "seed": seed, "maxfevals": budget,
+    # pycma's seed 0 means "seed from the clock": seed + 1 keeps every --seed reproducible (as optimize does)
+    es = cma.CMAEvolutionStrategy(start, sigma0, {"bounds": [0.0, 1.0], "seed": seed + 1, "maxfevals": budget,
                                                       "verbose": -9, "tolfun": 1e-9, "tolx": 1e-5})
     history, evaluations, reused = [], 0, len(journal.entries)
     while not es.stop():
@@ -190,6 +217,6 @@ def predictive_check(p: Parameters, floor: Excitation, seat_acceleration: np.nda
     result = simulate(p, floor, timestep=timestep)
     measured = criteria.transmissibility_factor(seat_acceleration, floor.a, floor.sample_rate)
     target = measured_target(floor, seat_acceleration)
-    _, h, _ = criteria.transmissibility(floor.a, result.a1, floor.sample_rate)
+    _, h, _ = _transmissibility(floor.a, result.a1, floor.sample_rate)
     return {"tfe_measured": measured, "tfe_predicted": result.tfe,
             "tfe_error": result.tfe / measured - 1.0, "objective": mismatch(h[target["band"]], target["H"])}

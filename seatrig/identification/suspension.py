@@ -176,7 +176,8 @@ class SuspensionFit:
                 continue
             values[name] = value
             g = gradients[name]
-            errors[name] = float(math.sqrt(max(g @ self.covariance @ g, 0.0)))
+            used = g != 0  # (0 * inf: a quantity the figure does not depend on adds nothing)
+            errors[name] = float(math.sqrt(max(g[used] @ self.covariance[np.ix_(used, used)] @ g[used], 0.0)))
             if held:
                 missing[name] = "partly from given values (" + ", ".join(held) + " not determined)"
         return values, errors, missing
@@ -307,21 +308,25 @@ def fit_suspension(records: Sequence[Record], base: Parameters | None = None) ->
     tried: list[str] = []
     current = dict(given)
     while True:
+        # Every start is tried and the lowest cost kept: the first start that converges may have
+        # converged to a flat place (a damper orifice so wide that its force vanishes), and which
+        # start gets there first changes with the last bits of the arithmetic (BLAS, CPU).
         result, start_name = None, None
-        for start_name, start in starts.items():
+        held = {n: current[n] for n in NAMES if n not in free}
+        for name, start in starts.items():
             x0 = np.array([_to_x(n, start[n]) for n in free])
             lower = np.array([0.0 if _scaling(n) != "log" else -np.inf for n in free])
-            held = {n: current[n] for n in NAMES if n not in free}
             try:
                 attempt = optimize.least_squares(fun, x0, bounds=(lower, np.inf), args=(free, held),
                                                  method="trf", x_scale=1.0, max_nfev=MAX_EVALUATIONS)
             except (ValueError, FloatingPointError) as exc:
-                tried.append(f"from {start_name}: {exc}")
+                tried.append(f"from {name}: {exc}")
                 continue
             if attempt.status > 0 and np.isfinite(attempt.cost):
-                result = attempt
-                break
-            tried.append(f"from {start_name}: {attempt.message} after {attempt.nfev} evaluations")
+                if result is None or attempt.cost < result.cost:
+                    result, start_name = attempt, name
+                continue
+            tried.append(f"from {name}: {attempt.message} after {attempt.nfev} evaluations")
         if result is None:
             raise IdentificationError("the suspension fit did not converge: tried scipy least_squares (trf, "
                                       f"log-scaled, {len(free)} quantities: {', '.join(free)}) "
@@ -369,10 +374,14 @@ def _covariance(jac: np.ndarray, variance: float) -> np.ndarray:
         return np.zeros((0, 0))
     _, s, vt = np.linalg.svd(jac, full_matrices=False)
     tiny = s <= s.max() * 1e-12 if s.size and s.max() > 0 else np.ones_like(s, dtype=bool)
-    inv = np.where(tiny, np.inf, 1.0 / np.where(tiny, 1.0, s) ** 2)
-    with np.errstate(invalid="ignore"):
-        cov = (vt.T * inv) @ vt
-    cov = np.where(np.isnan(cov), np.inf, cov)
+    seen = vt[~tiny]
+    cov = (seen.T / s[~tiny] ** 2) @ seen
+    # A direction J does not see makes every quantity with a share in it unbounded; a quantity
+    # with no share in it (an exact 0 in that singular vector) keeps its finite variance (inf * 0
+    # would make it NaN, and so 'not determined', with the unseen quantity).
+    unseen = np.any(np.abs(vt[tiny]) > 1e-9, axis=0) if np.any(tiny) else np.zeros(jac.shape[1], dtype=bool)
+    cov[unseen, :] = np.inf
+    cov[:, unseen] = np.inf
     return cov * variance
 
 
