@@ -209,6 +209,21 @@ class Parameters:
             changes[name] = _convert(name, text, getattr(self, name))
         return self.replace(**changes)
 
+    def differences(self, other: "Parameters | None" = None) -> dict[str, Any]:
+        """The fields whose value differs from `other`'s (default: the paper's seat), with this seat's values."""
+        other = other or Parameters.nominal()
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if getattr(self, f.name) != getattr(other, f.name)}
+
+    def describe_differences(self, other: "Parameters | None" = None) -> str:
+        """'m2=70 kg, F_fs=120 N': the differing fields on one line with their units."""
+        parts = []
+        for name, value in self.differences(other).items():
+            unit = self.describe(name)["unit"]
+            text = f"{value:.6g}" if isinstance(value, float) else str(value).lower() if isinstance(value, bool) else value
+            parts.append(f"{name}={text}" + (f" {unit}" if unit and unit != "-" else ""))
+        return ", ".join(parts)
+
     # --- derived quantities -------------------------------------------------------------
     @property
     def design(self) -> dict[str, float]:

@@ -38,12 +38,13 @@ def check_version(data, path) -> None:
                            "its numbers may not mean the same; rerun it with this version")
 
 
-def best_design(source: str | os.PathLike) -> tuple[dict, str]:
+def best_design(source: str | os.PathLike, with_parameters: bool = False) -> tuple:
     """The best design in an optimisation or Pareto folder (or one of their JSON files).
 
     `result.json` (an object with `design`) gives its design; `pareto.json` (a list of
     points with `design` and `tfe`, or an object with such a list under `points`) gives its
-    lowest-TFE point. Returns (design dict, a short description).
+    lowest-TFE point. Returns (design dict, a short description), and with `with_parameters`
+    also the point's `parameters` (every parameter of the seat) or None.
     """
     source = Path(source)
     if source.is_dir():
@@ -78,4 +79,23 @@ def best_design(source: str | os.PathLike) -> tuple[dict, str]:
     missing = [name for name in DESIGN_VARIABLES if not isinstance(design.get(name), (int, float))]
     if missing:
         raise SeatrigError(f"{path}: the design lacks {', '.join(missing)} (needs {', '.join(DESIGN_VARIABLES)})")
+    if with_parameters:
+        return {name: float(design[name]) for name in DESIGN_VARIABLES}, how, point.get("parameters")
     return {name: float(design[name]) for name in DESIGN_VARIABLES}, how
+
+
+def best_seat(source: str | os.PathLike, base):
+    """The whole seat of `best_design(source)`: the parameters the result file records with it
+    (written since 0.4), else `base` (a `Parameters`: the seat the command was given) with the
+    design. Returns (Parameters, a short description)."""
+    from .parameters import Parameters
+    design, how, parameters = best_design(source, with_parameters=True)
+    if isinstance(parameters, dict):
+        try:
+            seat = Parameters.from_dict(parameters)
+        except (SeatrigError, TypeError) as exc:
+            raise SeatrigError(f"{source}: its 'parameters' are not a valid seat: {one_line(exc)}") from None
+        if seat.design != design:
+            raise SeatrigError(f"{source}: its 'parameters' disagree with its 'design'")
+        return seat, how + " (its own seat's parameters)"
+    return base.with_design(**design), how + " (its design on the given seat: the file records no other parameters)"

@@ -80,8 +80,8 @@ def test_cli_json_csv_and_figure(tmp_path, capsys):
     assert data["compare"]["sliding_force"] < data["sliding_force"]
     names = sorted(os.listdir(out))
     assert "lab_characteristics.png" in names
-    assert "lab_conventional_force_deflection.csv" in names and "lab_optimised_friction.csv" in names
-    header = (out / "lab_conventional_friction.csv").read_text().splitlines()[0]
+    assert "lab_the_paper_s_seat_force_deflection.csv" in names and "lab_changed_friction.csv" in names
+    header = (out / "lab_the_paper_s_seat_friction.csv").read_text().splitlines()[0]
     assert header == "t,u,w,force,friction"
     # a result file as the second design
     result = tmp_path / "result.json"

@@ -416,12 +416,12 @@ def test_cli_says_the_nominal_failed_instead_of_a_traceback(short_csv, tmp_path,
     assert main(["optimize", "--travel-limit", "0.010", "--excitation", short_csv, "--budget", "16",
                  "--out", str(tmp_path / "o")]) == 0
     out = capsys.readouterr().out
-    assert "nominal design failed: RuntimeError: nominal solver blew up" in out
+    assert "the paper's seat failed: RuntimeError: nominal solver blew up" in out
     nominal = json.loads((tmp_path / "o" / "result.json").read_text())["nominal"]
     assert nominal["tfe"] is None and "nominal solver blew up" in nominal["error"]
     assert main(["pareto", "--points", "2", "--travel-range", "0.007", "0.011", "--excitation", short_csv,
                  "--budget", "16", "--out", str(tmp_path / "p")]) == 0
-    assert "nominal       failed: RuntimeError: nominal solver blew up" in capsys.readouterr().out
+    assert "unchanged     the paper's seat failed: RuntimeError: nominal solver blew up" in capsys.readouterr().out
 
 
 # --- the settings dataclass and the progress line ---------------------------------------------

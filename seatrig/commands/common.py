@@ -54,6 +54,27 @@ def parameters_from(args) -> Parameters:
     return base.with_text_settings(args.settings)
 
 
+def seat_name(p: Parameters) -> str:
+    """How output names a seat: "the paper's seat" when every parameter is the paper's,
+    else "your seat" (never "nominal" for both)."""
+    return "the paper's seat" if not p.differences() else "your seat"
+
+
+def seat_line(p: Parameters, args=None, label: str = "seat") -> str:
+    """One line naming the seat a command runs and every parameter that differs from the paper's,
+    with where they came from (--parameters FILE, --set)."""
+    differing = p.describe_differences()
+    if not differing:
+        return f"{label:14s}the paper's seat (docs/model.md §2-§7)"
+    sources = []
+    if args is not None and getattr(args, "parameters", None):
+        sources.append(str(args.parameters))
+    if args is not None and getattr(args, "settings", None):
+        sources.append("--set")
+    origin = f" ({', '.join(sources)})" if sources else ""
+    return f"{label:14s}your seat{origin}: {differing}; the rest is the paper's"
+
+
 def excitation_from(args) -> Excitation:
     rate = 1.0 / args.timestep
     columns, units = csv_choices_from(args)

@@ -8,7 +8,7 @@ from .. import files, results
 from ..errors import SeatrigError
 from ..parameters import Parameters
 from ..simulation import DEFAULT_TIMESTEP_S
-from .common import add_parameters_option, check_timestep, finite_float, parameters_from
+from .common import add_parameters_option, check_timestep, finite_float, parameters_from, seat_line, seat_name
 
 
 def register(sub) -> None:
@@ -23,7 +23,7 @@ def register(sub) -> None:
                    help="change a parameter of the tested design (SI units), e.g. --set d_s=1.6e-3; repeatable, "
                         "applies after --parameters")
     p.add_argument("--compare", metavar="NAME=VALUE|FILE.json", action="extend", nargs="+", default=[],
-                   help="also test a second design, side by side: NAME=VALUE changes to the nominal design "
+                   help="also test a second design, side by side: NAME=VALUE changes to the tested seat "
                         "(several may follow, or repeat the option), or a seatrig result.json, pareto.json (best point) or "
                         "report.json (its optimised design)")
     p.add_argument("--labels", nargs=2, metavar=("FIRST", "SECOND"),
@@ -48,21 +48,19 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def design_from_file(path: str) -> Parameters:
-    """The design of a seatrig result.json, pareto.json (its best point) or report.json."""
-    design, _ = results.best_design(path)
-    return Parameters.nominal().with_design(**design)
-
-
-def compared_design(items: list[str]) -> Parameters | None:
+def compared_design(items: list[str], base: Parameters) -> Parameters | None:
+    """The second design of --compare: a result file's own seat (or its design on `base`, the
+    seat the command was given), or `base` with NAME=VALUE changes: one base everywhere."""
     if not items:
         return None
     files_given = [i for i in items if "=" not in i]
     if files_given and len(items) > 1:
         raise SeatrigError("--compare takes either one JSON file or NAME=VALUE settings, not both")
     if files_given:
-        return design_from_file(files_given[0])
-    return Parameters.nominal().with_text_settings(items)
+        seat, how = results.best_seat(files_given[0], base)
+        print(f"compare with  {how}")
+        return seat
+    return base.with_text_settings(items)
 
 
 def run(args) -> int:
@@ -70,7 +68,8 @@ def run(args) -> int:
 
     check_timestep(args)
     first = parameters_from(args)
-    second = compared_design(args.compare)
+    print(seat_line(first, args))
+    second = compared_design(args.compare, first)
     tests = lab.default_tests(args.spring_amplitude, args.damper_amplitude, args.friction_amplitude)
     designs = [first] + ([second] if second is not None else [])
     for p in designs:  # refuse before anything runs or is written
@@ -81,7 +80,7 @@ def run(args) -> int:
     if args.labels:
         labels = list(args.labels)[:len(designs)]
     else:
-        labels = ["conventional" if first == Parameters.nominal() else "design", "optimised"][:len(designs)]
+        labels = [seat_name(first), "optimised" if args.compare and "=" not in args.compare[0] else "changed"][:len(designs)]
     if len(set(labels)) != len(labels):
         raise SeatrigError(f"--labels must differ (got {labels[0]!r} twice)")
     results = [lab.characterise(p, label, tests, args.travel_limit, args.timestep) for p, label in zip(designs, labels)]

@@ -18,7 +18,7 @@ if TYPE_CHECKING:  # (imported when used: `seatrig --help` stays quick)
     from ..excitation import Excitation
     from ..optimisation import SearchSettings
 from .common import (add_model_options, check_timestep, excitation_from, finite_float, parameters_from,
-                     positive_int, whole_number)
+                     positive_int, seat_line, seat_name, whole_number)
 from .engine_options import add_engine_options, check_engine_options, engine_from
 from .stopping import engine_stopping_cleanly, interrupted, stopping_cleanly
 
@@ -237,16 +237,18 @@ def _run_optimize(args) -> int:
                                     and single_in_cases["travel"] <= args.travel_limit}
         files.write_json(f"{args.out}/result.json", d)
     print(f"engine        {engine.description}, {wall:.1f} s, {result.evaluations} evaluations ({result.stop})")
+    print(seat_line(parameters, args, "base"))
     print(f"design        {', '.join(f'{k}={v:.4g}' for k, v in result.design.items())}")
+    base = seat_name(parameters)
     if d["nominal"]["tfe"] is None:
-        print(f"TFE           {result.tfe:.4f}   (nominal design failed: {_failure(d['nominal'])})")
+        print(f"TFE           {result.tfe:.4f}   ({base} failed: {_failure(d['nominal'])})")
         print(f"travel s_tx   {_mm(result.travel)}   (limit {_mm(result.travel_limit)})")
     else:
-        print(f"TFE           {result.tfe:.4f}   (nominal {d['nominal']['tfe']:.4f}, "
+        print(f"TFE           {result.tfe:.4f}   ({base} {d['nominal']['tfe']:.4f}, "
               f"{d['change_vs_nominal'].get('tfe_percent', float('nan')):+.1f} %)")
         print(f"travel s_tx   {_mm(result.travel)}   (limit {_mm(result.travel_limit)}, "
-              f"nominal {_mm(d['nominal']['travel'])})")
-    _print_vdv_and_exposure(d)
+              f"{base} {_mm(d['nominal']['travel'])})")
+    _print_vdv_and_exposure(d, base)
     if single is not None:
         print(f"{'case':24s} {'TFE':>7s} {'travel':>11s}   single-case optimum ({cases[0].name}): {'TFE':>7s} {'travel':>11s}")
         for mine, other in zip(d["cases"], d["single_case_optimum"]["cases"]):
@@ -255,7 +257,7 @@ def _run_optimize(args) -> int:
     if args.resume:
         print(f"resumed       {result.reused_evaluations} finished evaluation{'s' if result.reused_evaluations != 1 else ''} "
               f"reused from {args.out}/journal.jsonl (not simulated again)")
-    print(f"written       {args.out}/result.json, {args.out}/evaluations.csv")
+    print(f"written       {args.out}/result.json, {args.out}/design.toml (the whole seat), {args.out}/evaluations.csv")
     if not result.feasible:
         raise SeatrigError(f"travel limit {args.travel_limit:g} m is below anything reached within the bounds: "
                            f"smallest travel seen {_mm(result.smallest_travel_seen)} in {result.evaluations} "
@@ -263,13 +265,13 @@ def _run_optimize(args) -> int:
     return 0
 
 
-def _print_vdv_and_exposure(d: dict) -> None:
+def _print_vdv_and_exposure(d: dict, base: str) -> None:
     """The answer's VDV ratio (and what was minimised), then its exposure table and verdict
     lines as `simulate` prints them."""
     if d.get("vdv_ratio") is None:
         return
     nominal = d["nominal"].get("vdv_ratio")
-    print(f"VDV ratio     {d['vdv_ratio']:.4f}   " + (f"(nominal {nominal:.4f})" if nominal else "")
+    print(f"VDV ratio     {d['vdv_ratio']:.4f}   " + (f"({base} {nominal:.4f})" if nominal else "")
           + f"   minimised: {'VDV ratio' if d.get('criterion') == 'vdv' else 'TFE'}")
     if d.get("exposure"):
         from .assess import table_lines, verdict_lines
@@ -324,10 +326,12 @@ def _run_pareto(args) -> int:
               f"(reference: travel {_mm(ref['travel'])}, {'VDV ratio' if args.criterion == 'vdv' else 'TFE'} "
               f"{ref['vdv_ratio' if args.criterion == 'vdv' else 'tfe']:.4f})")
     print(f"travel range  {_mm(study.travel_range[0])} to {_mm(study.travel_range[1])} ({study.range_source})")
+    print(seat_line(parameters, args, "base"))
+    base = seat_name(parameters)
     if study.nominal["tfe"] is None:
-        print(f"nominal       failed: {_failure(study.nominal)}")
+        print(f"{'unchanged':14s}{base} failed: {_failure(study.nominal)}")
     else:
-        print(f"nominal       TFE {study.nominal['tfe']:.4f}, travel {_mm(study.nominal['travel'])}")
+        print(f"{'unchanged':14s}{base}: TFE {study.nominal['tfe']:.4f}, travel {_mm(study.nominal['travel'])}")
     print(f"minimised     {'VDV ratio' if args.criterion == 'vdv' else 'TFE'} (--criterion {args.criterion})")
     print(f"{'point':>5s} {'limit':>11s} {'travel':>11s} {'TFE':>7s} {'VDV r':>7s} {'A(8)':>6s}  design")
     for p in study.points:
@@ -342,7 +346,8 @@ def _run_pareto(args) -> int:
         n = study.reused_evaluations
         print(f"resumed       {n} finished evaluation{'s' if n != 1 else ''} reused from the journals in {args.out} "
               "(not simulated again)")
-    written = [f"{args.out}/pareto.json", f"{args.out}/pareto.csv", f"{args.out}/evaluations.csv"]
+    written = [f"{args.out}/pareto.json", f"{args.out}/pareto.csv", f"{args.out}/evaluations.csv",
+               f"{args.out}/points/NN/design.toml (each named point's whole seat)"]
     if figures is not None:
         paths = figures(d, parameters, excitation, args.out, fmt=args.format)
         written.append(f"{len(paths)} figures")

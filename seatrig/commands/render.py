@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .common import add_model_options, check_timestep, excitation_from, finite_float, parameters_from
+from .common import (add_model_options, check_timestep, excitation_from, finite_float, parameters_from, seat_line,
+                     seat_name)
 
 
 def register(sub) -> None:
@@ -54,11 +55,13 @@ def run(args) -> int:
     settings = render.VideoSettings(start=args.start, duration=args.duration, fps=args.fps, width=args.width,
                                     height=args.height, camera=args.camera, slowmo=args.slowmo, magnify=args.magnify,
                                     shadows=not args.no_shadows)
-    designs = [("" if not args.compare else ("nominal" if not (args.settings or args.parameters) else "given design"), parameters)]
-    if args.compare:
-        design, how = render.best_design(args.compare)
+    designs = [("" if not args.compare else seat_name(parameters), parameters)]
+    print(seat_line(parameters, args))
+    if args.compare:  # on the compared file's own seat where it records one, else on this one
+        from ..results import best_seat
+        compared, how = best_seat(args.compare, parameters)
         tfe = how.split(",")[0] if how.startswith("TFE") else ""
-        designs.append((f"best of {Path(args.compare).name or args.compare} {tfe}".strip(), parameters.with_design(**design)))
+        designs.append((f"best of {Path(args.compare).name or args.compare} {tfe}".strip(), compared))
         print(f"compare with  {how}")
     # everything that can be checked before the (long) run is checked here: nothing is written on a bad input
     render.output_format(args.out, args.format)

@@ -6,7 +6,7 @@ from __future__ import annotations
 from .. import files, results, robustness
 from ..errors import SeatrigError
 from ..parameters import DESIGN_VARIABLES
-from .common import (add_model_options, check_timestep, excitation_from, finite_float, parameters_from,
+from .common import (add_model_options, check_timestep, excitation_from, finite_float, parameters_from, seat_line,
                      positive_int, whole_number)
 
 
@@ -42,8 +42,9 @@ def register(sub) -> None:
 
 def _design_from(args, parameters):
     design = {}
-    if args.from_file:
-        design.update(results.best_design(args.from_file)[0])
+    if args.from_file:  # the file's own seat where it records one, else its design on the given seat
+        parameters, how = results.best_seat(args.from_file, parameters)
+        print(f"from          {how}")
     for item in args.design:
         name, sep, value = item.partition("=")
         if not sep or name.strip() not in DESIGN_VARIABLES:
@@ -76,7 +77,8 @@ def run(args) -> int:
                "monte_carlo": mc}
     files.write_json(out / "robustness.json", summary)
     print(f"design     {', '.join(f'{k}={v:.4g}' for k, v in parameters.design.items())}")
-    print(f"nominal    TFE {sens['tfe']:.4f}, travel {sens['travel'] * 1e3:.2f} mm")
+    print(seat_line(parameters, args))
+    print(f"untoleranced TFE {sens['tfe']:.4f}, travel {sens['travel'] * 1e3:.2f} mm")
     for name, entry in sens["variables"].items():
         t, s = entry["tfe"], entry["travel"]
         if t and s:

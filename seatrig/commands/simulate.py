@@ -8,7 +8,7 @@ from ..parameters import Parameters
 from ..simulation import simulate
 from ..exposure import exposure_of
 from .assess import table_lines, verdict_lines
-from .common import add_model_options, check_timestep, excitation_from, parameters_from
+from .common import add_model_options, check_timestep, excitation_from, parameters_from, seat_line
 
 
 def register(sub) -> None:
@@ -50,6 +50,7 @@ def run(args) -> int:
     for note in excitation.source.get("notes", []):
         print(f"note: {note}")
     print(f"design        {', '.join(f'{k}={v:.4g}' for k, v in parameters.design.items())}")
+    print(seat_line(parameters, args))
     print(f"excitation    {excitation.source.get('kind')}, {excitation.duration:g} s at {excitation.sample_rate:g} Hz")
     print(f"TFE           {s['tfe']:.4f}   (W_d-weighted seat / floor RMS)")
     print(f"travel s_tx   {s['travel'] * 1e3:.2f} mm   (max |u| {s['max_deflection'] * 1e3:.2f} mm, "

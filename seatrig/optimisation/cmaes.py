@@ -266,7 +266,8 @@ class _CmaesRun:
             failed_evaluations=sum(1 for r in records if r.get("tfe") is None), settings=self.settings,
             records=records, cases=final.get("cases"), reused_evaluations=self.evaluator.reused,
             criterion=search.criterion, vdv_ratio=final.get("vdv_ratio"), exposure=final.get("exposure"),
-            max_deflection=final.get("max_deflection"), buffer_contact=final.get("buffer_contact"))
+            max_deflection=final.get("max_deflection"), buffer_contact=final.get("buffer_contact"),
+            parameters=self.parameters.with_design(**final["design"]).to_dict())
         if self.folder is not None:
             try:
                 with interrupts_deferred():

@@ -2,7 +2,8 @@
 design, TFE, travel, penalty, feasibility, wall time, VDV ratio), result.json, and for a Pareto study
 pareto.json (the named points, each shaped like result.json, sorted by travel, with the
 front's hypervolume and non-dominated archive), pareto_study.json (range, limits, dominated
-points, nominal, settings, search), pareto.csv and front.csv."""
+points, nominal, settings, search), pareto.csv and front.csv; design.toml (every parameter of
+the answer, a parameters file), for a study one per named point in points/NN/."""
 
 from __future__ import annotations
 
@@ -60,10 +61,29 @@ def write_pareto_csv(path: Path, points: list[dict]) -> None:
     files.write_text(path, buf.getvalue())
 
 
+DESIGN_FILE = "design.toml"
+
+
+def write_design_file(path: Path, result: dict, what: str) -> None:
+    """A parameters file of the whole seat at a search's answer (`result["parameters"]`, every
+    parameter), so that `simulate --parameters design.toml` gives the result's TFE and travel."""
+    from .. import parameter_files
+    limit = result.get("travel_limit")
+    header = [f"seatrig: {what}",
+              f"TFE {result['tfe']:.6g}, travel {result['travel'] * 1e3:.6g} mm"
+              + (f" (limit {limit * 1e3:.6g} mm)" if limit is not None else "")
+              + f", minimised {result.get('criterion', 'tfe')}; excitation: "
+              + " ".join(str((result.get("excitation") or {}).get("kind", "?")).split()),
+              "every parameter, SI units; use with --parameters (simulate, optimize, compare, ...)", ""]
+    parameter_files.write(path, result["parameters"], header)
+
+
 def write_optimisation_files(folder: Path, records: list[dict], result: dict) -> None:
-    """evaluations.csv and result.json of one optimisation."""
+    """evaluations.csv, result.json and design.toml of one optimisation."""
     write_evaluations(folder / "evaluations.csv", records)
     files.write_json(folder / "result.json", result)
+    if result.get("parameters"):
+        write_design_file(folder / DESIGN_FILE, result, "the optimised seat of `seatrig optimize`")
 
 
 PARETO_SCHEMA = "seatrig-pareto/2"
@@ -80,6 +100,10 @@ def write_study_files(folder: Path, records: list[dict], points: list[dict], stu
     files.write_json(folder / "pareto_study.json", study)
     write_pareto_csv(folder / "pareto.csv", points)
     write_front_csv(folder / "front.csv", study.get("front") or [])
+    for p in points:
+        if p.get("parameters"):
+            write_design_file(folder / "points" / f"{p['point']:02d}" / DESIGN_FILE, p,
+                              f"named point {p['point']} of the Pareto study in {folder}")
 
 
 FRONT_COLUMNS = ("travel", "tfe", "vdv_ratio", *DESIGN_VARIABLES)

@@ -439,7 +439,8 @@ class _Study:
                 generations=info.get("generations", 0), smallest_travel_seen=None, failed_evaluations=0,
                 settings=self.settings, records=[], cases=final.get("cases"), reused_evaluations=0,
                 criterion=self.search.criterion, vdv_ratio=final.get("vdv_ratio"), exposure=final.get("exposure"),
-                max_deflection=final.get("max_deflection"), buffer_contact=final.get("buffer_contact"))
+                max_deflection=final.get("max_deflection"), buffer_contact=final.get("buffer_contact"),
+                parameters=self.parameters.with_design(**final["design"]).to_dict())
             d = result.to_dict()
             d["point"] = i
             d["found_by"] = ("this limit's own search" if own is not None and design_values(own) ==

@@ -46,6 +46,9 @@ class OptimisationResult:
     exposure: dict | None = None
     max_deflection: float | None = None
     buffer_contact: bool | None = None
+    #: every parameter of the seat at the answer (SI; the search's base with `design`), as
+    #: `Parameters.to_dict()` gives it: what design.toml holds and `--parameters result.json` reads
+    parameters: dict | None = None
 
     def to_dict(self) -> dict:
         nominal_tfe, nominal_travel = self.nominal.get("tfe"), self.nominal.get("travel")
@@ -56,7 +59,7 @@ class OptimisationResult:
             nominal_vdv = self.nominal.get("vdv_ratio")
             if nominal_vdv and self.vdv_ratio is not None:
                 change["vdv_ratio_percent"] = 100.0 * (self.vdv_ratio / nominal_vdv - 1.0)
-        return {"design": dict(self.design), "criterion": self.criterion, "tfe": self.tfe,
+        return {"design": dict(self.design), "parameters": self.parameters, "criterion": self.criterion, "tfe": self.tfe,
                 "vdv_ratio": self.vdv_ratio, "travel": self.travel,
                 "max_deflection": self.max_deflection, "buffer_contact": self.buffer_contact,
                 "exposure": self.exposure,
