@@ -146,7 +146,7 @@ def test_a_fit_that_does_not_converge_says_what_was_tried(record_files, monkeypa
 
 
 def test_identify_cli_writes_a_parameters_file_that_simulate_studies(record_files, true_seat, tmp_path):
-    args = ["identify", "--out", str(tmp_path / "id")]
+    args = ["identify", "--out", str(tmp_path / "id"), "--paper-body"]  # the records' seat has the paper's body
     for kind, paths in record_files.items():
         args += [f"--{kind}", *map(str, paths)]
     from seatrig.cli import main
@@ -156,8 +156,14 @@ def test_identify_cli_writes_a_parameters_file_that_simulate_studies(record_file
         assert key in data
     assert data["spring_rate"] == pytest.approx(true_seat.spring_rate, rel=0.005)
     assert (tmp_path / "id" / "identify_fit.png").stat().st_size > 10_000
-    toml = tomllib.loads((tmp_path / "id" / "identified.toml").read_text())
-    assert toml["d_s"] == pytest.approx(1.6e-3, rel=0.003) and "delta_f" not in toml
+    text = (tmp_path / "id" / "identified.toml").read_text()
+    toml = tomllib.loads(text)
+    assert toml["d_s"] == pytest.approx(1.6e-3, rel=0.003)
+    # every parameter, each saying where it comes from: delta_f is not identified (only delta_f F_fs is)
+    assert set(toml) == set(Parameters.names()) and toml["delta_f"] == 1.0
+    lines = {ln.split(" = ")[0]: ln for ln in text.splitlines() if " = " in ln and not ln.startswith("#")}
+    assert lines["delta_f"].endswith("the paper's") and "; identified" in lines["d_s"]
+    assert lines["m2"].endswith("the paper's (--paper-body)")
     # item 4: the identified seat simulated equals the true seat simulated
     floor = tmp_path / "floor.csv"
     ex.band_limited_noise(duration=6.0).to_csv(floor)
@@ -305,8 +311,12 @@ def test_identify_cli_body_fit_writes_its_files_and_refuses_half_given_options(s
         np.savetxt(tmp_path / f"seat_{name}.csv", np.column_stack([floor.t, seat]), delimiter=",",
                    header="t,a", comments="")
     out = tmp_path / "out"
+    # the body's other parameters are neither given nor said to be the paper's: refused, nothing made
     assert main(["identify", "--floor", str(tmp_path / "floor_a.csv"), "--seat", str(tmp_path / "seat_a.csv"),
-                 "--fit", "k12,c12", "--check-floor", str(tmp_path / "floor_b.csv"), "--check-seat",
+                 "--fit", "k12,c12", "--out", str(out)]) == 2
+    assert not out.exists()
+    assert main(["identify", "--floor", str(tmp_path / "floor_a.csv"), "--seat", str(tmp_path / "seat_a.csv"),
+                 "--fit", "k12,c12", "--paper-body", "--check-floor", str(tmp_path / "floor_b.csv"), "--check-seat",
                  str(tmp_path / "seat_b.csv"), "--budget", "12", "--workers", "1", "--out", str(out)]) == 0
     data = json.loads((out / "identify_body.json").read_text())
     assert set(data["values"]) == {"k12", "c12"} and "predictive_check" in data and "profile" in data
@@ -410,3 +420,47 @@ def test_body_fit_with_seed_0_is_reproducible(seated_tests, tmp_path):
     first, second = (fit_body(base, floor, seat, ["m2", "k12"], tmp_path / name, budget=12, seed=0)
                      for name in ("a", "b"))
     assert first["values"] == second["values"]
+
+
+def _friction_record(path, F, u=None):
+    t = np.arange(4000) * 1e-3
+    u = 2e-3 * (2 / np.pi) * np.arcsin(np.sin(2 * np.pi * 0.5 * t)) if u is None else u
+    path.write_text("# mounted: spring, buffer, friction\nt,u,F\n"
+                    + "".join(f"{a:.6g},{b:.6g},{c:.6g}\n" for a, b, c in zip(t, u, F(t))))
+    return path
+
+
+@pytest.mark.parametrize("force, shown", [(lambda t: np.full_like(t, 100.0), "100 N"),
+                                          (lambda t: np.zeros_like(t), "0 N")])
+def test_a_record_whose_force_never_changes_is_refused_in_one_line(tmp_path, capsys, force, shown):
+    # (these ran the laws into a ZeroDivisionError and an OverflowError)
+    from seatrig.cli import main
+    path = _friction_record(tmp_path / "f.csv", force)
+    assert main(["identify", "--friction", str(path), "--paper-body", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert f"the force is {shown} throughout" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()  # a refused run leaves no folder
+
+
+def test_a_record_of_load_cell_noise_alone_gives_an_answer_or_a_refusal_never_a_traceback(tmp_path, capsys):
+    from seatrig.cli import main
+    rng = np.random.default_rng(3)
+    path = _friction_record(tmp_path / "f.csv", lambda t: rng.normal(0, 0.5, t.size))
+    status = main(["identify", "--friction", str(path), "--paper-body", "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert status in (0, 2) and "Traceback" not in err and len(err.strip().splitlines()) <= 1
+
+
+def test_a_friction_fit_without_the_masses_is_refused_and_with_them_keeps_them(record_files, tmp_path, capsys):
+    # k_f = a_f (m1 + m2 + m3) + b_f: fitted with the paper's body, b_f absorbed another body's masses
+    from seatrig.cli import main
+    args = ["identify", "--friction", *map(str, record_files["friction"])]
+    assert main([*args, "--out", str(tmp_path / "refused")]) == 2
+    assert "m1, m2, m3 are not given" in capsys.readouterr().err and not (tmp_path / "refused").exists()
+    (tmp_path / "seat.toml").write_text("m1 = 15.1\nm2 = 53.4\nm3 = 13.2\nF_fs = 120.0\n")
+    assert main([*args, "--parameters", str(tmp_path / "seat.toml"), "--out", str(tmp_path / "id")]) == 0
+    out = capsys.readouterr().out
+    assert f"given in {tmp_path / 'seat.toml'}: m1, m2, m3" in out
+    sources = json.loads((tmp_path / "id" / "identify.json").read_text())["parameter_sources"]
+    assert sources["m2"] == f"given in {tmp_path / 'seat.toml'}" and sources["beta_f"] == "identified"
+    assert sources["d_o"] == "the paper's"

@@ -47,11 +47,21 @@ def add_parameters_option(parser: argparse.ArgumentParser) -> None:
 
 def parameters_from(args) -> Parameters:
     """The nominal seat, then --parameters FILE.toml (if given), then each --set."""
+    return parameters_and_sources(args)[0]
+
+
+def parameters_and_sources(args) -> tuple[Parameters, dict[str, str]]:
+    """`parameters_from(args)` and where each parameter the user stated came from:
+    {name: "FILE.toml" or "--set"} (a name absent from it is the paper's value)."""
     base = Parameters.nominal()
+    sources: dict[str, str] = {}
     if getattr(args, "parameters", None):
-        from ..parameter_files import apply_file
+        from ..parameter_files import apply_file, read_values
         base = apply_file(base, args.parameters)
-    return base.with_text_settings(args.settings)
+        sources.update((name, str(args.parameters)) for name in read_values(args.parameters))
+    p = base.with_text_settings(args.settings)
+    sources.update((item.partition("=")[0].strip(), "--set") for item in args.settings)
+    return p, sources
 
 
 def seat_name(p: Parameters) -> str:

@@ -8,7 +8,7 @@ from .. import files, parameter_files
 from ..errors import SeatrigError
 from ..parameters import Parameters
 from ..simulation import DEFAULT_TIMESTEP_S
-from .common import add_parameters_option, check_timestep, parameters_from, positive_int, whole_number
+from .common import add_parameters_option, check_timestep, parameters_and_sources, positive_int, whole_number
 
 RECORD_HELP = ("CSV with a header row t (s), u (m, imposed deflection of the seat frame against the floor), "
                "F (N, measured force on the frame, positive resisting +u); '# mounted: ...' names the parts "
@@ -59,6 +59,9 @@ def register(sub) -> None:
     p.add_argument("--timestep", type=float, default=DEFAULT_TIMESTEP_S, metavar="S",
                    help=f"simulation step of the body fit in s (default {DEFAULT_TIMESTEP_S:g})")
     add_parameters_option(p)
+    p.add_argument("--paper-body", action="store_true",
+                   help="the body parameters not given and not fitted are the paper's (docs/model.md §2): without "
+                        "it, a friction fit (k_f includes the masses) and a body fit refuse to rest on unstated ones")
     p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], dest="settings",
                    help="the given parameters the fit starts from and keeps (coil geometry, piston areas, "
                         "oil, v_s, delta_f ...), after --parameters; repeatable")
@@ -67,13 +70,31 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+#: What the friction's k_f = a_f (m1 + m2 + m3) + b_f depends on: the masses on the suspension.
+MASSES = ("m1", "m2", "m3")
+
+
+def _unstated_body(needed, sources: dict, args) -> list[str]:
+    """The parameters of `needed` that the user did not state (--parameters, --set)."""
+    return [] if args.paper_body else [n for n in needed if n not in sources]
+
+
 def run(args) -> int:
+    from .stopping import stopping_cleanly
+    # a Ctrl-C in the body fit says where its journal is and how to resume, as optimize does
+    return stopping_cleanly(_run, args, "identify", holds=lambda folder: (folder / "journal.jsonl").is_file())
+
+
+def _run(args) -> int:
+    from pathlib import Path
+
     from .. import plots
     from ..excitation import LAB_RECORD, parse_column_choice, parse_unit_choice
     from ..identification import fit_suspension, read_record
-    from ..identification.suspension import parameters_file_values, summary
+    from ..identification.body import BODY_PARAMETERS
+    from ..identification.suspension import summary
 
-    base = parameters_from(args)
+    base, sources = parameters_and_sources(args)
     given = [(kind, path) for kind in ("spring", "damper", "friction") for path in getattr(args, kind)]
     seated = bool(args.floor or args.seat or args.fit)
     if seated and not (args.floor and args.seat and args.fit):
@@ -91,54 +112,126 @@ def run(args) -> int:
         raise SeatrigError("--columns and --units are for the laboratory records: give --spring, --damper "
                            "and/or --friction FILE.csv too")
     fmt = plots.check_format(args.format)
-    out = plots.check_output(args.out, fmt)
+    names = _fit_names(args.fit) if seated else []
+    # What is fitted must not silently rest on the paper's body: the friction's k_f includes the
+    # masses on the suspension, and a body fit rests on every body parameter it does not fit.
+    if args.friction:
+        missing = _unstated_body(MASSES, sources, args)
+        if missing:
+            raise SeatrigError(f"the friction's k_f = a_f (m1 + m2 + m3) + b_f depends on the masses on the "
+                               f"suspension, and {', '.join(missing)} are not given: state your seat's and "
+                               "operator's masses with --parameters FILE.toml or --set, or add --paper-body "
+                               "for the paper's (m1 15.1, m2 53.4, m3 13.2 kg)")
+    if seated:
+        missing = _unstated_body([n for n in BODY_PARAMETERS if n not in names], sources, args)
+        if missing:
+            raise SeatrigError(f"the body fit rests on the body parameters it does not fit, and {', '.join(missing)} "
+                               "are not given: state them with --parameters FILE.toml or --set (or fit them too), "
+                               "or add --paper-body for the paper's (docs/model.md §2)")
     records = [read_record(path, kind, columns, units) for kind, path in given]
-    seated_records = _seated_records(args) if seated else None  # read and checked before any fit
-    values, notes, header = {}, {}, ["seatrig identify", ""]
-    written = []
+    seated_records = _seated_records(args, base, names) if seated else None  # read and checked before any fit
     for record in records:
         print(record.taken)
         for note in record.notes:
             print(f"note: {note}")
+    out = Path(args.out)
+    identified: dict[str, str] = {}  # name -> note of every identified parameter
+    seat = base
+    written = []
     if records:
-        fit = fit_suspension(records, base)
+        fit = fit_suspension(records, base)  # (nothing is written before the fit succeeds)
         data = summary(fit)
-        values, notes = parameters_file_values(fit)
-        header = ["seatrig identify: the suspension identified from laboratory records",
-                  "records: " + ", ".join(f"--{kind} {path}" for kind, path in given),
-                  f"force residual RMS {fit.residual_rms:.3g} N; not determined (given values apply): "
-                  + (", ".join(sorted(data["not_determined"])) or "none"), ""]
-        Parameters.nominal().replace(**values)  # the file will load: its values are valid together
+        _, errors, _ = fit.figures()
+        found = fit.identified_parameters()
+        for name in found:
+            se = errors.get(name)
+            identified[name] = f"identified, standard error {se:.3g}" if se is not None else "identified"
+        seat = base.replace(**found)
+        plots.check_output(out, fmt)
         figure = plots.identification_figure(fit, out / f"identify_fit.{fmt}")
         data["parameters_file"] = str(out / "identified.toml")
         data["figure"] = str(figure)
         _print(data, fit)
-        base = Parameters.nominal().replace(**values)  # the body fit starts from the identified suspension
         written += [figure]
     if seated:
-        body = _fit_body(args, base, seated_records, out)
+        plots.check_output(out, fmt)
+        body = _fit_body(args, seat, seated_records, names, out)
         for name, value in body["values"].items():
-            values[name] = value
             prof = body["profile"][name]
-            notes[name] = ("identified from the seated test" + ("" if prof["determined"] else ", POORLY DETERMINED")
-                           + f"; objective +{prof['relative_rise'] * 100:.3g} % at x{math.exp(0.1):.3g}")
-        header.insert(-1, f"seated test: --floor {args.floor} --seat {args.seat}, fitted {', '.join(body['names'])}, "
-                          f"transmissibility mismatch {body['objective']:.3g}")
-    Parameters.nominal().replace(**values)
-    files.write_text(out / "identified.toml", parameter_files.to_toml(values, header, notes))
+            identified[name] = ("identified from the seated test" + ("" if prof["determined"] else ", POORLY DETERMINED")
+                                + f"; objective +{prof['relative_rise'] * 100:.3g} % at x{math.exp(0.1):.3g}")
+        seat = seat.replace(**body["values"])
+    provenance = _provenance(seat, identified, sources, args.paper_body)
+    notes = {name: identified.get(name, provenance[name]) for name in Parameters.names()}
+    header = ["seatrig identify: the seat with its identified parameters (every parameter, SI units)",
+              "each line says where its value comes from: identified, given (--parameters FILE, --set) or "
+              "the paper's (docs/model.md)"]
+    if records:
+        header += ["records: " + ", ".join(f"--{kind} {path}" for kind, path in given),
+                   f"force residual RMS {fit.residual_rms:.3g} N; not determined (given values apply): "
+                   + (", ".join(sorted(data["not_determined"])) or "none")]
+    if seated:
+        header.append(f"seated test: --floor {args.floor} --seat {args.seat}, fitted {', '.join(body['names'])}, "
+                      f"transmissibility mismatch {body['objective']:.3g}")
+    _print_provenance(provenance)
+    files.write_text(out / "identified.toml", parameter_files.to_toml(seat.to_dict(), header + [""], notes))
     written.append(out / "identified.toml")
     if records:
+        data["parameter_sources"] = provenance
         files.write_json(out / "identify.json", data)
         written.append(out / "identify.json")
     if seated:
+        body["parameter_sources"] = provenance
         files.write_json(out / "identify_body.json", body)
         written.append(out / "identify_body.json")
     print(f"written       {', '.join(str(w) for w in written)}")
     return 0
 
 
-def _seated_records(args):
+def _provenance(seat: Parameters, identified: dict, sources: dict, paper_body: bool) -> dict[str, str]:
+    """Where each parameter's value comes from: 'identified', 'given in FILE', 'given by --set'
+    or 'the paper's' (with --paper-body said so for the body's parameters)."""
+    from ..identification.body import BODY_PARAMETERS
+    out = {}
+    for name in Parameters.names():
+        if name in identified:
+            out[name] = "identified"
+        elif name in sources:
+            out[name] = "given by --set" if sources[name] == "--set" else f"given in {sources[name]}"
+        elif paper_body and name in BODY_PARAMETERS:
+            out[name] = "the paper's (--paper-body)"
+        else:
+            out[name] = "the paper's"
+    return out
+
+
+def _print_provenance(provenance: dict) -> None:
+    groups: dict[str, list[str]] = {}
+    for name, source in provenance.items():
+        groups.setdefault(source, []).append(name)
+    parts = []
+    for source, names in sorted(groups.items(), key=lambda kv: (not kv[0].startswith("identified"),
+                                                               kv[0].startswith("the paper's"), kv[0])):
+        parts.append(f"{source}: {', '.join(names)}" if not source.startswith("the paper's") or len(names) <= 6
+                     else f"{source}: the {len(names)} others")
+    print(f"parameters    {'; '.join(parts)} (identified.toml says it for each)")
+
+
+def _fit_names(text: str) -> list[str]:
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in Parameters.names()]
+    if unknown:
+        raise SeatrigError(f"--fit {unknown[0]!r} is not a parameter: allowed are {', '.join(Parameters.names())}")
+    if not names or len(set(names)) != len(names):
+        raise SeatrigError("--fit needs one or more different parameter names, e.g. --fit m2,k12,c12")
+    return names
+
+
+def _seated_records(args, base: Parameters, names: list[str]):
+    """The seated tests' (floor, seat acceleration) pairs, read and checked (sampling, coherence,
+    bounds of the fitted names) before anything is written."""
     from ..excitation import load_csv
+    from ..identification.body import default_bounds, measured_target
     rate = 1.0 / args.timestep
     pairs = [(args.floor, args.seat)] + ([(args.check_floor, args.check_seat)] if args.check_floor else [])
     out = []
@@ -148,14 +241,15 @@ def _seated_records(args):
         if seat.n != floor.n:
             raise SeatrigError(f"{seat_path} has {seat.n} samples at {rate:g} Hz and {floor_path} {floor.n}: "
                                "the seat and floor records of a test must be sampled together")
+        measured_target(floor, seat.a)  # refuses records too short or not coherent enough
         out.append((floor, seat.a))
+    default_bounds(base, names)
     return out
 
 
-def _fit_body(args, base, seated_records, out) -> dict:
+def _fit_body(args, base, seated_records, names, out) -> dict:
     from .. import executors
     from ..identification.body import fit_body, predictive_check
-    names = [n.strip() for n in args.fit.split(",") if n.strip()]
     engine = executors.dask(args.scheduler) if args.scheduler else executors.local(args.workers)
     (floor, seat), *check = seated_records
     with engine:

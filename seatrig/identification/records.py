@@ -138,6 +138,11 @@ def _fit_ready(name: str, kind: str, t, u, F, mounted) -> Record:
     if record.reversals < MIN_REVERSALS:
         raise SeatrigError(f"record {name} has {record.reversals} motion reversal(s): at least {MIN_REVERSALS} "
                            "(one full cycle) are needed to fit it")
+    if not np.ptp(F) > 0:
+        # a force that never changes carries no spring, damper or friction (and a fit of it ran
+        # the laws to a zero or infinite stiffness)
+        raise SeatrigError(f"record {name}: the force is {F[0]:g} N throughout: a laboratory record must measure "
+                           "the force the suspension answers the motion with (check the F column and its unit)")
     return record
 
 

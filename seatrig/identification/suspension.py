@@ -265,6 +265,18 @@ def fitted_samples(record: Record, v_s: float) -> np.ndarray:
     return mask
 
 
+#: A log-scaled quantity is fitted within exp(+/-LOG_RANGE) of its given value (about 1e13
+#: either way): beyond it the laws overflow or divide by a stiffness that underflowed to 0.
+LOG_RANGE = 30.0
+
+
+def _bounds(free: Sequence[str], given: dict[str, float]) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of the fit's scaled coordinates (beta - gamma >= 0; log quantities within LOG_RANGE)."""
+    lower = [_to_x(n, given[n]) - LOG_RANGE if _scaling(n) == "log" else 0.0 for n in free]
+    upper = [_to_x(n, given[n]) + LOG_RANGE if _scaling(n) == "log" else np.inf for n in free]
+    return np.array(lower), np.array(upper)
+
+
 def _residuals(records, base, masks):
     def fun(x, free, held_values):
         values = dict(held_values)
@@ -315,11 +327,12 @@ def fit_suspension(records: Sequence[Record], base: Parameters | None = None) ->
         held = {n: current[n] for n in NAMES if n not in free}
         for name, start in starts.items():
             x0 = np.array([_to_x(n, start[n]) for n in free])
-            lower = np.array([0.0 if _scaling(n) != "log" else -np.inf for n in free])
+            lower, upper = _bounds(free, given)
+            x0 = np.clip(x0, lower, upper)
             try:
-                attempt = optimize.least_squares(fun, x0, bounds=(lower, np.inf), args=(free, held),
+                attempt = optimize.least_squares(fun, x0, bounds=(lower, upper), args=(free, held),
                                                  method="trf", x_scale=1.0, max_nfev=MAX_EVALUATIONS)
-            except (ValueError, FloatingPointError) as exc:
+            except (ValueError, FloatingPointError, ZeroDivisionError, OverflowError) as exc:
                 tried.append(f"from {name}: {exc}")
                 continue
             if attempt.status > 0 and np.isfinite(attempt.cost):
