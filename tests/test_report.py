@@ -568,8 +568,16 @@ def test_the_criterion_comparison_in_the_html_equals_the_json(report_run):
         assert cells == [label, f"{row['tfe']:.4f}", f"{row['vdv_ratio']:.4f}", f"{row['travel'] * 1e3:.2f}",
                          f"{row['max_deflection'] * 1e3:.2f}", "yes" if row["buffer_contact"] else "no",
                          f"{row['a8']:.3f}", f"{row['vdv_exposure']:.2f}", f"{row['hours_to_eav']:.3g}"]
-    # both at the selected point's limit, on the documented shock floor, each minimising its own criterion
-    assert cc["travel_limit"] == data["optimised"]["travel_limit"]
+    # both at the selected design's own travel on the documented shock floor (a limit they can meet: the
+    # study's limit was below every design there, and two infeasible searches were read as a finding),
+    # each minimising its own criterion
+    from seatrig.report.criterion_comparison import shock_floor
+    selected = Parameters.nominal().with_design(**data["optimised"]["design"])
+    floor = shock_floor(ex.band_limited_noise(duration=float(ARGS[1])))
+    assert cc["travel_limit"] == simulate(selected, floor).travel
+    assert cc["study_travel_limit"] == data["optimised"]["travel_limit"]
+    assert cc["designs"]["tfe"]["feasible"] and cc["designs"]["vdv"]["feasible"]
+    assert f"{cc['travel_limit'] * 1e3:.3f} mm, the selected Pareto design's own travel" in parsed.text("criterion-comparison-floor")
     assert cc["shock_floor"]["kind"] == "shock_noise" and cc["shock_floor"]["pulses"] >= 1
     assert cc["designs"]["vdv"]["vdv_ratio"] <= cc["designs"]["tfe"]["vdv_ratio"]
     assert cc["designs"]["tfe"]["tfe"] <= cc["designs"]["vdv"]["tfe"]
@@ -581,6 +589,19 @@ def test_the_criterion_comparison_in_the_html_equals_the_json(report_run):
     assert f"{cc['designs']['vdv']['vdv_ratio']:.4f} against {cc['designs']['tfe']['vdv_ratio']:.4f}" in findings
     floor = parsed.text("criterion-comparison-floor")
     assert f"{cc['shock_floor']['pulses']} superposed half-sine acceleration pulses of 15 m/s²" in floor
+
+
+def test_no_conclusion_about_the_criteria_is_drawn_from_a_search_that_missed_the_limit():
+    from seatrig.report.criterion_comparison import findings
+    row = {"design": {"d_s": 1.8e-3}, "feasible": True, "tfe": 0.9, "vdv_ratio": 0.9, "travel": 0.015,
+           "max_deflection": 0.0075, "buffer_contact": False, "a8": 0.5, "vdv_exposure": 9.0, "hours_to_eav": 8.0,
+           "evaluations": 80}
+    table = {"travel_limit": 0.012, "q_C": 8e-3, "designs": {"tfe": {**row, "feasible": False}, "vdv": dict(row)}}
+    text = " ".join(findings(table))
+    # (both searches at the same least-violating design read as "the two criteria rank the designs alike")
+    assert "rank the designs alike" not in text and "no conclusion about the two criteria" in text
+    table["designs"]["tfe"]["feasible"] = True
+    assert "rank the designs alike" in " ".join(findings(table))
 
 
 def test_ctrl_c_in_a_report_gives_the_resume_hint_and_ignores_later_interrupts(tmp_path, monkeypatch, capsys):

@@ -1,5 +1,8 @@
 """The report's TFE-versus-VDV section: the seat optimised for TFE and the seat optimised for
-the VDV ratio, on a floor with shocks, at the selected Pareto point's travel limit.
+the VDV ratio, on a floor with shocks, at a travel limit both searches can meet: the selected
+Pareto design's own travel on that floor (the shocks move the seat further than the study's
+floor did, so the study's limit may be below every design there, and two searches that both
+fail the limit tell nothing about the criteria).
 
 TFE is a ratio of RMS values: a few end-stop impacts barely move it. The VDV (fourth power)
 weighs such peaks much more. So the two optima are searched on a floor with shocks
@@ -60,8 +63,11 @@ def criterion_comparison(parameters, excitation: Excitation, point: dict, folder
     """report.json's `criterion_comparison`: both optimisations (their folders under
     `folder`, which `--resume` continues) and the table."""
     from .. import optimisation
+    from ..simulation import simulate
     floor = shock_floor(excitation)
-    limit = point.get("travel_limit") or point["travel"]
+    study_limit = point.get("travel_limit") or point["travel"]
+    # the warm start meets this limit, so each search has a feasible design from its first generation
+    limit = simulate(parameters.with_design(**point["design"]), floor, timestep=timestep).travel
     rows = {}
     for criterion in CRITERIA:
         out = Path(folder) / criterion
@@ -71,7 +77,9 @@ def criterion_comparison(parameters, excitation: Excitation, point: dict, folder
                                        sigma0=optimisation.WARM_SIGMA0, timestep=timestep, criterion=criterion)
         rows[criterion] = design_row(result)
     floor_exposure = result.exposure["floor"]
-    table = {"travel_limit": limit, "q_C": parameters.q_C, "budget": budget, "seed": seed,
+    table = {"travel_limit": limit, "study_travel_limit": study_limit,
+             "travel_limit_source": "the selected Pareto design's travel on the shock floor",
+             "q_C": parameters.q_C, "budget": budget, "seed": seed,
              "shock_floor": {**floor.describe(), "duration": floor.duration,
                              "pulses": pulse_count(floor), "a_w": floor_exposure["a_w"],
                              "vdv": floor_exposure["vdv"], "crest_factor": floor_exposure["crest_factor"]},
@@ -85,17 +93,20 @@ def _change(new: float, old: float) -> float:
 
 
 def findings(table: dict) -> list[str]:
-    """What the table shows, one sentence each, built from its numbers."""
+    """What the table shows, one sentence each, built from its numbers (nothing is concluded
+    about the criteria from a search that did not meet the travel limit)."""
     t, v = table["designs"]["tfe"], table["designs"]["vdv"]
     q_c_mm = table["q_C"] * 1e3
+    infeasible = [c for c, row in table["designs"].items() if not row["feasible"]]
+    if infeasible:
+        return [f"No design of the {table['designs'][c]['evaluations']} evaluations "
+                f"{LABELS[c].replace('optimised', 'optimising')} met the travel limit "
+                f"{table['travel_limit'] * 1e3:.2f} mm: its row is the least-violating design (travel "
+                f"{table['designs'][c]['travel'] * 1e3:.2f} mm), and no conclusion about the two criteria is drawn; "
+                "a larger --budget searches further." for c in infeasible]
     out = [f"Optimised for the VDV ratio, the seat's VDV ratio is {v['vdv_ratio']:.4f} against "
            f"{t['vdv_ratio']:.4f} for the TFE optimum ({_change(v['vdv_ratio'], t['vdv_ratio']):+.2f} %), "
            f"at a TFE of {v['tfe']:.4f} against {t['tfe']:.4f} ({_change(v['tfe'], t['tfe']):+.2f} %)."]
-    for criterion, row in table["designs"].items():
-        if not row["feasible"]:
-            out.append(f"No design of the {row['evaluations']} evaluations {LABELS[criterion].replace('optimised', 'optimising')}"
-                       f" met the travel limit {table['travel_limit'] * 1e3:.2f} mm: its row is the least-violating "
-                       f"design (travel {row['travel'] * 1e3:.2f} mm); a larger --budget searches further.")
     if t["design"] == v["design"]:
         out.append("Both searches ended at the same design: on this floor and budget the two criteria rank the "
                    "designs alike.")
