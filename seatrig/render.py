@@ -37,7 +37,6 @@ from typing import Iterator, Sequence
 
 import mujoco
 import numpy as np
-from scipy import signal
 
 from . import files, iso2631, results
 from .errors import SeatrigError, one_line
@@ -246,19 +245,23 @@ def renderer(model: mujoco.MjModel, height: int, width: int, backend: GLBackend)
 # --- drawing ------------------------------------------------------------------------------
 
 class RunningWeightedRMS:
-    """The W_d-weighted RMS (m/s^2) of a signal from t = 0 up to now, updated in chunks."""
+    """The W_d-weighted RMS (m/s^2) of a signal from t = 0 up to now, updated in chunks, by the
+    filter `iso2631.weighted` applies. Below 1000 Hz that filter oversamples and lags by a few
+    samples (`iso2631.WeightingFilter.delay`): the RMS then covers t = 0 up to that lag ago."""
 
     def __init__(self, sample_rate: float, curve: str = "Wd"):
-        self._sos = iso2631.digital_filter(curve, float(sample_rate))
-        self._zi = np.zeros((self._sos.shape[0], 2))
+        self._filter = iso2631.WeightingFilter(curve, float(sample_rate))
+        self._skip = self._filter.delay  # outputs from before t = 0, which `weighted` drops too
         self._sum_sq = 0.0
         self.count = 0
 
     def update(self, chunk: np.ndarray) -> float:
         if chunk.size:
-            weighted, self._zi = signal.sosfilt(self._sos, chunk, zi=self._zi)
+            weighted = self._filter.process(chunk)
+            drop = min(self._skip, weighted.size)
+            weighted, self._skip = weighted[drop:], self._skip - drop
             self._sum_sq += float(np.dot(weighted, weighted))
-            self.count += chunk.size
+            self.count += weighted.size
         return self.value
 
     @property

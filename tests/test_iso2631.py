@@ -132,3 +132,80 @@ def test_unknown_curve_and_low_rate_refused():
         iso2631.frequency_response("Wz", 1.0)
     with pytest.raises(SeatrigError, match="too low"):
         iso2631.digital_filter("Wd", 200.0)
+
+
+# ISO 8041-1:2017 Table 4: the transition frequencies ft1..ft4 of the whole-body weightings,
+# 10^(n/10) Hz for n = -6, -2, 18, 22 (0.251, 0.631, 63.1, 158.5 Hz); Table 5: within
+# [ft2, ft3] the weighting may depart from the design goal by +12 % / -11 %, in the skirts
+# (ft1, ft2) and (ft3, ft4) by +26 % / -21 %, beyond them by at most +26 % (no lower limit).
+# Source: P2 (`jmrplens/phonometry`, instrumentation.py), tests/data/iso2631_sources.md §4.
+ISO_8041_TRANSITIONS_HZ = tuple(10 ** (n / 10) for n in (-6, -2, 18, 22))
+ISO_8041_SKIRT_TOLERANCE = (-0.21, 0.26)
+# the sample rates to check: from just above the lowest seatrig accepts (400 Hz, a step below
+# 2.5 ms) through the region where the bilinear design alone fails (below ~770 Hz) to the
+# default 1000 Hz and above
+RATES_HZ = [401.0, 450.0, 500.0, 600.0, 700.0, 770.0, 999.0, 1000.0, 2000.0, 10000.0]
+
+
+def _tolerance(f):
+    """(lower, upper) relative limits of ISO 8041-1 Table 5 at exact band centres f (Hz)."""
+    ft1, ft2, ft3, ft4 = ISO_8041_TRANSITIONS_HZ
+    lower = np.full(f.shape, -np.inf)
+    upper = np.full(f.shape, ISO_8041_SKIRT_TOLERANCE[1])
+    skirt = ((f > ft1) & (f < ft2)) | ((f > ft3) & (f < ft4))
+    central = (f >= ft2) & (f <= ft3)
+    lower[skirt], upper[skirt] = ISO_8041_SKIRT_TOLERANCE
+    lower[central], upper[central] = ISO_8041_CENTRAL_TOLERANCE
+    return lower, upper
+
+
+def _applied_response(curve, fs, f):
+    """|response| of what `iso2631.weighted` applies at fs Hz, at frequencies f: the DTFT of its
+    response to a unit impulse (at sample 50, so that a linear-phase part is kept whole), over
+    20 s, by which the slowest pole (the 0.4 Hz high pass, e^(-1.78 t)) has decayed to 1e-15."""
+    n = int(20 * fs)
+    x = np.zeros(n)
+    x[50] = 1.0
+    y = iso2631.weighted(x, fs, curve)
+    t = np.arange(n) / fs
+    return np.array([abs(np.dot(y, np.exp(-2j * np.pi * fk * t))) for fk in f])
+
+
+@pytest.mark.parametrize("curve", ["Wd", "Wk"])
+@pytest.mark.parametrize("fs", RATES_HZ)
+def test_the_applied_weighting_is_within_iso_8041_tolerance_at_every_accepted_rate(curve, fs):
+    """Every exact one-third-octave centre from 0.1 Hz up to the last one below Nyquist: within
+    both limits between ft1 and ft4 (to 125.9 Hz), within +26 % beyond. The bilinear filter
+    alone fails this below ~770 Hz (at 401 Hz W_d is -21.4 % at 79.4 Hz, -68 % at 125.9 Hz)."""
+    n = np.arange(-10, 40)
+    f = 10.0 ** (n / 10)
+    f = f[f < fs / 2]
+    error = _applied_response(curve, fs, f) / np.abs(iso2631.frequency_response(curve, f)) - 1
+    lower, upper = _tolerance(f)
+    bad = [f"{fk:.1f} Hz: {100 * e:+.1f} %" for fk, e, lo, hi in zip(f, error, lower, upper) if not lo <= e <= hi]
+    assert not bad, f"{curve} at {fs:g} Hz leaves ISO 8041-1's tolerance at {', '.join(bad)}"
+
+
+def test_from_1000_hz_up_the_applied_weighting_is_the_bilinear_filter_bit_for_bit():
+    # the default step (1 ms) keeps every number it gave before low rates were oversampled
+    x = np.random.default_rng(3).standard_normal(20000)
+    for fs in (1000.0, 2000.0, 1e4):
+        assert iso2631.oversampling_factor("Wd", fs) == 1
+        assert np.array_equal(iso2631.weighted(x, fs), signal.sosfilt(iso2631.digital_filter("Wd", fs), x))
+    assert [iso2631.oversampling_factor("Wd", fs) for fs in (401.0, 500.0, 999.0)] == [3, 2, 2]
+
+
+def test_an_oversampled_record_is_aligned_and_the_same_in_chunks():
+    fs, f = 500.0, 5.0
+    t = np.arange(int(30 * fs)) / fs
+    x = np.sin(2 * np.pi * f * t)
+    y = iso2631.weighted(x, fs)
+    assert y.size == x.size
+    # no delay: after the start-up transient the output is the analog response's phase shift of the sine
+    h = iso2631.frequency_response("Wd", f)
+    expected = abs(h) * np.sin(2 * np.pi * f * t + np.angle(h))
+    np.testing.assert_allclose(y[t > 20], expected[t > 20], atol=2e-3 * abs(h))
+    # chunk by chunk (the video overlay): the same samples, `delay` later
+    stream = iso2631.WeightingFilter("Wd", fs)
+    parts = np.concatenate([stream.process(c) for c in np.array_split(x, [1, 7, 500, 4001])])
+    np.testing.assert_allclose(parts[stream.delay:], y[:x.size - stream.delay], rtol=0, atol=1e-12)

@@ -103,6 +103,17 @@ def test_running_weighted_rms_in_chunks_equals_the_whole_record():
     assert tracker.value == pytest.approx(iso2631.weighted_rms(a, 1000.0, "Wd"), rel=1e-12)
 
 
+def test_running_weighted_rms_below_1000_hz_is_the_oversampled_weighting_a_few_samples_late():
+    rng = np.random.default_rng(2)
+    a = rng.standard_normal(5000)
+    tracker = render.RunningWeightedRMS(500.0)
+    for chunk in np.array_split(a, [3, 7, 2000]):  # the first chunk shorter than the lag
+        tracker.update(chunk)
+    lag = iso2631.WeightingFilter("Wd", 500.0).delay
+    assert lag > 0 and tracker.count == a.size - lag
+    assert tracker.value == pytest.approx(iso2631.rms(iso2631.weighted(a, 500.0)[:a.size - lag]), rel=1e-12)
+
+
 def test_gif_and_png_sequence(tmp_path, excitation_csv):
     common = ["render", "--excitation", str(excitation_csv), "--duration", "0.5", "--fps", "8",
               "--width", "64", "--height", "48", "--magnify", "5", "--no-shadows", "--camera", "three_quarter"]
