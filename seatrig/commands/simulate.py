@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from .. import files
+from ..engineering import engineering_figures, format_engineering
 from ..errors import SeatrigError
 from ..parameters import Parameters
 from ..simulation import simulate
@@ -19,7 +20,8 @@ def register(sub) -> None:
     p.add_argument("--cases", metavar="FILE.toml",
                    help="simulate every load case of a TOML file (operators and floors; schema in seatrig.cases) "
                         "instead of one; --set applies to every case before its own body values")
-    p.add_argument("--json", metavar="FILE", help="write the result summary (tfe, travel in m, every parameter) as JSON")
+    p.add_argument("--json", metavar="FILE", help="write the result summary (tfe, travel in m, every parameter, "
+                                                "the exposure and the engineering figures) as JSON")
     p.add_argument("--csv", metavar="FILE", help="write the time histories as CSV")
     p.add_argument("--plots", metavar="DIR", help="write response figures (time histories, PSDs, transmissibility)")
     p.add_argument("--format", default="png", help="figure format for --plots: png, svg or pdf (default png)")
@@ -50,6 +52,8 @@ def run(args) -> int:
     for note in excitation.source.get("notes", []):
         print(f"note: {note}")
     print(f"design        {', '.join(f'{k}={v:.4g}' for k, v in parameters.design.items())}")
+    s["engineering"] = engineering_figures(parameters)  # what the design variables stand for
+    print(f"engineering   {format_engineering(s['engineering'])}")
     print(f"excitation    {excitation.source.get('kind')}, {excitation.duration:g} s at {excitation.sample_rate:g} Hz")
     print(f"TFE           {s['tfe']:.4f}   (W_d-weighted seat / floor RMS)")
     print(f"travel s_tx   {s['travel'] * 1e3:.2f} mm   (max |u| {s['max_deflection'] * 1e3:.2f} mm, "
@@ -97,11 +101,13 @@ def run_cases(args, parameters) -> int:
         result = simulate(case.parameters, case.excitation, timestep=args.timestep)
         s = result.summary()
         s["exposure"] = exposure_of(result)  # as for one design: floor and seat frame, 8 h
+        s["engineering"] = engineering_figures(case.parameters)  # the case's own body sets k_f
         rows.append({"case": case.name, "weight": case.weight, **s})
         print(f"{case.name[:24]:24s} {s['tfe']:7.4f} {s['travel'] * 1e3:10.2f} {s['seat_weighted_rms']:9.4f} "
               f"{'yes' if s['buffer_contact'] else 'no':>6s}")
     for row in rows:  # after the summary table, so that it stays one table
         print(f"\nexposure of case '{row['case']}'")
+        print(f"engineering   {format_engineering(row['engineering'])}")
         for line in table_lines(row["exposure"]) + verdict_lines(row["exposure"]):
             print(line)
     if args.json:
