@@ -107,3 +107,62 @@ def test_simulate_with_a_file_equals_simulate_with_set(tmp_path):
     assert ja["tfe"] == jb["tfe"] and ja["parameters"]["d_s"] == 1.6e-3
     assert main(["simulate", "--excitation", f"{t}/floor.csv", "--json", f"{t}/n.json"]) == 0
     assert json.loads((tmp_path / "n.json").read_text())["tfe"] != ja["tfe"]
+
+
+# --- load_any: a parameters file or a result JSON (every --parameters, seatrig compare) -------
+
+def test_load_any_reads_a_parameters_file_as_load_does(tmp_path):
+    path = tmp_path / "seat.toml"
+    path.write_text("m2 = 70\nF_fs = 120.0\n")
+    loaded = parameter_files.read_any(path)
+    assert loaded.parameters == parameter_files.load(path) and loaded.kind == "parameters file"
+    assert loaded.origin == "parameters file: its 2 values on the paper's seat"
+
+
+def test_load_any_takes_every_parameter_of_a_result_json_else_its_design_on_the_paper_s_seat(tmp_path):
+    seat = Parameters.nominal().replace(m2=70.0, F_fs=120.0, breakaway_sign="velocity", d_o=1.2e-3)
+    values = {k: (int(v) if k == "m2" else v) for k, v in seat.to_dict().items()}  # JSON may hold an integer
+    full = tmp_path / "sim.json"
+    full.write_text(json.dumps({"tfe": 0.9, "parameters": values, "design": seat.design}))
+    loaded = parameter_files.read_any(full)
+    assert loaded.parameters == seat and isinstance(loaded.parameters.m2, float)
+    assert (loaded.kind, loaded.origin) == ("result parameters", "every parameter from the file's 'parameters'")
+    design = tmp_path / "result.txt"  # read as JSON by its first character, whatever its name
+    design.write_text(json.dumps({"design": {"d_s": 1.6e-3, "d_o": 1.1e-3, "l_o": 0.02, "delta_f": 0.5}, "tfe": 0.8}))
+    loaded = parameter_files.read_any(design)
+    assert loaded.parameters == Parameters.nominal().with_design(d_s=1.6e-3, d_o=1.1e-3, l_o=0.02, delta_f=0.5)
+    assert loaded.kind == "result design" and "on the paper's seat" in loaded.origin
+    partial = tmp_path / "partial.json"
+    partial.write_text(json.dumps({"parameters": {"m2": 60.0}}))
+    loaded = parameter_files.read_any(partial)
+    assert loaded.parameters == Parameters.nominal().replace(m2=60.0)
+    assert loaded.origin == f"1 parameters from the file's 'parameters', {len(Parameters.names()) - 1} of the paper's seat"
+
+
+@pytest.mark.parametrize("name, content, message", [
+    ("r.json", "[1, 2]", "holds no parameters"),
+    ("r.json", '{"tfe": 0.9}', "holds no parameters: a result JSON needs 'parameters'"),
+    ("r.json", "{not json", "cannot read result JSON"),
+    ("r.json", '{"parameters": {"k_f": 1.0}}', "unknown parameter 'k_f' under 'parameters'"),
+    ("r.json", '{"parameters": {"d_s": "thick"}}', "d_s = 'thick' is not allowed: must be a number in m"),
+    ("r.json", '{"parameters": {"delta_f": 2}}', "delta_f = 2.0 - is not allowed"),
+    ("r.json", '{"parameters": {"breakaway_sign": 1}}', "must be one of 'active_force', 'velocity'"),
+    ("r.json", '{"design": {"d_s": 1.6e-3, "l_o": 0.02, "delta_f": 0.5}}', "lacks d_o"),
+    ("r.json", '{"design": {"d_s": 1.6e-3, "d_o": 1e-3, "l_o": 0.02, "delta_f": 0.5, "m2": 70}}', "has 'm2'"),
+    ("r.json", '{"design": {"d_s": 1.6e-3}, "parameters": {"d_s": 1.7e-3}}', "disagree on d_s"),
+    ("r.json", '{"design": {"d_s": 1.6e-3, "d_o": 1e-3, "l_o": 0.02, "delta_f": 0.5}, "versions": {"seatrig": "99.0"}}',
+     "written by seatrig 99.0"),
+    ("pareto.json", '{"points": [{"design": {}}]}', "holds 1 Pareto points, not one design"),
+    ("cases.json", '{"cases": [{}, {}]}', "holds 2 load cases"),
+    ("missing.json", None, "does not exist"),
+])
+def test_load_any_refuses_what_holds_no_one_seat_in_one_line_naming_the_file(tmp_path, name, content, message):
+    path = tmp_path / name
+    if content is not None:
+        path.write_text(content)
+    with pytest.raises(SeatrigError) as info:
+        parameter_files.load_any(path)
+    text = str(info.value)
+    assert message in text and str(path) in text and "\n" not in text
+    with pytest.raises(SeatrigError, match="is a folder"):
+        parameter_files.load_any(tmp_path)

@@ -40,17 +40,21 @@ def csv_choices_from(args) -> tuple[dict, dict]:
 
 
 def add_parameters_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--parameters", metavar="FILE.toml",
-                        help="a parameters file: any subset of the parameters by name, SI units (template: "
-                             "'seatrig parameters --toml'; 'seatrig identify' writes one); --set applies on top")
+    parser.add_argument("--parameters", metavar="FILE",
+                        help="a parameters file (.toml): any subset of the parameters by name, SI units (template: "
+                             "'seatrig parameters --toml'; 'seatrig identify' writes one); or a result JSON: "
+                             "simulate --json's, optimize's result.json or a Pareto point's points/NN/result.json "
+                             "(its every parameter where it records them, else its design on the paper's seat); "
+                             "--set applies on top")
 
 
 def parameters_from(args) -> Parameters:
-    """The nominal seat, then --parameters FILE.toml (if given), then each --set."""
+    """The nominal seat, or the seat of --parameters FILE (a parameters file or a result JSON,
+    `parameter_files.load_any`), then each --set."""
     base = Parameters.nominal()
     if getattr(args, "parameters", None):
-        from ..parameter_files import apply_file
-        base = apply_file(base, args.parameters)
+        from ..parameter_files import load_any
+        base = load_any(args.parameters)
     return base.with_text_settings(args.settings)
 
 
