@@ -23,7 +23,8 @@ from .errors import SeatrigError, SimulationDiverged
 #: parser with `set_defaults(func=...)`; func(args) returns the exit status.
 COMMANDS = ("seatrig.commands.simulate", "seatrig.commands.optimize", "seatrig.commands.lab",
             "seatrig.commands.report", "seatrig.commands.render", "seatrig.commands.bench",
-            "seatrig.commands.robustness", "seatrig.commands.assess", "seatrig.commands.identify")
+            "seatrig.commands.robustness", "seatrig.commands.assess", "seatrig.commands.identify",
+            "seatrig.commands.compare")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -389,6 +389,57 @@ def comparison_figure(result_a, result_b, path, labels: Sequence[str] = ("conven
     return save(fig, path)
 
 
+@_styled
+def design_comparison_figures(results: Sequence, labels: Sequence[str], folder, fmt: str = "png") -> list[Path]:
+    """`seatrig compare`'s figures of several designs on one floor, one colour (and line
+    style) per design, the legend by `labels`:
+
+    - `compare_transmissibility.<fmt>`: |H1| seat / floor where the floor is excited, with W_d;
+    - `compare_psd.<fmt>`: the seat-frame acceleration PSDs and the floor's;
+    - `compare_forces.<fmt>`: the force characteristics by the simulation's laws: spring plus
+      buffer force against deflection (each design's ±q_C, ±q_T marked), damper force against
+      relative velocity (the laminar-turbulent transition marked), the friction loop.
+    Returns the paths written.
+    """
+    results, labels = list(results), list(labels)
+    if len(results) != len(labels) or not results:
+        raise SeatrigError(f"{len(labels)} labels given for {len(results)} designs")
+    check_output(folder, fmt)
+    written = []
+    fig, ax = _figure()
+    _transmissibility_axes(ax, results, labels)
+    ax.set_title(f"transmissibility (H1) of {len(results)} designs on one floor; TFE is W_d-weighted")
+    written.append(save(fig, _target(folder, "compare_transmissibility", fmt)))
+
+    fig, ax = _figure()
+    _spectrum_axes(ax, results, labels)
+    ax.set_title(f"power spectral density of acceleration, {len(results)} designs on one floor")
+    written.append(save(fig, _target(folder, "compare_psd", fmt)))
+
+    fig, axes = _figure((16.0, 5.4), 1, 3)
+    ax_k, ax_c, ax_f = axes
+    marks = set()
+    for i, (r, label) in enumerate(zip(results, labels)):
+        p, style, color = r.parameters, LINE_STYLES[i % len(LINE_STYLES)], f"C{i}"
+        u, F_b = buffer_curve(p)
+        _, F_k = spring_curve(p, u)
+        ax_k.plot(u * 1e3, F_k + F_b, style, color=color, label=label)
+        marks.update({p.q_C, p.q_T})
+        _draw_damper(ax_c, p, label, style, color=color)
+        _draw_friction(ax_f, p, label, style, color=color)
+    for x in sorted(marks):
+        for s in (-1, 1):
+            ax_k.axvline(s * x * 1e3, color="grey", lw=0.7, ls=":")
+    ax_k.set(xlabel="deflection u (mm)", ylabel="spring + buffer force F_k + F_b (N)",
+             title="spring and end-stop buffer (dotted: ±q_C, ±q_T)")
+    _label_axes(ax_c, "damper")
+    _label_axes(ax_f, "friction")
+    for ax in axes:
+        ax.legend(fontsize="small")
+    written.append(save(fig, _target(folder, "compare_forces", fmt)))
+    return written
+
+
 # --- Pareto study (paper Fig. 4) ------------------------------------------------------------
 
 def selected_indices(count: int) -> list[int]:
