@@ -16,13 +16,12 @@ from typing import Sequence
 
 import numpy as np
 
-from . import exposure
-from .engineering import KEYS as ENGINEERING_KEYS
+from . import engineering, exposure
 from .engineering import engineering_figures
 from .errors import SeatrigError, SimulationDiverged
 from .excitation import Excitation
 from .parameter_files import LoadedParameters, read_any
-from .parameters import DESIGN_VARIABLES, Parameters
+from .parameters import Parameters
 from .simulation import SimulationResult, simulate
 
 #: A comparison needs at least this many designs.
@@ -132,17 +131,23 @@ def _seat(key):
     return lambda s: s["exposure"]["seat"][key]
 
 
+def _figure(key):
+    return lambda s: s["engineering"][key]
+
+
 #: The table's rows: (label, value of a design summary, format; None: hours).
 ROWS = (
     ("d_s (mm)", lambda s: s["parameters"]["d_s"] * 1e3, "{:.3f}"),
     ("d_o (mm)", lambda s: s["parameters"]["d_o"] * 1e3, "{:.3f}"),
     ("l_o (mm)", lambda s: s["parameters"]["l_o"] * 1e3, "{:.2f}"),
     ("delta_f (-)", lambda s: s["parameters"]["delta_f"], "{:.3f}"),
-    ("spring rate (N/m)", lambda s: s["engineering"][ENGINEERING_KEYS[0]], "{:.0f}"),
-    ("damper at -0.1 m/s (N)", lambda s: s["engineering"][ENGINEERING_KEYS[1]], "{:+.1f}"),
-    ("damper at +0.1 m/s (N)", lambda s: s["engineering"][ENGINEERING_KEYS[2]], "{:+.1f}"),
-    ("breakaway friction (N)", lambda s: s["engineering"][ENGINEERING_KEYS[3]], "{:.1f}"),
-    ("sliding friction (N)", lambda s: s["engineering"][ENGINEERING_KEYS[4]], "{:.1f}"),
+    ("spring rate (N/m)", _figure(engineering.SPRING_RATE), "{:.0f}"),
+    (f"damper at -{engineering.DAMPER_TEST_VELOCITY_M_S:g} m/s (N)", _figure(engineering.DAMPER_FORCE_NEGATIVE),
+     "{:+.1f}"),
+    (f"damper at +{engineering.DAMPER_TEST_VELOCITY_M_S:g} m/s (N)", _figure(engineering.DAMPER_FORCE_POSITIVE),
+     "{:+.1f}"),
+    ("breakaway friction (N)", _figure(engineering.BREAKAWAY_FRICTION), "{:.1f}"),
+    ("sliding friction (N)", _figure(engineering.SLIDING_FRICTION), "{:.1f}"),
     ("TFE (-)", lambda s: s["tfe"], "{:.4f}"),
     ("travel s_tx (mm)", lambda s: s["travel"] * 1e3, "{:.2f}"),
     ("max |u| (mm)", lambda s: s["max_deflection"] * 1e3, "{:.2f}"),
