@@ -71,6 +71,18 @@ def test_a_result_json_gives_the_numbers_its_optimisation_recorded(work, tmp_pat
         assert design[key] == recorded[key], key
 
 
+def test_a_simulate_json_is_a_design_with_every_parameter(work, tmp_path):
+    sim = tmp_path / "sim.json"
+    assert main(["simulate", "--parameters", str(work / "my_seat.toml"), "--set", "delta_f=0.6",
+                 "--excitation", str(work / "floor.csv"), "--json", str(sim)]) == 0
+    assert _compare(work, sim, "soft.toml", extra=["--json", str(tmp_path / "c.json")]) == 0
+    design = json.loads((tmp_path / "c.json").read_text())["designs"][0]
+    simulated = json.loads(sim.read_text())
+    assert design["parameters_from"] == "every parameter from the file's 'parameters'"
+    assert design["parameters"]["m2"] == 70.0 and design["parameters"]["delta_f"] == 0.6
+    assert all(design[key] == value for key, value in simulated.items())
+
+
 def test_the_table_has_the_designs_as_columns(work, capsys):
     assert _compare(work, "my_seat.toml", "opt/result.json", extra=["--hours", "4"]) == 0
     out = capsys.readouterr().out
