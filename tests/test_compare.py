@@ -18,8 +18,9 @@ RUNAWAY = "k_b1 = 0.0\nk_b3 = 0.0\nd_s = 0.3e-3\nF_fs = 0.0\na_f = 0.0\nb_f = 1e
 
 @pytest.fixture(scope="module")
 def work(tmp_path_factory):
-    """A 6 s floor, two parameters files, optimize's result.json (design only, as optimize writes
-    it today) and a result.json that records every parameter (of MY_SEAT at that design)."""
+    """A 6 s floor, two parameters files, optimize's own result.json (of the paper's seat), the
+    same without 'parameters' (design only, as seatrig wrote it before it recorded the whole
+    seat) and one that records every parameter of MY_SEAT at that design."""
     d = tmp_path_factory.mktemp("compare")
     ex.band_limited_noise(duration=6.0).to_csv(d / "floor.csv")
     (d / "my_seat.toml").write_text("".join(f"{k} = {v!r}\n" for k, v in MY_SEAT.items()))
@@ -27,6 +28,9 @@ def work(tmp_path_factory):
     assert main(["optimize", "--travel-limit", "0.02", "--budget", "8", "--excitation", str(d / "floor.csv"),
                  "--out", str(d / "opt"), "--workers", "1", "--pool", "threads"]) == 0
     result = json.loads((d / "opt" / "result.json").read_text())
+    result.pop("parameters", None)
+    (d / "old").mkdir()
+    (d / "old" / "result.json").write_text(json.dumps(result))
     full = Parameters.nominal().replace(**MY_SEAT).with_design(**result["design"])
     (d / "full").mkdir()
     (d / "full" / "result.json").write_text(json.dumps({**result, "parameters": full.to_dict()}))
@@ -38,7 +42,7 @@ def _compare(work, *files, extra=()):
 
 
 def test_each_design_s_json_is_exactly_simulate_s(work, tmp_path, capsys):
-    files = ["my_seat.toml", "opt/result.json", "full/result.json", "soft.toml"]
+    files = ["my_seat.toml", "opt/result.json", "old/result.json", "full/result.json", "soft.toml"]
     assert _compare(work, *files, extra=["--json", str(tmp_path / "c.json")]) == 0
     designs = json.loads((tmp_path / "c.json").read_text())["designs"]
     assert [d["source"] for d in designs] == [str(work / f) for f in files]
@@ -53,8 +57,9 @@ def test_each_design_s_json_is_exactly_simulate_s(work, tmp_path, capsys):
     by = dict(zip(files, designs))
     # a parameters file is on the paper's seat; so is a result.json's bare design; 'parameters' wins
     assert by["my_seat.toml"]["parameters"] == Parameters.nominal().replace(**MY_SEAT).to_dict()
-    assert by["opt/result.json"]["parameters"]["m2"] == 53.4 and by["full/result.json"]["parameters"]["m2"] == 70.0
-    assert by["opt/result.json"]["parameters_from"].startswith("its design variables on the paper's seat")
+    assert by["old/result.json"]["parameters"] == by["opt/result.json"]["parameters"]  # optimised on the paper's
+    assert by["old/result.json"]["parameters"]["m2"] == 53.4 and by["full/result.json"]["parameters"]["m2"] == 70.0
+    assert by["old/result.json"]["parameters_from"].startswith("its design variables on the paper's seat")
     assert by["full/result.json"]["parameters_from"] == "every parameter from the file's 'parameters'"
     assert by["my_seat.toml"]["differs_from_paper"] == {"m2": 70.0, "d_s": 1.6e-3, "F_fs": 120.0}
     assert by["my_seat.toml"]["engineering"]["breakaway_friction_force_N"] == 120.0
@@ -84,7 +89,7 @@ def test_a_simulate_json_is_a_design_with_every_parameter(work, tmp_path):
 
 
 def test_the_table_has_the_designs_as_columns(work, capsys):
-    assert _compare(work, "my_seat.toml", "opt/result.json", extra=["--hours", "4"]) == 0
+    assert _compare(work, "my_seat.toml", "old/result.json", extra=["--hours", "4"]) == 0
     out = capsys.readouterr().out
     lines = out.splitlines()
     assert any(ln.startswith("design 1") and "differs from the paper's seat in m2=70, d_s=0.0016, F_fs=120" in ln
@@ -151,7 +156,7 @@ def test_every_parameters_option_takes_a_result_json(work):
     from seatrig.cli import build_parser
     from seatrig.commands.common import parameters_from
     design = json.loads((work / "opt" / "result.json").read_text())["design"]
-    args = build_parser().parse_args(["simulate", "--parameters", str(work / "opt" / "result.json"),
+    args = build_parser().parse_args(["simulate", "--parameters", str(work / "old" / "result.json"),
                                       "--set", "F_fs=99"])
     p = parameters_from(args)
     assert p.design == design and p.F_fs == 99.0
