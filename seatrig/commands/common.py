@@ -40,25 +40,30 @@ def csv_choices_from(args) -> tuple[dict, dict]:
 
 
 def add_parameters_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--parameters", metavar="FILE.toml",
-                        help="a parameters file: any subset of the parameters by name, SI units (template: "
-                             "'seatrig parameters --toml'; 'seatrig identify' writes one); --set applies on top")
+    parser.add_argument("--parameters", metavar="FILE",
+                        help="a parameters file (.toml): any subset of the parameters by name, SI units (template: "
+                             "'seatrig parameters --toml'; 'seatrig identify' writes one); or a result JSON: "
+                             "simulate --json's, optimize's result.json or a Pareto point's points/NN/result.json "
+                             "(its every parameter where it records them, else its design on the paper's seat); "
+                             "--set applies on top")
 
 
 def parameters_from(args) -> Parameters:
-    """The nominal seat, then --parameters FILE.toml (if given), then each --set."""
+    """The nominal seat, or the seat of --parameters FILE (a parameters file or a result JSON,
+    `parameter_files.read_any`), then each --set."""
     return parameters_and_sources(args)[0]
 
 
 def parameters_and_sources(args) -> tuple[Parameters, dict[str, str]]:
     """`parameters_from(args)` and where each parameter the user stated came from:
-    {name: "FILE.toml" or "--set"} (a name absent from it is the paper's value)."""
+    {name: "FILE" or "--set"} (a name absent from it is the paper's value)."""
     base = Parameters.nominal()
     sources: dict[str, str] = {}
     if getattr(args, "parameters", None):
-        from ..parameter_files import apply_file, read_values
-        base = apply_file(base, args.parameters)
-        sources.update((name, str(args.parameters)) for name in read_values(args.parameters))
+        from ..parameter_files import read_any
+        loaded = read_any(args.parameters)
+        base = loaded.parameters
+        sources.update((name, str(args.parameters)) for name in loaded.stated)
     p = base.with_text_settings(args.settings)
     sources.update((item.partition("=")[0].strip(), "--set") for item in args.settings)
     return p, sources
