@@ -21,7 +21,6 @@ from .engineering import engineering_figures
 from .errors import SeatrigError, SimulationDiverged
 from .excitation import Excitation
 from .parameter_files import LoadedParameters, read_any
-from .parameters import Parameters
 from .simulation import SimulationResult, simulate
 
 #: A comparison needs at least this many designs.
@@ -60,12 +59,6 @@ def labels_for(paths: Sequence[str | Path]) -> list[str]:
     return labels
 
 
-def differences_from_paper(p: Parameters) -> dict:
-    """The parameters of `p` whose values are not the paper's (nominal), by name."""
-    nominal = Parameters.nominal()
-    return {name: getattr(p, name) for name in Parameters.names() if getattr(p, name) != getattr(nominal, name)}
-
-
 def read_designs(paths: Sequence[str | Path]) -> list[LoadedParameters]:
     """Every design file read and checked, before any simulation (one-line SeatrigError)."""
     if len(paths) < MIN_DESIGNS:
@@ -84,7 +77,7 @@ def design_summary(source: str | Path, label: str, loaded: LoadedParameters, res
     s["engineering"] = engineering_figures(loaded.parameters)
     s["exposure"] = exposure.exposure_of(result, hours)
     return {"source": str(source), "label": label, "parameters_from": loaded.origin,
-            "differs_from_paper": differences_from_paper(loaded.parameters),
+            "differs_from_paper": loaded.parameters.differences(),
             **s, "buffer_contact_fraction": float(np.mean(np.abs(result.u) > loaded.parameters.q_C))}
 
 
