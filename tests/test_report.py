@@ -297,6 +297,21 @@ def test_a_changed_parameter_changes_the_text_and_the_tolerance(changed_run):
     assert "--set F_fs=100.0" in data["rerun_command"] and "--timestep 0.0005" in data["rerun_command"]
 
 
+def test_a_changed_seat_is_the_base_of_every_design_the_report_shows(changed_run):
+    # (lab --compare built the optimised design on the paper's seat: a breakaway of 0.204 x 150 N, not x 100 N)
+    from seatrig.engineering import engineering_figures
+    _, data, html = changed_run
+    seat = Parameters.nominal().replace(F_fs=100.0)
+    for label, design in (("conventional", data["conventional"]["design"]), ("optimised", data["optimised"]["design"])):
+        expected = engineering_figures(seat.with_design(**design))
+        assert data[label]["engineering"] == expected
+        assert data["lab"][label]["breakaway_force_model"] == pytest.approx(expected["breakaway_friction_force_N"],
+                                                                           rel=1e-12)
+    rows = Page(html).tables["engineering-table"]
+    assert rows[4][2:] == [f"{data[k]['engineering']['breakaway_friction_force_N']:.4g}"
+                           for k in ("conventional", "optimised")]
+
+
 def test_the_tolerance_monte_carlo_runs_with_the_reports_timestep(changed_run):
     """Recomputed here sample by sample with simulate() at the run's 0.5 ms step."""
     _, data, _ = changed_run

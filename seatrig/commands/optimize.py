@@ -239,6 +239,9 @@ def _run_optimize(args) -> int:
     print(f"engine        {engine.description}, {wall:.1f} s, {result.evaluations} evaluations ({result.stop})")
     print(seat_line(parameters, args, "base"))
     print(f"design        {', '.join(f'{k}={v:.4g}' for k, v in result.design.items())}")
+    if d.get("engineering"):
+        from ..engineering import format_engineering
+        print(f"engineering   {format_engineering(d['engineering'])}")
     base = seat_name(parameters)
     if d["nominal"]["tfe"] is None:
         print(f"TFE           {result.tfe:.4f}   ({base} failed: {_failure(d['nominal'])})")

@@ -13,6 +13,7 @@ import math
 from pathlib import Path
 
 from .. import files
+from ..engineering import KEYS as ENGINEERING_KEYS
 from ..parameters import DESIGN_VARIABLES
 
 EVALUATION_COLUMNS = ("point", "generation", "candidate", *DESIGN_VARIABLES, "tfe", "travel", "objective",
@@ -43,7 +44,7 @@ def write_evaluations(path: Path, records: list[dict]) -> None:
 
 
 PARETO_COLUMNS = ("point", "travel_limit", *DESIGN_VARIABLES, "tfe", "travel", "feasible", "evaluations",
-                  "tfe_percent_vs_nominal", "travel_percent_vs_nominal", "vdv_ratio", "criterion")
+                  "tfe_percent_vs_nominal", "travel_percent_vs_nominal", "vdv_ratio", "criterion", *ENGINEERING_KEYS)
 
 
 def write_pareto_csv(path: Path, points: list[dict]) -> None:
@@ -57,7 +58,8 @@ def write_pareto_csv(path: Path, points: list[dict]) -> None:
                          repr(p["tfe"]), repr(p["travel"]), int(bool(p["feasible"])), p["evaluations"],
                          repr(change.get("tfe_percent")) if change else "",
                          repr(change.get("travel_percent")) if change else "",
-                         "" if p.get("vdv_ratio") is None else repr(p["vdv_ratio"]), p.get("criterion", "tfe")])
+                         "" if p.get("vdv_ratio") is None else repr(p["vdv_ratio"]), p.get("criterion", "tfe"),
+                         *("" if not p.get("engineering") else repr(p["engineering"][k]) for k in ENGINEERING_KEYS)])
     files.write_text(path, buf.getvalue())
 
 

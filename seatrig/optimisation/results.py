@@ -50,6 +50,16 @@ class OptimisationResult:
     #: `Parameters.to_dict()` gives it: what design.toml holds and `--parameters result.json` reads
     parameters: dict | None = None
 
+    @property
+    def engineering(self) -> dict | None:
+        """What the answer's design variables stand for (`seatrig.engineering`: spring rate,
+        damper force at -/+0.1 m/s, breakaway and sliding friction), or None without `parameters`."""
+        if self.parameters is None:
+            return None
+        from ..engineering import engineering_figures
+        from ..parameters import Parameters
+        return engineering_figures(Parameters.from_dict(self.parameters))
+
     def to_dict(self) -> dict:
         nominal_tfe, nominal_travel = self.nominal.get("tfe"), self.nominal.get("travel")
         change = {}
@@ -59,7 +69,8 @@ class OptimisationResult:
             nominal_vdv = self.nominal.get("vdv_ratio")
             if nominal_vdv and self.vdv_ratio is not None:
                 change["vdv_ratio_percent"] = 100.0 * (self.vdv_ratio / nominal_vdv - 1.0)
-        return {"design": dict(self.design), "parameters": self.parameters, "criterion": self.criterion, "tfe": self.tfe,
+        return {"design": dict(self.design), "parameters": self.parameters, "engineering": self.engineering,
+                "criterion": self.criterion, "tfe": self.tfe,
                 "vdv_ratio": self.vdv_ratio, "travel": self.travel,
                 "max_deflection": self.max_deflection, "buffer_contact": self.buffer_contact,
                 "exposure": self.exposure,

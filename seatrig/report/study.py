@@ -30,6 +30,7 @@ from typing import Callable
 import numpy as np
 
 from .. import __version__, files, lab, plots
+from ..engineering import engineering_figures
 from ..errors import SeatrigError, SimulationDiverged
 from ..excitation import Excitation
 from ..parameters import DesignBounds, Parameters
@@ -313,10 +314,11 @@ def run_study(parameters: Parameters, excitation: Excitation, out_dir, points: i
         "model_choices": model_choices(parameters),
         "changed_parameters": changed_parameters(parameters),
         "selection_rule": SELECTION_RULE, "selection_note": selection_note,
-        "conventional": {"design": parameters.design, **_criteria(conventional)},
+        "conventional": {"design": parameters.design, "engineering": engineering_figures(parameters),
+                         **_criteria(conventional)},
         # `pareto_point` is the study's own number (`point` in pareto.json and pareto.csv)
-        "optimised": {"design": best.design, "pareto_point": point["point"], "travel_limit": point.get("travel_limit"),
-                      **_criteria(optimised)},
+        "optimised": {"design": best.design, "engineering": engineering_figures(best), "pareto_point": point["point"],
+                      "travel_limit": point.get("travel_limit"), **_criteria(optimised)},
         "lab": {r.label: dict(r.figures) for r in labs},
         "lab_tests": [{"name": t.name, "waveform": t.waveform, "frequency_hz": t.frequency,
                        "amplitude_m": t.amplitude, "mounted": list(t.mounted)} for t in tests],
