@@ -140,3 +140,32 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, case, capsys)
 
 def test_assess_is_a_listed_command():
     assert "assess" in cli.build_parser().format_help()
+
+
+def test_trim_cuts_both_records_to_their_shared_span_and_says_so(tmp_path, capsys):
+    # a seat record 0.5 s shorter than the floor record was refused with no way round it
+    rng = np.random.default_rng(4)
+    t = np.arange(int(10 * FS) + 1) / FS
+    floor_a, seat_a = rng.normal(0, 1.0, t.size), rng.normal(0, 0.8, t.size)
+    short = t <= 9.5
+    floor = _record(tmp_path / "floor.csv", t, floor_a)
+    seat = _record(tmp_path / "seat.csv", t[short], seat_a[short])
+    assert cli.main(["assess", "--floor", str(floor), "--seat", str(seat)]) == 2
+    assert "same time span" in capsys.readouterr().err
+    assert cli.main(["assess", "--floor", str(floor), "--seat", str(seat), "--trim", "--json", str(tmp_path / "t.json")]) == 0
+    out = capsys.readouterr().out
+    assert "--trim: cut the floor record by 0.5 s at the end: both now cover 0 to 9.5 s" in out
+    trimmed = json.loads((tmp_path / "t.json").read_text())
+    # the same numbers as the floor file cut by hand
+    _record(tmp_path / "floor_cut.csv", t[short], floor_a[short])
+    assert cli.main(["assess", "--floor", str(tmp_path / "floor_cut.csv"), "--seat", str(seat),
+                     "--json", str(tmp_path / "h.json")]) == 0
+    by_hand = json.loads((tmp_path / "h.json").read_text())
+    for key in ("floor", "seat", "seat_percent", "seat_percent_vdv"):
+        assert trimmed[key] == by_hand[key]
+    # records that share too little, and --trim without a floor, are refused in one line
+    late = t + 9.0
+    _record(tmp_path / "late.csv", late[short], seat_a[short])
+    assert cli.main(["assess", "--floor", str(floor), "--seat", str(tmp_path / "late.csv"), "--trim"]) == 2
+    assert "they share 1 s, at least 2 s are needed" in capsys.readouterr().err
+    assert cli.main(["assess", "--seat", str(seat), "--trim"]) == 2

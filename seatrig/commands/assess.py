@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import math
 
+import numpy as np
+
 from .. import exposure, files
 from ..errors import SeatrigError
 from ..excitation import parse_column_choice, parse_unit_choice, read_record
@@ -39,6 +41,9 @@ def register(sub) -> None:
                         "the transmissibility")
     p.add_argument("--hours", type=positive_hours, default=exposure.REFERENCE_HOURS, metavar="H",
                    help="daily exposure time in hours for A(8), the exposure VDV and the caution zone (default 8)")
+    p.add_argument("--trim", action="store_true",
+                   help="with --floor: cut both records to the time span they share (what is cut is said) instead "
+                        "of refusing records that do not cover the same span")
     p.add_argument("--json", metavar="FILE", help="write the assessment as JSON (SI units, hours)")
     p.add_argument("--plots", metavar="DIR", help="write figures: weighted time histories, PSDs, transmissibility")
     p.add_argument("--format", default="png", help="figure format for --plots: png, svg or pdf (default png)")
@@ -69,10 +74,51 @@ def check_same_span(floor, seat) -> None:
                            f"(within one sample, {tol:g} s)")
 
 
+#: The shortest overlap --trim leaves (s): ISO 2631-1's evaluation wants minutes; below a few
+#: seconds the W_d filter's start-up and the crest factor dominate.
+MIN_TRIMMED_S = 2.0
+
+
+def trimmed(record, start: float, end: float):
+    """`record` cut to the samples at times within [start, end] (s), and what was cut, in words."""
+    import dataclasses
+    t = record.t_start + np.arange(record.n) / record.sample_rate
+    tol = 1e-9 / record.sample_rate
+    keep = (t >= start - tol) & (t <= end + tol)
+    first, last = int(np.argmax(keep)), int(record.n - 1 - np.argmax(keep[::-1]))
+    cut = []
+    if first:
+        cut.append(f"{first / record.sample_rate:g} s at the start")
+    if last < record.n - 1:
+        cut.append(f"{(record.n - 1 - last) / record.sample_rate:g} s at the end")
+    out = dataclasses.replace(record, values={k: v[first:last + 1] for k, v in record.values.items()},
+                              t_start=float(t[first]), n=last - first + 1,
+                              t=None if record.t is None else record.t[first:last + 1])
+    return out, " and ".join(cut)
+
+
+def trim_to_overlap(floor, seat):
+    """Both records cut to their shared span; one line per record that lost samples."""
+    start, end = max(floor.t_start, seat.t_start), min(floor.t_end, seat.t_end)
+    if end - start < MIN_TRIMMED_S:
+        raise SeatrigError(f"--trim: the floor record covers {floor.t_start:g} to {floor.t_end:g} s and the seat "
+                           f"record {seat.t_start:g} to {seat.t_end:g} s: they share {max(end - start, 0.0):g} s, "
+                           f"at least {MIN_TRIMMED_S:g} s are needed")
+    (floor, floor_cut), (seat, seat_cut) = trimmed(floor, start, end), trimmed(seat, start, end)
+    notes = [f"--trim: cut the {which} record by {cut}: both now cover {start:g} to {end:g} s"
+             for which, cut in (("floor", floor_cut), ("seat", seat_cut)) if cut]
+    return floor, seat, notes
+
+
 def run(args) -> int:
     shared = csv_choices_from(args)
     seat = _read(args.seat, "seat", args, shared)
     floor = _read(args.floor, "floor", args, shared) if args.floor else None
+    trim_notes = []
+    if args.trim and floor is None:
+        raise SeatrigError("--trim cuts the floor and seat records to their shared span: give --floor too")
+    if floor is not None and args.trim:
+        floor, seat, trim_notes = trim_to_overlap(floor, seat)
     if floor is not None:
         check_same_span(floor, seat)
     if args.plots:  # after the records are accepted: a refused input leaves no folder behind
@@ -86,9 +132,13 @@ def run(args) -> int:
             print(record.taken)
             for note in record.notes:
                 print(f"note: {note}")
+    for note in trim_notes:
+        print(f"note: {note}")
     for line in table_lines(result) + verdict_lines(result):
         print(line)
     result["files"] = {"floor": str(args.floor) if args.floor else None, "seat": str(args.seat)}
+    if trim_notes:
+        result["trimmed"] = trim_notes
     if args.json:
         files.write_json(args.json, result)
     if args.plots:
