@@ -341,6 +341,20 @@ def _transmissibility_axes(ax, results, labels):
     ax.legend()
 
 
+#: The window of a record its force histories are drawn over (s), in the middle of the record.
+DETAIL_WINDOW_S = 4.0
+
+
+def detail_window(t) -> tuple[float, float]:
+    """(start, end) in s of the DETAIL_WINDOW_S window in the middle of the times `t` (all of a
+    shorter record)."""
+    t0, t1 = float(t[0]), float(t[-1])
+    if t1 - t0 <= DETAIL_WINDOW_S:
+        return t0, t1
+    start = round(0.5 * (t0 + t1) - 0.5 * DETAIL_WINDOW_S)
+    return float(start), float(start + DETAIL_WINDOW_S)
+
+
 @_styled
 def response_figures(result, folder, fmt: str = "png") -> list[Path]:
     """Figures of one simulation: time histories, PSDs and transmissibility. Returns paths."""
@@ -348,19 +362,28 @@ def response_figures(result, folder, fmt: str = "png") -> list[Path]:
     p = result.parameters
     t = result.t
     written = []
-    fig, axes = _figure((10.0, 10.0), 4, 1, sharex=True)
-    axes[0].plot(t, result.floor_a, color="k", lw=0.8, label="floor")
-    axes[0].plot(t, result.a1, color="C0", lw=0.8, label="seat frame")
+    fig, axes = _figure((10.0, 10.0), 4, 1)
+    axes[1].sharex(axes[0])
+    axes[3].sharex(axes[2])
+    # the seat frame under the floor: the seat's friction spikes would hide the floor drawn first
+    axes[0].plot(t, result.a1, color="C0", lw=0.6, alpha=0.8, label="seat frame")
+    axes[0].plot(t, result.floor_a, color="k", lw=0.7, zorder=3, label="floor")
     axes[0].set(ylabel="acceleration (m/s²)", title=f"time histories, {_design_label(p)}")
-    axes[0].legend(loc="upper right")
+    axes[0].legend(loc="upper right", ncols=2)
     axes[1].plot(t, result.u * 1e3, color="C1", lw=0.8, label="deflection u")
     for s in (-1, 1):
         axes[1].axhline(s * p.q_C * 1e3, color="C3", ls="--", lw=1.0, label="buffer ±q_C" if s > 0 else None)
-    axes[1].set(ylabel="deflection (mm)", title=f"s_tx = {result.travel * 1e3:.2f} mm")
-    axes[1].legend(loc="upper right")
-    axes[2].plot(t, result.F_f, color="C2", lw=0.8)
-    axes[2].set(ylabel="friction force F_f (N)")
-    axes[3].plot(t, result.F_k + result.F_b + result.F_c + result.F_f, color="C4", lw=0.8)
+    axes[1].set(xlabel="time (s)", ylabel="deflection (mm)", title=f"s_tx = {result.travel * 1e3:.2f} mm")
+    axes[1].legend(loc="upper right", ncols=2)
+    # The forces reverse several times a second: over the whole record they fill a solid band,
+    # so they are drawn over a window of the record (marked in the panels above).
+    start, end = detail_window(t)
+    for ax in axes[:2]:
+        ax.axvspan(start, end, color="0.85", zorder=0, label=None)
+    inside = (t >= start) & (t <= end)
+    axes[2].plot(t[inside], result.F_f[inside], color="C2", lw=0.9)
+    axes[2].set(ylabel="friction force F_f (N)", title=f"forces, {start:g}–{end:g} s (shaded above)")
+    axes[3].plot(t[inside], (result.F_k + result.F_b + result.F_c + result.F_f)[inside], color="C4", lw=0.9)
     axes[3].set(xlabel="time (s)", ylabel="suspension force (N)")
     written.append(save(fig, _target(folder, "time_histories", fmt)))
 
@@ -531,11 +554,15 @@ def pareto_figures(pareto: dict, parameters: Parameters, excitation, folder, fmt
 
 # --- virtual laboratory (paper Fig. 5) --------------------------------------------------------
 
+#: Line styles of the force laws drawn beside the lab curves (black; one per design).
+LAW_STYLES = ("-", "--")
+
+
 @_styled
 def lab_figure(lab_results: Sequence, path, labels: Sequence[str] | None = None) -> Path:
     """The paper's Fig. 5 from `seatrig.lab.LabResult`s: measured force-deflection of the
     suspension (a), force-velocity of the damper (b) and the friction loop (c), each beside
-    the force law of the same design (thin line)."""
+    the force law of the same design (thin black line)."""
     labels = list(labels) if labels is not None else [r.label for r in lab_results]
     fig, axes = _figure((15.0, 5.0), 1, 3)
     for i, (r, label) in enumerate(zip(lab_results, labels)):
@@ -544,13 +571,15 @@ def lab_figure(lab_results: Sequence, path, labels: Sequence[str] | None = None)
         axes[0].plot(c["u"] * 1e3, c["force"], LINE_STYLES[i % 4], color=color, lw=1.0,
                      label=f"{label}: lab, k = {r.figures['spring_rate']:.0f} N/m")
         u, F = spring_curve(p)
-        axes[0].plot(u * 1e3, F, color=color, lw=0.6, alpha=0.7)
-        for name in r.damper_tests:
+        axes[0].plot(u * 1e3, F, color="k", ls=LAW_STYLES[i % 2], lw=0.7, label=f"{label}: spring law")
+        for j, name in enumerate(r.damper_tests):
             c = r.curves[name]
-            axes[1].plot(c["w"], c["force"], ".", ms=1.5, color=color)
+            axes[1].plot(c["w"], c["force"], "o", ms=2.5, mew=0, alpha=0.6, color=color,
+                         label=f"{label}: lab" if j == 0 else None)
         w_peak = max(np.max(np.abs(r.curves[n]["w"])) for n in r.damper_tests)
         w, F = damper_curve(p, np.linspace(-w_peak, w_peak, 400))
-        axes[1].plot(w, F, color=color, lw=0.8, label=f"{label}: lab (dots), law (line)")
+        # the law in black over the lab points: one colour for both hid the points under the line
+        axes[1].plot(w, F, color="k", ls=LAW_STYLES[i % 2], lw=0.8, label=f"{label}: law")
         c = r.curves["friction"]
         axes[2].plot(c["u"] * 1e3, c["friction"], LINE_STYLES[i % 4], color=color,
                      label=f"{label}: sliding {r.figures['sliding_force']:.1f} N, breakaway "

@@ -338,16 +338,19 @@ def project(model: mujoco.MjModel, data: mujoco.MjData, camera: str, point, widt
 
 
 class TextOverlay:
-    """Draws a few lines of text in a translucent box at the top left of an RGB frame."""
+    """Draws a few lines of text in a translucent box at the top right of an RGB frame."""
 
-    #: The longest overlay line, in characters (the font is sized so that it fits the width).
-    LINE_CHARS = 42
+    #: The longest overlay line, in characters (the font is sized so that it fits the box).
+    LINE_CHARS = 32
+    #: The box takes at most this fraction of the frame's width, from the right: the cameras show
+    #: the occupant's head left of centre, which a wider box covered (two panels side by side).
+    WIDTH_FRACTION = 0.55
 
     def __init__(self, height: int, width: int | None = None):
         from PIL import ImageFont
         size = height / 26
         if width is not None:  # monospace: a character is about 0.6 of the font size wide
-            size = min(size, width / (0.61 * self.LINE_CHARS))
+            size = min(size, self.WIDTH_FRACTION * width / (0.61 * self.LINE_CHARS))
         self.size = max(7, int(size))
         try:
             import matplotlib
@@ -363,13 +366,16 @@ class TextOverlay:
         measure = ImageDraw.Draw(Image.new("L", (1, 1)))
         box_w = int(max((measure.textlength(text, font=self.font) for text, _ in lines), default=0)) + 2 * pad
         box_w, box_h = min(box_w, frame.shape[1]), min(2 * pad + step * len(lines), frame.shape[0])
-        region = Image.fromarray(np.ascontiguousarray(frame[:box_h, :box_w])).convert("RGBA")
+        # top right: the cameras frame the rig left of centre, with the occupant's head near the
+        # top (a box at the top left covered it)
+        x0 = frame.shape[1] - box_w
+        region = Image.fromarray(np.ascontiguousarray(frame[:box_h, x0:])).convert("RGBA")
         layer = Image.new("RGBA", region.size, (0, 0, 0, 140))
         pen = ImageDraw.Draw(layer)
         for i, (text, colour) in enumerate(lines):
             pen.text((pad, pad + i * step), text, font=self.font, fill=(*colour, 255))
         out = frame.copy()
-        out[:box_h, :box_w] = np.asarray(Image.alpha_composite(region, layer).convert("RGB"))
+        out[:box_h, x0:] = np.asarray(Image.alpha_composite(region, layer).convert("RGB"))
         return out
 
 
@@ -425,12 +431,14 @@ class Panel:
         hit = abs(s["u"]) > q_c
         ratio = s["seat_rms"] / s["floor_rms"] if s["floor_rms"] > 0 else float("nan")
         slow = f"  slow x{self.settings.slowmo:g}" if self.settings.slowmo != 1 else ""
-        lines = [(self.label, YELLOW)] if self.label else []
+        limit = TextOverlay.LINE_CHARS
+        label = self.label if len(self.label) <= limit else self.label[:limit - 1] + "…"
+        lines = [(label, YELLOW)] if label else []
         lines += [
-            (f"t {s['t']:6.2f} s{slow}  drawing x{self.settings.magnify:g}", WHITE),
-            (f"u {s['u'] * 1e3:+6.2f} mm (buffers +/-{q_c * 1e3:g}){'  HIT' if hit else ''}", RED if hit else WHITE),
-            (f"a_w floor {s['floor_rms']:.3f} seat {s['seat_rms']:.3f} m/s2", WHITE),
-            (f"    seat/floor {ratio:.3f} (W_d, from t = 0)", WHITE),
+            (f"t {s['t']:6.2f} s{slow}  drawn x{self.settings.magnify:g}", WHITE),
+            (f"u {s['u'] * 1e3:+6.2f} mm  stops ±{q_c * 1e3:.2f}{' HIT' if hit else ''}", RED if hit else WHITE),
+            (f"a_w m/s2 floor {s['floor_rms']:.3f} seat {s['seat_rms']:.3f}", WHITE),
+            (f"seat/floor {ratio:.3f} (W_d, from 0 s)", WHITE),
         ]
         return lines
 

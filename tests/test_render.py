@@ -223,9 +223,12 @@ def test_progress_bar_reaches_the_total_and_stays_quiet_off_a_terminal():
     assert quiet.getvalue() == ""
 
 
-def test_overlay_writes_text_only_in_its_box():
+def test_overlay_writes_text_only_in_its_box_at_the_top_right():
+    # (at the top left it covered the occupant's head, which the cameras show left of centre)
     frame = np.full((90, 160, 3), 200, np.uint8)
-    drawn = render.TextOverlay(90).draw(frame, [("t 1.00 s", render.WHITE), ("u +1.00 mm", render.RED)])
+    overlay = render.TextOverlay(90, 160)
+    drawn = overlay.draw(frame, [("t 1.00 s", render.WHITE), ("u +1.00 mm", render.RED)])
     changed = np.argwhere(np.any(drawn != frame, axis=2))
-    assert changed.size and changed[:, 0].max() < 45 and changed[:, 1].max() < 120
-    assert np.array_equal(drawn[60:], frame[60:])
+    assert changed.size and changed[:, 0].max() < 45
+    assert changed[:, 1].min() >= 160 * (1 - render.TextOverlay.WIDTH_FRACTION) and changed[:, 1].max() == 159
+    assert np.array_equal(drawn[60:], frame[60:]) and np.array_equal(drawn[:, :70], frame[:, :70])
