@@ -215,6 +215,12 @@ class Parameters:
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
                 if getattr(self, f.name) != getattr(other, f.name)}
 
+    @property
+    def seat_name(self) -> str:
+        """How output names this seat: "the paper's seat" when every parameter is the paper's,
+        else "your seat" (never "nominal" for both)."""
+        return "the paper's seat" if not self.differences() else "your seat"
+
     def describe_differences(self, other: "Parameters | None" = None) -> str:
         """'m2=70 kg, F_fs=120 N': the differing fields on one line with their units."""
         parts = []

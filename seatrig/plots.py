@@ -224,7 +224,7 @@ def configuration_axes(axes, parameters_list: Sequence[Parameters], labels: Sequ
         _draw_friction(ax_f, p, label, style, color=color)
     for ax, kind in zip(axes, ("spring", "damper", "friction")):
         _label_axes(ax, kind)
-        ax.legend()
+        ax.legend(loc="best", fontsize="small")
 
 
 @_styled
@@ -335,10 +335,11 @@ def _transmissibility_axes(ax, results, labels):
     f = np.linspace(0.1, SPECTRUM_MAX_HZ, 400)
     ax.plot(f, np.abs(iso2631.frequency_response("Wd", f)), color="grey", ls=":", label="W_d weighting")
     ax.axhline(1.0, color="k", lw=0.6)
-    ax.set_ylim(bottom=0)
+    # a band above the curves holds the legend (within the axes it hid the curves of some designs)
+    ax.set_ylim(0, ax.get_ylim()[1] / (1 - TRANSMISSIBILITY_LEGEND_BAND))
     ax.set(xlabel="frequency (Hz)", ylabel="|seat / floor acceleration| (-)", xlim=(0, SPECTRUM_MAX_HZ),
            title="transmissibility (H1); TFE is W_d-weighted")
-    ax.legend()
+    ax.legend(loc="upper right", fontsize="small")
 
 
 #: The window of a record its force histories are drawn over (s), in the middle of the record.
@@ -465,6 +466,12 @@ def design_comparison_figures(results: Sequence, labels: Sequence[str], folder, 
 
 # --- Pareto study (paper Fig. 4) ------------------------------------------------------------
 
+#: The fraction of the transmissibility panel's height kept free of curves at its top, for the legend.
+TRANSMISSIBILITY_LEGEND_BAND = 0.4
+#: The fraction of the front panel's height kept free of data at its bottom, for the legend.
+FRONT_LEGEND_BAND = 0.28
+
+
 def selected_indices(count: int) -> list[int]:
     """0-based indices of the points 1, u/2 and u of u points (the paper shows 1, 5, 10)."""
     if count < 1:
@@ -494,7 +501,8 @@ def pareto_figures(pareto: dict, parameters: Parameters, excitation, folder, fmt
 
     (a) the front, TFE (or the VDV ratio for a `criterion` "vdv" study) vs travel, the nominal design marked and the first, middle and last kept
     points labelled with the study's numbers (`point`, as in pareto.csv);
-    (b-d) spring, damper and friction characteristics of those three points; (e-f) their
+    (b-d) spring, damper and friction characteristics of those three points and of the
+    conventional seat (`parameters`, unless its evaluation failed); (e-f) their
     seat-acceleration PSDs and transmissibilities, simulated here on `excitation` (with
     `timestep`, else the study's recorded `timestep`, else the default step).
     Writes `pareto_front.<fmt>` and `pareto.<fmt>`, and `pareto_hypervolume.<fmt>` (the front's
@@ -519,23 +527,31 @@ def pareto_figures(pareto: dict, parameters: Parameters, excitation, folder, fmt
         archive = [r for r in pareto.get("front") or [] if r.get(key) is not None]
         if archive:  # every non-dominated evaluation of the study, as a staircase
             ax.step([r["travel"] * 1e3 for r in archive], [r[key] for r in archive], where="post", color="0.6",
-                    lw=1.0, label=f"front: {len(archive)} non-dominated evaluations")
+                    lw=1.0, label=f"front ({len(archive)} non-dominated)")
         travel = np.array([pt["travel"] for pt in points]) * 1e3
         value = np.array([pt[key] for pt in points])
-        ax.plot(travel, value, "o-", color="C0", label="Pareto-optimal points (one per travel limit)")
+        ax.plot(travel, value, "o-", color="C0", label="named points (one per limit)")
         for i, pt in chosen:
             ax.annotate(str(pt.get("point", i + 1)), (pt["travel"] * 1e3, pt[key]), textcoords="offset points",
                         xytext=(6, 4))
         if nominal and nominal.get(key) is not None:  # a failed nominal evaluation has nothing to draw
-            ax.plot([nominal["travel"] * 1e3], [nominal[key]], "s", color="C3", ms=8, label="nominal (conventional)")
+            ax.plot([nominal["travel"] * 1e3], [nominal[key]], "s", color="C3", ms=8,
+                    label=f"conventional: {parameters.seat_name}")
         ax.set(xlabel="suspension travel s_tx (mm)", ylabel=f"{name} (-)", title="(a) Pareto front")
-        ax.legend(loc="lower left", fontsize="small")  # the front falls from upper left to lower right
+        # A band kept empty below the data holds the legend: in any fixed corner, or where
+        # matplotlib found room, it covered a point or the conventional seat on some fronts.
+        lo, hi = ax.get_ylim()
+        ax.set_ylim(lo - FRONT_LEGEND_BAND * (hi - lo) / (1 - FRONT_LEGEND_BAND), hi)
+        ax.legend(loc="lower left", fontsize="small")
 
     fig, ax = _figure()
     front(ax)
     written.append(save(fig, _target(folder, "pareto_front", fmt)))
 
     step = timestep or pareto.get("timestep") or DEFAULT_TIMESTEP_S  # the study's own step by default
+    if nominal and nominal.get(key) is not None:  # the conventional seat beside the points, in (a)'s colour C3
+        configs.append(parameters)
+        labels.append(f"conventional ({parameters.seat_name})")
     results = [simulate(p, excitation, timestep=step) for p in configs]
     fig, axes = _figure((15.0, 9.0), 2, 3)
     front(axes[0, 0])

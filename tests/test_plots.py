@@ -146,3 +146,34 @@ def test_simulate_plots_cli(tmp_path, capsys):
     assert main(["simulate", "--excitation", str(csv), "--plots", str(tmp_path / "f2"), "--format", "bmp"]) == 2
     assert not (tmp_path / "f2").exists() or not os.listdir(tmp_path / "f2")
     assert "bmp" in capsys.readouterr().err
+
+
+def test_the_pareto_figure_shows_the_conventional_seat_in_every_panel_and_its_legend_covers_no_point(tmp_path):
+    # (panels b-f never showed the conventional seat; the front's legend covered point 8 of the default study)
+    from matplotlib.figure import Figure
+    from seatrig import excitation as ex
+    drawn = {}
+    original = Figure.savefig
+
+    def keep(fig, *args, **kwargs):
+        drawn[str(args[0])] = fig
+        return original(fig, *args, **kwargs)
+    points = [{"point": i + 1, "travel_limit": 2e-3 * (i + 1), "travel": 2e-3 * (i + 1), "tfe": 0.96 - 0.02 * i,
+               "feasible": True, "design": {"d_s": 1.8e-3 - 4e-5 * i, "d_o": 1e-3, "l_o": 13e-3, "delta_f": 0.5}}
+              for i in range(10)]
+    pareto = {"points": points, "nominal": {"travel": 14.9e-3, "tfe": 0.95, "design": Parameters.nominal().design},
+              "front": [{"travel": p["travel"], "tfe": p["tfe"]} for p in points], "timestep": 1e-3}
+    import unittest.mock
+    with unittest.mock.patch.object(Figure, "savefig", keep):
+        plots.pareto_figures(pareto, Parameters.nominal(), ex.band_limited_noise(duration=4.0), tmp_path)
+    fig = next(f for name, f in drawn.items() if "/.pareto.png.tmp" in name)  # (written to a temporary name)
+    axes = fig.axes
+    for ax in axes[1:]:
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert any("conventional (the paper's seat)" in label for label in labels), labels
+    ax = axes[0]
+    fig.canvas.draw()
+    box = ax.get_legend().get_window_extent()
+    for p in points + [pareto["nominal"]]:
+        x, y = ax.transData.transform((p["travel"] * 1e3, p["tfe"]))
+        assert not box.contains(x, y), p

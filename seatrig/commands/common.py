@@ -70,9 +70,8 @@ def parameters_and_sources(args) -> tuple[Parameters, dict[str, str]]:
 
 
 def seat_name(p: Parameters) -> str:
-    """How output names a seat: "the paper's seat" when every parameter is the paper's,
-    else "your seat" (never "nominal" for both)."""
-    return "the paper's seat" if not p.differences() else "your seat"
+    """How output names a seat (`Parameters.seat_name`)."""
+    return p.seat_name
 
 
 def seat_line(p: Parameters, args=None, label: str = "seat") -> str:
