@@ -209,6 +209,27 @@ class Parameters:
             changes[name] = _convert(name, text, getattr(self, name))
         return self.replace(**changes)
 
+    def differences(self, other: "Parameters | None" = None) -> dict[str, Any]:
+        """The fields whose value differs from `other`'s (default: the paper's seat), with this seat's values."""
+        other = other or Parameters.nominal()
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if getattr(self, f.name) != getattr(other, f.name)}
+
+    @property
+    def seat_name(self) -> str:
+        """How output names this seat: "the paper's seat" when every parameter is the paper's,
+        else "your seat" (never "nominal" for both)."""
+        return "the paper's seat" if not self.differences() else "your seat"
+
+    def describe_differences(self, other: "Parameters | None" = None) -> str:
+        """'m2=70 kg, F_fs=120 N': the differing fields on one line with their units."""
+        parts = []
+        for name, value in self.differences(other).items():
+            unit = self.describe(name)["unit"]
+            text = f"{value:.6g}" if isinstance(value, float) else str(value).lower() if isinstance(value, bool) else value
+            parts.append(f"{name}={text}" + (f" {unit}" if unit and unit != "-" else ""))
+        return ", ".join(parts)
+
     # --- derived quantities -------------------------------------------------------------
     @property
     def design(self) -> dict[str, float]:

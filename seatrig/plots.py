@@ -224,7 +224,7 @@ def configuration_axes(axes, parameters_list: Sequence[Parameters], labels: Sequ
         _draw_friction(ax_f, p, label, style, color=color)
     for ax, kind in zip(axes, ("spring", "damper", "friction")):
         _label_axes(ax, kind)
-        ax.legend()
+        ax.legend(loc="best", fontsize="small")
 
 
 @_styled
@@ -335,10 +335,25 @@ def _transmissibility_axes(ax, results, labels):
     f = np.linspace(0.1, SPECTRUM_MAX_HZ, 400)
     ax.plot(f, np.abs(iso2631.frequency_response("Wd", f)), color="grey", ls=":", label="W_d weighting")
     ax.axhline(1.0, color="k", lw=0.6)
-    ax.set_ylim(bottom=0)
+    # a band above the curves holds the legend (within the axes it hid the curves of some designs)
+    ax.set_ylim(0, ax.get_ylim()[1] / (1 - TRANSMISSIBILITY_LEGEND_BAND))
     ax.set(xlabel="frequency (Hz)", ylabel="|seat / floor acceleration| (-)", xlim=(0, SPECTRUM_MAX_HZ),
            title="transmissibility (H1); TFE is W_d-weighted")
-    ax.legend()
+    ax.legend(loc="upper right", fontsize="small")
+
+
+#: The window of a record its force histories are drawn over (s), in the middle of the record.
+DETAIL_WINDOW_S = 4.0
+
+
+def detail_window(t) -> tuple[float, float]:
+    """(start, end) in s of the DETAIL_WINDOW_S window in the middle of the times `t` (all of a
+    shorter record)."""
+    t0, t1 = float(t[0]), float(t[-1])
+    if t1 - t0 <= DETAIL_WINDOW_S:
+        return t0, t1
+    start = round(0.5 * (t0 + t1) - 0.5 * DETAIL_WINDOW_S)
+    return float(start), float(start + DETAIL_WINDOW_S)
 
 
 @_styled
@@ -348,19 +363,28 @@ def response_figures(result, folder, fmt: str = "png") -> list[Path]:
     p = result.parameters
     t = result.t
     written = []
-    fig, axes = _figure((10.0, 10.0), 4, 1, sharex=True)
-    axes[0].plot(t, result.floor_a, color="k", lw=0.8, label="floor")
-    axes[0].plot(t, result.a1, color="C0", lw=0.8, label="seat frame")
+    fig, axes = _figure((10.0, 10.0), 4, 1)
+    axes[1].sharex(axes[0])
+    axes[3].sharex(axes[2])
+    # the seat frame under the floor: the seat's friction spikes would hide the floor drawn first
+    axes[0].plot(t, result.a1, color="C0", lw=0.6, alpha=0.8, label="seat frame")
+    axes[0].plot(t, result.floor_a, color="k", lw=0.7, zorder=3, label="floor")
     axes[0].set(ylabel="acceleration (m/s²)", title=f"time histories, {_design_label(p)}")
-    axes[0].legend(loc="upper right")
+    axes[0].legend(loc="upper right", ncols=2)
     axes[1].plot(t, result.u * 1e3, color="C1", lw=0.8, label="deflection u")
     for s in (-1, 1):
         axes[1].axhline(s * p.q_C * 1e3, color="C3", ls="--", lw=1.0, label="buffer ±q_C" if s > 0 else None)
-    axes[1].set(ylabel="deflection (mm)", title=f"s_tx = {result.travel * 1e3:.2f} mm")
-    axes[1].legend(loc="upper right")
-    axes[2].plot(t, result.F_f, color="C2", lw=0.8)
-    axes[2].set(ylabel="friction force F_f (N)")
-    axes[3].plot(t, result.F_k + result.F_b + result.F_c + result.F_f, color="C4", lw=0.8)
+    axes[1].set(xlabel="time (s)", ylabel="deflection (mm)", title=f"s_tx = {result.travel * 1e3:.2f} mm")
+    axes[1].legend(loc="upper right", ncols=2)
+    # The forces reverse several times a second: over the whole record they fill a solid band,
+    # so they are drawn over a window of the record (marked in the panels above).
+    start, end = detail_window(t)
+    for ax in axes[:2]:
+        ax.axvspan(start, end, color="0.85", zorder=0, label=None)
+    inside = (t >= start) & (t <= end)
+    axes[2].plot(t[inside], result.F_f[inside], color="C2", lw=0.9)
+    axes[2].set(ylabel="friction force F_f (N)", title=f"forces, {start:g}–{end:g} s (shaded above)")
+    axes[3].plot(t[inside], (result.F_k + result.F_b + result.F_c + result.F_f)[inside], color="C4", lw=0.9)
     axes[3].set(xlabel="time (s)", ylabel="suspension force (N)")
     written.append(save(fig, _target(folder, "time_histories", fmt)))
 
@@ -389,7 +413,64 @@ def comparison_figure(result_a, result_b, path, labels: Sequence[str] = ("conven
     return save(fig, path)
 
 
+@_styled
+def design_comparison_figures(results: Sequence, labels: Sequence[str], folder, fmt: str = "png") -> list[Path]:
+    """`seatrig compare`'s figures of several designs on one floor, one colour (and line
+    style) per design, the legend by `labels`:
+
+    - `compare_transmissibility.<fmt>`: |H1| seat / floor where the floor is excited, with W_d;
+    - `compare_psd.<fmt>`: the seat-frame acceleration PSDs and the floor's;
+    - `compare_forces.<fmt>`: the force characteristics by the simulation's laws: spring plus
+      buffer force against deflection (each design's ±q_C, ±q_T marked), damper force against
+      relative velocity (the laminar-turbulent transition marked), the friction loop.
+    Returns the paths written.
+    """
+    results, labels = list(results), list(labels)
+    if len(results) != len(labels) or not results:
+        raise SeatrigError(f"{len(labels)} labels given for {len(results)} designs")
+    check_output(folder, fmt)
+    written = []
+    fig, ax = _figure()
+    _transmissibility_axes(ax, results, labels)
+    ax.set_title(f"transmissibility (H1) of {len(results)} designs on one floor; TFE is W_d-weighted")
+    written.append(save(fig, _target(folder, "compare_transmissibility", fmt)))
+
+    fig, ax = _figure()
+    _spectrum_axes(ax, results, labels)
+    ax.set_title(f"power spectral density of acceleration, {len(results)} designs on one floor")
+    written.append(save(fig, _target(folder, "compare_psd", fmt)))
+
+    fig, axes = _figure((16.0, 5.4), 1, 3)
+    ax_k, ax_c, ax_f = axes
+    marks = set()
+    for i, (r, label) in enumerate(zip(results, labels)):
+        p, style, color = r.parameters, LINE_STYLES[i % len(LINE_STYLES)], f"C{i}"
+        u, F_b = buffer_curve(p)
+        _, F_k = spring_curve(p, u)
+        ax_k.plot(u * 1e3, F_k + F_b, style, color=color, label=label)
+        marks.update({p.q_C, p.q_T})
+        _draw_damper(ax_c, p, label, style, color=color)
+        _draw_friction(ax_f, p, label, style, color=color)
+    for x in sorted(marks):
+        for s in (-1, 1):
+            ax_k.axvline(s * x * 1e3, color="grey", lw=0.7, ls=":")
+    ax_k.set(xlabel="deflection u (mm)", ylabel="spring + buffer force F_k + F_b (N)",
+             title="spring and end-stop buffer (dotted: ±q_C, ±q_T)")
+    _label_axes(ax_c, "damper")
+    _label_axes(ax_f, "friction")
+    for ax in axes:
+        ax.legend(fontsize="small")
+    written.append(save(fig, _target(folder, "compare_forces", fmt)))
+    return written
+
+
 # --- Pareto study (paper Fig. 4) ------------------------------------------------------------
+
+#: The fraction of the transmissibility panel's height kept free of curves at its top, for the legend.
+TRANSMISSIBILITY_LEGEND_BAND = 0.4
+#: The fraction of the front panel's height kept free of data at its bottom, for the legend.
+FRONT_LEGEND_BAND = 0.28
+
 
 def selected_indices(count: int) -> list[int]:
     """0-based indices of the points 1, u/2 and u of u points (the paper shows 1, 5, 10)."""
@@ -420,7 +501,8 @@ def pareto_figures(pareto: dict, parameters: Parameters, excitation, folder, fmt
 
     (a) the front, TFE (or the VDV ratio for a `criterion` "vdv" study) vs travel, the nominal design marked and the first, middle and last kept
     points labelled with the study's numbers (`point`, as in pareto.csv);
-    (b-d) spring, damper and friction characteristics of those three points; (e-f) their
+    (b-d) spring, damper and friction characteristics of those three points and of the
+    conventional seat (`parameters`, unless its evaluation failed); (e-f) their
     seat-acceleration PSDs and transmissibilities, simulated here on `excitation` (with
     `timestep`, else the study's recorded `timestep`, else the default step).
     Writes `pareto_front.<fmt>` and `pareto.<fmt>`, and `pareto_hypervolume.<fmt>` (the front's
@@ -445,23 +527,31 @@ def pareto_figures(pareto: dict, parameters: Parameters, excitation, folder, fmt
         archive = [r for r in pareto.get("front") or [] if r.get(key) is not None]
         if archive:  # every non-dominated evaluation of the study, as a staircase
             ax.step([r["travel"] * 1e3 for r in archive], [r[key] for r in archive], where="post", color="0.6",
-                    lw=1.0, label=f"front: {len(archive)} non-dominated evaluations")
+                    lw=1.0, label=f"front ({len(archive)} non-dominated)")
         travel = np.array([pt["travel"] for pt in points]) * 1e3
         value = np.array([pt[key] for pt in points])
-        ax.plot(travel, value, "o-", color="C0", label="Pareto-optimal points (one per travel limit)")
+        ax.plot(travel, value, "o-", color="C0", label="named points (one per limit)")
         for i, pt in chosen:
             ax.annotate(str(pt.get("point", i + 1)), (pt["travel"] * 1e3, pt[key]), textcoords="offset points",
                         xytext=(6, 4))
         if nominal and nominal.get(key) is not None:  # a failed nominal evaluation has nothing to draw
-            ax.plot([nominal["travel"] * 1e3], [nominal[key]], "s", color="C3", ms=8, label="nominal (conventional)")
+            ax.plot([nominal["travel"] * 1e3], [nominal[key]], "s", color="C3", ms=8,
+                    label=f"conventional: {parameters.seat_name}")
         ax.set(xlabel="suspension travel s_tx (mm)", ylabel=f"{name} (-)", title="(a) Pareto front")
-        ax.legend(loc="lower left", fontsize="small")  # the front falls from upper left to lower right
+        # A band kept empty below the data holds the legend: in any fixed corner, or where
+        # matplotlib found room, it covered a point or the conventional seat on some fronts.
+        lo, hi = ax.get_ylim()
+        ax.set_ylim(lo - FRONT_LEGEND_BAND * (hi - lo) / (1 - FRONT_LEGEND_BAND), hi)
+        ax.legend(loc="lower left", fontsize="small")
 
     fig, ax = _figure()
     front(ax)
     written.append(save(fig, _target(folder, "pareto_front", fmt)))
 
     step = timestep or pareto.get("timestep") or DEFAULT_TIMESTEP_S  # the study's own step by default
+    if nominal and nominal.get(key) is not None:  # the conventional seat beside the points, in (a)'s colour C3
+        configs.append(parameters)
+        labels.append(f"conventional ({parameters.seat_name})")
     results = [simulate(p, excitation, timestep=step) for p in configs]
     fig, axes = _figure((15.0, 9.0), 2, 3)
     front(axes[0, 0])
@@ -480,11 +570,15 @@ def pareto_figures(pareto: dict, parameters: Parameters, excitation, folder, fmt
 
 # --- virtual laboratory (paper Fig. 5) --------------------------------------------------------
 
+#: Line styles of the force laws drawn beside the lab curves (black; one per design).
+LAW_STYLES = ("-", "--")
+
+
 @_styled
 def lab_figure(lab_results: Sequence, path, labels: Sequence[str] | None = None) -> Path:
     """The paper's Fig. 5 from `seatrig.lab.LabResult`s: measured force-deflection of the
     suspension (a), force-velocity of the damper (b) and the friction loop (c), each beside
-    the force law of the same design (thin line)."""
+    the force law of the same design (thin black line)."""
     labels = list(labels) if labels is not None else [r.label for r in lab_results]
     fig, axes = _figure((15.0, 5.0), 1, 3)
     for i, (r, label) in enumerate(zip(lab_results, labels)):
@@ -493,13 +587,15 @@ def lab_figure(lab_results: Sequence, path, labels: Sequence[str] | None = None)
         axes[0].plot(c["u"] * 1e3, c["force"], LINE_STYLES[i % 4], color=color, lw=1.0,
                      label=f"{label}: lab, k = {r.figures['spring_rate']:.0f} N/m")
         u, F = spring_curve(p)
-        axes[0].plot(u * 1e3, F, color=color, lw=0.6, alpha=0.7)
-        for name in r.damper_tests:
+        axes[0].plot(u * 1e3, F, color="k", ls=LAW_STYLES[i % 2], lw=0.7, label=f"{label}: spring law")
+        for j, name in enumerate(r.damper_tests):
             c = r.curves[name]
-            axes[1].plot(c["w"], c["force"], ".", ms=1.5, color=color)
+            axes[1].plot(c["w"], c["force"], "o", ms=2.5, mew=0, alpha=0.6, color=color,
+                         label=f"{label}: lab" if j == 0 else None)
         w_peak = max(np.max(np.abs(r.curves[n]["w"])) for n in r.damper_tests)
         w, F = damper_curve(p, np.linspace(-w_peak, w_peak, 400))
-        axes[1].plot(w, F, color=color, lw=0.8, label=f"{label}: lab (dots), law (line)")
+        # the law in black over the lab points: one colour for both hid the points under the line
+        axes[1].plot(w, F, color="k", ls=LAW_STYLES[i % 2], lw=0.8, label=f"{label}: law")
         c = r.curves["friction"]
         axes[2].plot(c["u"] * 1e3, c["friction"], LINE_STYLES[i % 4], color=color,
                      label=f"{label}: sliding {r.figures['sliding_force']:.1f} N, breakaway "

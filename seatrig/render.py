@@ -37,7 +37,6 @@ from typing import Iterator, Sequence
 
 import mujoco
 import numpy as np
-from scipy import signal
 
 from . import files, iso2631, results
 from .errors import SeatrigError, one_line
@@ -246,19 +245,23 @@ def renderer(model: mujoco.MjModel, height: int, width: int, backend: GLBackend)
 # --- drawing ------------------------------------------------------------------------------
 
 class RunningWeightedRMS:
-    """The W_d-weighted RMS (m/s^2) of a signal from t = 0 up to now, updated in chunks."""
+    """The W_d-weighted RMS (m/s^2) of a signal from t = 0 up to now, updated in chunks, by the
+    filter `iso2631.weighted` applies. Below 1000 Hz that filter oversamples and lags by a few
+    samples (`iso2631.WeightingFilter.delay`): the RMS then covers t = 0 up to that lag ago."""
 
     def __init__(self, sample_rate: float, curve: str = "Wd"):
-        self._sos = iso2631.digital_filter(curve, float(sample_rate))
-        self._zi = np.zeros((self._sos.shape[0], 2))
+        self._filter = iso2631.WeightingFilter(curve, float(sample_rate))
+        self._skip = self._filter.delay  # outputs from before t = 0, which `weighted` drops too
         self._sum_sq = 0.0
         self.count = 0
 
     def update(self, chunk: np.ndarray) -> float:
         if chunk.size:
-            weighted, self._zi = signal.sosfilt(self._sos, chunk, zi=self._zi)
+            weighted = self._filter.process(chunk)
+            drop = min(self._skip, weighted.size)
+            weighted, self._skip = weighted[drop:], self._skip - drop
             self._sum_sq += float(np.dot(weighted, weighted))
-            self.count += chunk.size
+            self.count += weighted.size
         return self.value
 
     @property
@@ -335,16 +338,19 @@ def project(model: mujoco.MjModel, data: mujoco.MjData, camera: str, point, widt
 
 
 class TextOverlay:
-    """Draws a few lines of text in a translucent box at the top left of an RGB frame."""
+    """Draws a few lines of text in a translucent box at the top right of an RGB frame."""
 
-    #: The longest overlay line, in characters (the font is sized so that it fits the width).
-    LINE_CHARS = 42
+    #: The longest overlay line, in characters (the font is sized so that it fits the box).
+    LINE_CHARS = 32
+    #: The box takes at most this fraction of the frame's width, from the right: the cameras show
+    #: the occupant's head left of centre, which a wider box covered (two panels side by side).
+    WIDTH_FRACTION = 0.55
 
     def __init__(self, height: int, width: int | None = None):
         from PIL import ImageFont
         size = height / 26
         if width is not None:  # monospace: a character is about 0.6 of the font size wide
-            size = min(size, width / (0.61 * self.LINE_CHARS))
+            size = min(size, self.WIDTH_FRACTION * width / (0.61 * self.LINE_CHARS))
         self.size = max(7, int(size))
         try:
             import matplotlib
@@ -360,13 +366,16 @@ class TextOverlay:
         measure = ImageDraw.Draw(Image.new("L", (1, 1)))
         box_w = int(max((measure.textlength(text, font=self.font) for text, _ in lines), default=0)) + 2 * pad
         box_w, box_h = min(box_w, frame.shape[1]), min(2 * pad + step * len(lines), frame.shape[0])
-        region = Image.fromarray(np.ascontiguousarray(frame[:box_h, :box_w])).convert("RGBA")
+        # top right: the cameras frame the rig left of centre, with the occupant's head near the
+        # top (a box at the top left covered it)
+        x0 = frame.shape[1] - box_w
+        region = Image.fromarray(np.ascontiguousarray(frame[:box_h, x0:])).convert("RGBA")
         layer = Image.new("RGBA", region.size, (0, 0, 0, 140))
         pen = ImageDraw.Draw(layer)
         for i, (text, colour) in enumerate(lines):
             pen.text((pad, pad + i * step), text, font=self.font, fill=(*colour, 255))
         out = frame.copy()
-        out[:box_h, :box_w] = np.asarray(Image.alpha_composite(region, layer).convert("RGB"))
+        out[:box_h, x0:] = np.asarray(Image.alpha_composite(region, layer).convert("RGB"))
         return out
 
 
@@ -422,12 +431,14 @@ class Panel:
         hit = abs(s["u"]) > q_c
         ratio = s["seat_rms"] / s["floor_rms"] if s["floor_rms"] > 0 else float("nan")
         slow = f"  slow x{self.settings.slowmo:g}" if self.settings.slowmo != 1 else ""
-        lines = [(self.label, YELLOW)] if self.label else []
+        limit = TextOverlay.LINE_CHARS
+        label = self.label if len(self.label) <= limit else self.label[:limit - 1] + "…"
+        lines = [(label, YELLOW)] if label else []
         lines += [
-            (f"t {s['t']:6.2f} s{slow}  drawing x{self.settings.magnify:g}", WHITE),
-            (f"u {s['u'] * 1e3:+6.2f} mm (buffers +/-{q_c * 1e3:g}){'  HIT' if hit else ''}", RED if hit else WHITE),
-            (f"a_w floor {s['floor_rms']:.3f} seat {s['seat_rms']:.3f} m/s2", WHITE),
-            (f"    seat/floor {ratio:.3f} (W_d, from t = 0)", WHITE),
+            (f"t {s['t']:6.2f} s{slow}  drawn x{self.settings.magnify:g}", WHITE),
+            (f"u {s['u'] * 1e3:+6.2f} mm  stops ±{q_c * 1e3:.2f}{' HIT' if hit else ''}", RED if hit else WHITE),
+            (f"a_w m/s2 floor {s['floor_rms']:.3f} seat {s['seat_rms']:.3f}", WHITE),
+            (f"seat/floor {ratio:.3f} (W_d, from 0 s)", WHITE),
         ]
         return lines
 

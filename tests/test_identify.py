@@ -107,14 +107,17 @@ def test_noisy_records_are_fitted_back_within_the_stated_tolerances(noisy_fit, t
     assert set(data["standard_errors"]) >= {"spring_rate", "d_o", "l_o", "breakaway_force", "sliding_force"}
 
 
-def test_a_buffer_never_reached_and_a_laminar_only_damper_are_flagged_not_numbered(true_seat):
+@pytest.mark.parametrize("noise_seed", [2, 3, 4])
+def test_a_buffer_never_reached_and_a_laminar_only_damper_are_flagged_not_numbered(true_seat, noise_seed):
+    # (several noise realisations: which of the two collinear quantities is held, and whether
+    # the refit after holding it finds the other, must not hang on the last bits of one record)
     tests = (lab.LabTest("force_deflection", "triangle", 0.1, 5e-3, 2, lab.COMPONENTS),
              lab.LabTest("damper_slow", "sine", 0.83, 1e-3, 3, ("damper",)))
     records = []
     for test in tests:
         r = lab.test_record(true_seat, test)
         records.append(make_record(test.name, lab.record_kind(test), r["t"], r["u"], r["F"], test.mounted))
-    fit = fit_suspension(noisy(records, seed=2))
+    fit = fit_suspension(noisy(records, seed=noise_seed))
     data = summary(fit)
     for name in ("q_C", "k_b1", "k_b3"):
         assert data[name] is None and name not in data["standard_errors"]
@@ -143,7 +146,7 @@ def test_a_fit_that_does_not_converge_says_what_was_tried(record_files, monkeypa
 
 
 def test_identify_cli_writes_a_parameters_file_that_simulate_studies(record_files, true_seat, tmp_path):
-    args = ["identify", "--out", str(tmp_path / "id")]
+    args = ["identify", "--out", str(tmp_path / "id"), "--paper-body"]  # the records' seat has the paper's body
     for kind, paths in record_files.items():
         args += [f"--{kind}", *map(str, paths)]
     from seatrig.cli import main
@@ -153,8 +156,14 @@ def test_identify_cli_writes_a_parameters_file_that_simulate_studies(record_file
         assert key in data
     assert data["spring_rate"] == pytest.approx(true_seat.spring_rate, rel=0.005)
     assert (tmp_path / "id" / "identify_fit.png").stat().st_size > 10_000
-    toml = tomllib.loads((tmp_path / "id" / "identified.toml").read_text())
-    assert toml["d_s"] == pytest.approx(1.6e-3, rel=0.003) and "delta_f" not in toml
+    text = (tmp_path / "id" / "identified.toml").read_text()
+    toml = tomllib.loads(text)
+    assert toml["d_s"] == pytest.approx(1.6e-3, rel=0.003)
+    # every parameter, each saying where it comes from: delta_f is not identified (only delta_f F_fs is)
+    assert set(toml) == set(Parameters.names()) and toml["delta_f"] == 1.0
+    lines = {ln.split(" = ")[0]: ln for ln in text.splitlines() if " = " in ln and not ln.startswith("#")}
+    assert lines["delta_f"].endswith("the paper's") and "; identified" in lines["d_s"]
+    assert lines["m2"].endswith("the paper's (--paper-body)")
     # item 4: the identified seat simulated equals the true seat simulated
     floor = tmp_path / "floor.csv"
     ex.band_limited_noise(duration=6.0).to_csv(floor)
@@ -214,13 +223,22 @@ def test_record_reader_takes_semicolons_comments_and_the_mounted_line(tmp_path):
 # --- the seated body (item 3) ----------------------------------------------------------------
 
 BODY_TRUE = dict(m2=60.0, k12=40000.0, c12=700.0)
+#: The seat of the seated tests: one that slides (no breakaway force, a fifth of the paper's
+#: kinetic friction). Where the friction sticks, every change of a body parameter moves the
+#: stick/slip events, and the transmissibility mismatch is rough on the scale of the noise (with
+#: the paper's seat it is not monotonic within +/-0.5 kg of the true m2): the fit then lands
+#: anywhere within about 10 % and its prediction depends on the search's path, so on the last
+#: bits of the arithmetic. On this seat the mismatch is smooth and the fit's accuracy is the
+#: method's (measured over seeds 1-3: within 2.4 %, unseen-record mismatch 530-3500x below the
+#: nominal body's).
+SLIDING_SEAT = dict(F_fs=0.0, delta_f=0.2)
 
 
 @pytest.fixture(scope="module")
 def seated_tests():
     """Two seated tests of the same (non-nominal) body on different floors, seat noise 5 % of RMS."""
     from seatrig.simulation import simulate
-    true = Parameters.nominal().replace(**BODY_TRUE)
+    true = Parameters.nominal().replace(**BODY_TRUE, **SLIDING_SEAT)
     rng = np.random.default_rng(0)
     out = []
     for seed in (3, 7):
@@ -235,22 +253,24 @@ def body_fit(seated_tests, tmp_path_factory):
     from seatrig.identification.body import fit_body
     folder = tmp_path_factory.mktemp("body")
     floor, seat = seated_tests[0]
-    return folder, fit_body(Parameters.nominal(), floor, seat, ["m2", "k12", "c12"], folder, budget=150, seed=1)
+    return folder, fit_body(Parameters.nominal().replace(**SLIDING_SEAT), floor, seat, ["m2", "k12", "c12"], folder,
+                            budget=150, seed=1)
 
 
 def test_body_fitted_to_a_noisy_seated_test_predicts_tfe_on_another_excitation(body_fit, seated_tests):
     from seatrig.identification.body import predictive_check
     _, result = body_fit
     for name, value in BODY_TRUE.items():
-        assert result["values"][name] == pytest.approx(value, rel=0.1), name
+        assert result["values"][name] == pytest.approx(value, rel=0.05), name
         assert result["profile"][name]["determined"] and result["profile"][name]["relative_rise"] > 0
-    fitted = Parameters.nominal().replace(**result["values"])
+    fitted = Parameters.nominal().replace(**SLIDING_SEAT, **result["values"])
     floor, seat = seated_tests[1]
     check = predictive_check(fitted, floor, seat)
     assert abs(check["tfe_error"]) < 0.02
     # TFE barely depends on the body; the transmissibility does: the fitted body explains the unseen
-    # record far better than the nominal body
-    assert check["objective"] < 0.2 * predictive_check(Parameters.nominal(), floor, seat)["objective"]
+    # record far better than the nominal body (measured: 530-3500x over seeds; asked: 50x)
+    nominal_body = Parameters.nominal().replace(**SLIDING_SEAT)
+    assert check["objective"] < 0.02 * predictive_check(nominal_body, floor, seat)["objective"]
 
 
 def test_body_fit_resumes_from_its_journal_without_simulating_again(body_fit, seated_tests, monkeypatch):
@@ -261,7 +281,8 @@ def test_body_fit_resumes_from_its_journal_without_simulating_again(body_fit, se
         raise AssertionError("a journaled evaluation was simulated again")
     monkeypatch.setattr(body, "evaluate_body", no_simulation)
     floor, seat = seated_tests[0]
-    again = body.fit_body(Parameters.nominal(), floor, seat, ["m2", "k12", "c12"], folder, budget=150, seed=1,
+    again = body.fit_body(Parameters.nominal().replace(**SLIDING_SEAT), floor, seat, ["m2", "k12", "c12"], folder,
+                          budget=150, seed=1,
                           resume=True)
     assert again["values"] == first["values"] and again["reused_from_journal"] >= first["evaluations"]
 
@@ -271,6 +292,11 @@ def test_body_fit_refuses_unknown_names_and_incoherent_records(seated_tests, tmp
     floor, seat = seated_tests[0]
     with pytest.raises(SeatrigError, match="'mass' is not a parameter"):
         fit_body(Parameters.nominal(), floor, seat, ["mass"], tmp_path)
+    # one Welch segment makes the coherence exactly 1: a record too short to average is refused
+    short_floor = ex.band_limited_noise(duration=8.0, seed=3)
+    with pytest.raises(SeatrigError, match="too short for an averaged transmissibility"):
+        fit_body(Parameters.nominal(), short_floor, np.random.default_rng(5).normal(0, 1.0, short_floor.n), ["m2"],
+                 tmp_path)
     long_floor = ex.band_limited_noise(duration=60.0, seed=3)
     unrelated = np.random.default_rng(5).normal(0, 1.0, long_floor.n)
     with pytest.raises(SeatrigError, match="coherent"):
@@ -285,8 +311,12 @@ def test_identify_cli_body_fit_writes_its_files_and_refuses_half_given_options(s
         np.savetxt(tmp_path / f"seat_{name}.csv", np.column_stack([floor.t, seat]), delimiter=",",
                    header="t,a", comments="")
     out = tmp_path / "out"
+    # the body's other parameters are neither given nor said to be the paper's: refused, nothing made
     assert main(["identify", "--floor", str(tmp_path / "floor_a.csv"), "--seat", str(tmp_path / "seat_a.csv"),
-                 "--fit", "k12,c12", "--check-floor", str(tmp_path / "floor_b.csv"), "--check-seat",
+                 "--fit", "k12,c12", "--out", str(out)]) == 2
+    assert not out.exists()
+    assert main(["identify", "--floor", str(tmp_path / "floor_a.csv"), "--seat", str(tmp_path / "seat_a.csv"),
+                 "--fit", "k12,c12", "--paper-body", "--check-floor", str(tmp_path / "floor_b.csv"), "--check-seat",
                  str(tmp_path / "seat_b.csv"), "--budget", "12", "--workers", "1", "--out", str(out)]) == 0
     # stderr is not a terminal here: the fit's progress as plain lines, the first as it starts
     progress = [line for line in capsys.readouterr().err.splitlines() if line.startswith("progress: body fit: ")]
@@ -383,3 +413,57 @@ def test_records_from_arrays_are_checked_as_files_are():
     t[300] += 0.5e-3
     with pytest.raises(SeatrigError, match="record lab: sampling is not uniform .* data row 301"):
         make_record("lab", "damper", t, u, 100 * u)
+
+
+def test_body_fit_with_seed_0_is_reproducible(seated_tests, tmp_path):
+    # pycma reads seed 0 as "seed from the clock": two runs with the default --seed 0 differed
+    from seatrig.identification.body import fit_body
+    floor, seat = seated_tests[0]
+    base = Parameters.nominal().replace(**SLIDING_SEAT)
+    first, second = (fit_body(base, floor, seat, ["m2", "k12"], tmp_path / name, budget=12, seed=0)
+                     for name in ("a", "b"))
+    assert first["values"] == second["values"]
+
+
+def _friction_record(path, F, u=None):
+    t = np.arange(4000) * 1e-3
+    u = 2e-3 * (2 / np.pi) * np.arcsin(np.sin(2 * np.pi * 0.5 * t)) if u is None else u
+    path.write_text("# mounted: spring, buffer, friction\nt,u,F\n"
+                    + "".join(f"{a:.6g},{b:.6g},{c:.6g}\n" for a, b, c in zip(t, u, F(t))))
+    return path
+
+
+@pytest.mark.parametrize("force, shown", [(lambda t: np.full_like(t, 100.0), "100 N"),
+                                          (lambda t: np.zeros_like(t), "0 N")])
+def test_a_record_whose_force_never_changes_is_refused_in_one_line(tmp_path, capsys, force, shown):
+    # (these ran the laws into a ZeroDivisionError and an OverflowError)
+    from seatrig.cli import main
+    path = _friction_record(tmp_path / "f.csv", force)
+    assert main(["identify", "--friction", str(path), "--paper-body", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert f"the force is {shown} throughout" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()  # a refused run leaves no folder
+
+
+def test_a_record_of_load_cell_noise_alone_gives_an_answer_or_a_refusal_never_a_traceback(tmp_path, capsys):
+    from seatrig.cli import main
+    rng = np.random.default_rng(3)
+    path = _friction_record(tmp_path / "f.csv", lambda t: rng.normal(0, 0.5, t.size))
+    status = main(["identify", "--friction", str(path), "--paper-body", "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert status in (0, 2) and "Traceback" not in err and len(err.strip().splitlines()) <= 1
+
+
+def test_a_friction_fit_without_the_masses_is_refused_and_with_them_keeps_them(record_files, tmp_path, capsys):
+    # k_f = a_f (m1 + m2 + m3) + b_f: fitted with the paper's body, b_f absorbed another body's masses
+    from seatrig.cli import main
+    args = ["identify", "--friction", *map(str, record_files["friction"])]
+    assert main([*args, "--out", str(tmp_path / "refused")]) == 2
+    assert "m1, m2, m3 are not given" in capsys.readouterr().err and not (tmp_path / "refused").exists()
+    (tmp_path / "seat.toml").write_text("m1 = 15.1\nm2 = 53.4\nm3 = 13.2\nF_fs = 120.0\n")
+    assert main([*args, "--parameters", str(tmp_path / "seat.toml"), "--out", str(tmp_path / "id")]) == 0
+    out = capsys.readouterr().out
+    assert f"given in {tmp_path / 'seat.toml'}: m1, m2, m3" in out
+    sources = json.loads((tmp_path / "id" / "identify.json").read_text())["parameter_sources"]
+    assert sources["m2"] == f"given in {tmp_path / 'seat.toml'}" and sources["beta_f"] == "identified"
+    assert sources["d_o"] == "the paper's"

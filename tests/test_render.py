@@ -103,6 +103,17 @@ def test_running_weighted_rms_in_chunks_equals_the_whole_record():
     assert tracker.value == pytest.approx(iso2631.weighted_rms(a, 1000.0, "Wd"), rel=1e-12)
 
 
+def test_running_weighted_rms_below_1000_hz_is_the_oversampled_weighting_a_few_samples_late():
+    rng = np.random.default_rng(2)
+    a = rng.standard_normal(5000)
+    tracker = render.RunningWeightedRMS(500.0)
+    for chunk in np.array_split(a, [3, 7, 2000]):  # the first chunk shorter than the lag
+        tracker.update(chunk)
+    lag = iso2631.WeightingFilter("Wd", 500.0).delay
+    assert lag > 0 and tracker.count == a.size - lag
+    assert tracker.value == pytest.approx(iso2631.rms(iso2631.weighted(a, 500.0)[:a.size - lag]), rel=1e-12)
+
+
 def test_gif_and_png_sequence(tmp_path, excitation_csv):
     common = ["render", "--excitation", str(excitation_csv), "--duration", "0.5", "--fps", "8",
               "--width", "64", "--height", "48", "--magnify", "5", "--no-shadows", "--camera", "three_quarter"]
@@ -219,9 +230,12 @@ def test_progress_bar_reaches_the_total_and_off_a_terminal_writes_plain_lines():
     assert quiet.getvalue() == ""
 
 
-def test_overlay_writes_text_only_in_its_box():
+def test_overlay_writes_text_only_in_its_box_at_the_top_right():
+    # (at the top left it covered the occupant's head, which the cameras show left of centre)
     frame = np.full((90, 160, 3), 200, np.uint8)
-    drawn = render.TextOverlay(90).draw(frame, [("t 1.00 s", render.WHITE), ("u +1.00 mm", render.RED)])
+    overlay = render.TextOverlay(90, 160)
+    drawn = overlay.draw(frame, [("t 1.00 s", render.WHITE), ("u +1.00 mm", render.RED)])
     changed = np.argwhere(np.any(drawn != frame, axis=2))
-    assert changed.size and changed[:, 0].max() < 45 and changed[:, 1].max() < 120
-    assert np.array_equal(drawn[60:], frame[60:])
+    assert changed.size and changed[:, 0].max() < 45
+    assert changed[:, 1].min() >= 160 * (1 - render.TextOverlay.WIDTH_FRACTION) and changed[:, 1].max() == 159
+    assert np.array_equal(drawn[60:], frame[60:]) and np.array_equal(drawn[:, :70], frame[:, :70])

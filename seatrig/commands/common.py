@@ -40,9 +40,12 @@ def csv_choices_from(args) -> tuple[dict, dict]:
 
 
 def add_parameters_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--parameters", metavar="FILE.toml",
-                        help="a parameters file: any subset of the parameters by name, SI units (template: "
-                             "'seatrig parameters --toml'; 'seatrig identify' writes one); --set applies on top")
+    parser.add_argument("--parameters", metavar="FILE",
+                        help="a parameters file (.toml): any subset of the parameters by name, SI units (template: "
+                             "'seatrig parameters --toml'; 'seatrig identify' writes one); or a result JSON: "
+                             "simulate --json's, optimize's result.json or a Pareto point's points/NN/result.json "
+                             "(its every parameter where it records them, else its design on the paper's seat); "
+                             "--set applies on top")
 
 
 QUIET_HELP = ("no progress on stderr (shown as a status line on a terminal; off a terminal, output to a file or "
@@ -61,12 +64,44 @@ def quiet(args) -> bool:
 
 
 def parameters_from(args) -> Parameters:
-    """The nominal seat, then --parameters FILE.toml (if given), then each --set."""
+    """The nominal seat, or the seat of --parameters FILE (a parameters file or a result JSON,
+    `parameter_files.read_any`), then each --set."""
+    return parameters_and_sources(args)[0]
+
+
+def parameters_and_sources(args) -> tuple[Parameters, dict[str, str]]:
+    """`parameters_from(args)` and where each parameter the user stated came from:
+    {name: "FILE" or "--set"} (a name absent from it is the paper's value)."""
     base = Parameters.nominal()
+    sources: dict[str, str] = {}
     if getattr(args, "parameters", None):
-        from ..parameter_files import apply_file
-        base = apply_file(base, args.parameters)
-    return base.with_text_settings(args.settings)
+        from ..parameter_files import read_any
+        loaded = read_any(args.parameters)
+        base = loaded.parameters
+        sources.update((name, str(args.parameters)) for name in loaded.stated)
+    p = base.with_text_settings(args.settings)
+    sources.update((item.partition("=")[0].strip(), "--set") for item in args.settings)
+    return p, sources
+
+
+def seat_name(p: Parameters) -> str:
+    """How output names a seat (`Parameters.seat_name`)."""
+    return p.seat_name
+
+
+def seat_line(p: Parameters, args=None, label: str = "seat") -> str:
+    """One line naming the seat a command runs and every parameter that differs from the paper's,
+    with where they came from (--parameters FILE, --set)."""
+    differing = p.describe_differences()
+    if not differing:
+        return f"{label:14s}the paper's seat (docs/model.md §2-§7)"
+    sources = []
+    if args is not None and getattr(args, "parameters", None):
+        sources.append(str(args.parameters))
+    if args is not None and getattr(args, "settings", None):
+        sources.append("--set")
+    origin = f" ({', '.join(sources)})" if sources else ""
+    return f"{label:14s}your seat{origin}: {differing}; the rest is the paper's"
 
 
 def excitation_from(args) -> Excitation:

@@ -7,7 +7,7 @@ from .. import files, results, robustness
 from ..errors import SeatrigError
 from ..parameters import DESIGN_VARIABLES
 from .common import (add_model_options, add_quiet_option, check_timestep, excitation_from, finite_float,
-                     parameters_from, positive_int, quiet, whole_number)
+                     parameters_from, positive_int, quiet, seat_line, whole_number)
 
 
 def register(sub) -> None:
@@ -43,8 +43,9 @@ def register(sub) -> None:
 
 def _design_from(args, parameters):
     design = {}
-    if args.from_file:
-        design.update(results.best_design(args.from_file)[0])
+    if args.from_file:  # the file's own seat where it records one, else its design on the given seat
+        parameters, how = results.best_seat(args.from_file, parameters)
+        print(f"from          {how}")
     for item in args.design:
         name, sep, value = item.partition("=")
         if not sep or name.strip() not in DESIGN_VARIABLES:
@@ -85,7 +86,8 @@ def run(args) -> int:
                "monte_carlo": mc}
     files.write_json(out / "robustness.json", summary)
     print(f"design     {', '.join(f'{k}={v:.4g}' for k, v in parameters.design.items())}")
-    print(f"nominal    TFE {sens['tfe']:.4f}, travel {sens['travel'] * 1e3:.2f} mm")
+    print(seat_line(parameters, args))
+    print(f"untoleranced TFE {sens['tfe']:.4f}, travel {sens['travel'] * 1e3:.2f} mm")
     for name, entry in sens["variables"].items():
         t, s = entry["tfe"], entry["travel"]
         if t and s:

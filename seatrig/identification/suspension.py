@@ -176,7 +176,8 @@ class SuspensionFit:
                 continue
             values[name] = value
             g = gradients[name]
-            errors[name] = float(math.sqrt(max(g @ self.covariance @ g, 0.0)))
+            used = g != 0  # (0 * inf: a quantity the figure does not depend on adds nothing)
+            errors[name] = float(math.sqrt(max(g[used] @ self.covariance[np.ix_(used, used)] @ g[used], 0.0)))
             if held:
                 missing[name] = "partly from given values (" + ", ".join(held) + " not determined)"
         return values, errors, missing
@@ -264,6 +265,18 @@ def fitted_samples(record: Record, v_s: float) -> np.ndarray:
     return mask
 
 
+#: A log-scaled quantity is fitted within exp(+/-LOG_RANGE) of its given value (about 1e13
+#: either way): beyond it the laws overflow or divide by a stiffness that underflowed to 0.
+LOG_RANGE = 30.0
+
+
+def _bounds(free: Sequence[str], given: dict[str, float]) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of the fit's scaled coordinates (beta - gamma >= 0; log quantities within LOG_RANGE)."""
+    lower = [_to_x(n, given[n]) - LOG_RANGE if _scaling(n) == "log" else 0.0 for n in free]
+    upper = [_to_x(n, given[n]) + LOG_RANGE if _scaling(n) == "log" else np.inf for n in free]
+    return np.array(lower), np.array(upper)
+
+
 def _residuals(records, base, masks):
     def fun(x, free, held_values):
         values = dict(held_values)
@@ -307,21 +320,26 @@ def fit_suspension(records: Sequence[Record], base: Parameters | None = None) ->
     tried: list[str] = []
     current = dict(given)
     while True:
+        # Every start is tried and the lowest cost kept: the first start that converges may have
+        # converged to a flat place (a damper orifice so wide that its force vanishes), and which
+        # start gets there first changes with the last bits of the arithmetic (BLAS, CPU).
         result, start_name = None, None
-        for start_name, start in starts.items():
+        held = {n: current[n] for n in NAMES if n not in free}
+        for name, start in starts.items():
             x0 = np.array([_to_x(n, start[n]) for n in free])
-            lower = np.array([0.0 if _scaling(n) != "log" else -np.inf for n in free])
-            held = {n: current[n] for n in NAMES if n not in free}
+            lower, upper = _bounds(free, given)
+            x0 = np.clip(x0, lower, upper)
             try:
-                attempt = optimize.least_squares(fun, x0, bounds=(lower, np.inf), args=(free, held),
+                attempt = optimize.least_squares(fun, x0, bounds=(lower, upper), args=(free, held),
                                                  method="trf", x_scale=1.0, max_nfev=MAX_EVALUATIONS)
-            except (ValueError, FloatingPointError) as exc:
-                tried.append(f"from {start_name}: {exc}")
+            except (ValueError, FloatingPointError, ZeroDivisionError, OverflowError) as exc:
+                tried.append(f"from {name}: {exc}")
                 continue
             if attempt.status > 0 and np.isfinite(attempt.cost):
-                result = attempt
-                break
-            tried.append(f"from {start_name}: {attempt.message} after {attempt.nfev} evaluations")
+                if result is None or attempt.cost < result.cost:
+                    result, start_name = attempt, name
+                continue
+            tried.append(f"from {name}: {attempt.message} after {attempt.nfev} evaluations")
         if result is None:
             raise IdentificationError("the suspension fit did not converge: tried scipy least_squares (trf, "
                                       f"log-scaled, {len(free)} quantities: {', '.join(free)}) "
@@ -369,10 +387,14 @@ def _covariance(jac: np.ndarray, variance: float) -> np.ndarray:
         return np.zeros((0, 0))
     _, s, vt = np.linalg.svd(jac, full_matrices=False)
     tiny = s <= s.max() * 1e-12 if s.size and s.max() > 0 else np.ones_like(s, dtype=bool)
-    inv = np.where(tiny, np.inf, 1.0 / np.where(tiny, 1.0, s) ** 2)
-    with np.errstate(invalid="ignore"):
-        cov = (vt.T * inv) @ vt
-    cov = np.where(np.isnan(cov), np.inf, cov)
+    seen = vt[~tiny]
+    cov = (seen.T / s[~tiny] ** 2) @ seen
+    # A direction J does not see makes every quantity with a share in it unbounded; a quantity
+    # with no share in it (an exact 0 in that singular vector) keeps its finite variance (inf * 0
+    # would make it NaN, and so 'not determined', with the unseen quantity).
+    unseen = np.any(np.abs(vt[tiny]) > 1e-9, axis=0) if np.any(tiny) else np.zeros(jac.shape[1], dtype=bool)
+    cov[unseen, :] = np.inf
+    cov[:, unseen] = np.inf
     return cov * variance
 
 

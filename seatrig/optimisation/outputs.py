@@ -3,7 +3,8 @@ design, TFE, travel, penalty, feasibility, wall time, VDV ratio; with tolerances
 P(travel > limit), the quantile travel and whether the screen skipped the Monte Carlo), result.json, and for a Pareto study
 pareto.json (the named points, each shaped like result.json, sorted by travel, with the
 front's hypervolume and non-dominated archive), pareto_study.json (range, limits, dominated
-points, nominal, settings, search), pareto.csv and front.csv."""
+points, nominal, settings, search), pareto.csv and front.csv; design.toml (every parameter of
+the answer, a parameters file), for a study one per named point in points/NN/."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import math
 from pathlib import Path
 
 from .. import files
+from ..engineering import KEYS as ENGINEERING_KEYS
 from ..parameters import DESIGN_VARIABLES
 
 EVALUATION_COLUMNS = ("point", "generation", "candidate", *DESIGN_VARIABLES, "tfe", "travel", "objective",
@@ -55,7 +57,7 @@ def _tolerance_cells(tolerance: dict | None) -> dict:
 
 
 PARETO_COLUMNS = ("point", "travel_limit", *DESIGN_VARIABLES, "tfe", "travel", "feasible", "evaluations",
-                  "tfe_percent_vs_nominal", "travel_percent_vs_nominal", "vdv_ratio", "criterion")
+                  "tfe_percent_vs_nominal", "travel_percent_vs_nominal", "vdv_ratio", "criterion", *ENGINEERING_KEYS)
 
 
 def write_pareto_csv(path: Path, points: list[dict]) -> None:
@@ -69,14 +71,34 @@ def write_pareto_csv(path: Path, points: list[dict]) -> None:
                          repr(p["tfe"]), repr(p["travel"]), int(bool(p["feasible"])), p["evaluations"],
                          repr(change.get("tfe_percent")) if change else "",
                          repr(change.get("travel_percent")) if change else "",
-                         "" if p.get("vdv_ratio") is None else repr(p["vdv_ratio"]), p.get("criterion", "tfe")])
+                         "" if p.get("vdv_ratio") is None else repr(p["vdv_ratio"]), p.get("criterion", "tfe"),
+                         *("" if not p.get("engineering") else repr(p["engineering"][k]) for k in ENGINEERING_KEYS)])
     files.write_text(path, buf.getvalue())
 
 
+DESIGN_FILE = "design.toml"
+
+
+def write_design_file(path: Path, result: dict, what: str) -> None:
+    """A parameters file of the whole seat at a search's answer (`result["parameters"]`, every
+    parameter), so that `simulate --parameters design.toml` gives the result's TFE and travel."""
+    from .. import parameter_files
+    limit = result.get("travel_limit")
+    header = [f"seatrig: {what}",
+              f"TFE {result['tfe']:.6g}, travel {result['travel'] * 1e3:.6g} mm"
+              + (f" (limit {limit * 1e3:.6g} mm)" if limit is not None else "")
+              + f", minimised {result.get('criterion', 'tfe')}; excitation: "
+              + " ".join(str((result.get("excitation") or {}).get("kind", "?")).split()),
+              "every parameter, SI units; use with --parameters (simulate, optimize, compare, ...)", ""]
+    parameter_files.write(path, result["parameters"], header)
+
+
 def write_optimisation_files(folder: Path, records: list[dict], result: dict) -> None:
-    """evaluations.csv and result.json of one optimisation."""
+    """evaluations.csv, result.json and design.toml of one optimisation."""
     write_evaluations(folder / "evaluations.csv", records)
     files.write_json(folder / "result.json", result)
+    if result.get("parameters"):
+        write_design_file(folder / DESIGN_FILE, result, "the optimised seat of `seatrig optimize`")
 
 
 PARETO_SCHEMA = "seatrig-pareto/2"
@@ -93,6 +115,10 @@ def write_study_files(folder: Path, records: list[dict], points: list[dict], stu
     files.write_json(folder / "pareto_study.json", study)
     write_pareto_csv(folder / "pareto.csv", points)
     write_front_csv(folder / "front.csv", study.get("front") or [])
+    for p in points:
+        if p.get("parameters"):
+            write_design_file(folder / "points" / f"{p['point']:02d}" / DESIGN_FILE, p,
+                              f"named point {p['point']} of the Pareto study in {folder}")
 
 
 FRONT_COLUMNS = ("travel", "tfe", "vdv_ratio", *DESIGN_VARIABLES)

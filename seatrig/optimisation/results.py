@@ -52,6 +52,19 @@ class OptimisationResult:
     margin: float = 0.0
     effective_travel_limit: float | None = None
     tolerance: dict | None = None
+    #: every parameter of the seat at the answer (SI; the search's base with `design`), as
+    #: `Parameters.to_dict()` gives it: what design.toml holds and `--parameters result.json` reads
+    parameters: dict | None = None
+
+    @property
+    def engineering(self) -> dict | None:
+        """What the answer's design variables stand for (`seatrig.engineering`: spring rate,
+        damper force at -/+0.1 m/s, breakaway and sliding friction), or None without `parameters`."""
+        if self.parameters is None:
+            return None
+        from ..engineering import engineering_figures
+        from ..parameters import Parameters
+        return engineering_figures(Parameters.from_dict(self.parameters))
 
     def to_dict(self) -> dict:
         nominal_tfe, nominal_travel = self.nominal.get("tfe"), self.nominal.get("travel")
@@ -62,7 +75,8 @@ class OptimisationResult:
             nominal_vdv = self.nominal.get("vdv_ratio")
             if nominal_vdv and self.vdv_ratio is not None:
                 change["vdv_ratio_percent"] = 100.0 * (self.vdv_ratio / nominal_vdv - 1.0)
-        return {"design": dict(self.design), "criterion": self.criterion, "tfe": self.tfe,
+        return {"design": dict(self.design), "parameters": self.parameters, "engineering": self.engineering,
+                "criterion": self.criterion, "tfe": self.tfe,
                 "vdv_ratio": self.vdv_ratio, "travel": self.travel,
                 "max_deflection": self.max_deflection, "buffer_contact": self.buffer_contact,
                 "exposure": self.exposure,
@@ -77,7 +91,8 @@ class OptimisationResult:
                 **({"cases": self.cases} if self.cases is not None else {}),
                 "penalty_weight": self.settings.get("penalty"), "popsize": self.settings.get("popsize"),
                 "sigma0": self.settings.get("sigma0"), "timestep": self.settings.get("timestep"),
-                "units": {"travel": "m", "travel_limit": "m", "margin": "m", "effective_travel_limit": "m", "max_deflection": "m", "vdv_ratio": "-", "d_s": "m", "d_o": "m", "l_o": "m", "delta_f": "-"},
+                "units": {"travel": "m", "travel_limit": "m", "margin": "m", "effective_travel_limit": "m",
+                          "max_deflection": "m", "vdv_ratio": "-", "d_s": "m", "d_o": "m", "l_o": "m", "delta_f": "-"},
                 "versions": _versions()}
 
 
