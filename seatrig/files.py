@@ -1,6 +1,13 @@
 """Atomic file output: every file seatrig writes goes to a temporary name in the same
 folder and is renamed over the target only when complete, so a crash, a full disk or a
-permission error never leaves a half-written result (the previous file stays intact)."""
+permission error never leaves a half-written result (the previous file stays intact).
+
+Only regular files are written: a symbolic link is written through, to its target (the
+temporary file beside the real target, so the link stays a link); a FIFO, a device, a
+socket or a folder where a file should go is refused (renaming over it would replace the
+node, and a FIFO's reader would hang). `check_output_file` and `check_output_folder` say
+before a run whether its outputs can be written, without creating anything.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +15,7 @@ import contextlib
 import json
 import math
 import os
+import stat
 import tempfile
 from pathlib import Path
 from typing import Any, Iterator
@@ -19,18 +27,21 @@ from .errors import SeatrigError
 def atomic_path(target: str | os.PathLike, suffix: str | None = None) -> Iterator[Path]:
     """Yield a temporary path beside `target`; rename it onto `target` if the block succeeds.
 
-    `suffix` (default: the target's) keeps writers that infer the format from the name
-    (matplotlib, imageio) working on the temporary file.
+    A symbolic link is written through (the temporary file goes beside the file it names);
+    anything else that is not a regular file is refused (`regular_target`). `suffix`
+    (default: the target's) keeps writers that infer the format from the name (matplotlib,
+    imageio) working on the temporary file.
     """
-    target = Path(target)
+    given = Path(target)
+    target = regular_target(given)
     folder = target.parent if str(target.parent) else Path(".")
     try:
         folder.mkdir(parents=True, exist_ok=True)
         fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.tmp-",
-                                        suffix=suffix if suffix is not None else target.suffix, dir=folder)
+                                        suffix=suffix if suffix is not None else given.suffix, dir=folder)
         os.close(fd)
     except OSError as exc:
-        raise SeatrigError(f"cannot write {target}: {exc.strerror or exc}") from None
+        raise SeatrigError(f"cannot write {given}: {exc.strerror or exc}") from None
     tmp = Path(tmp_name)
     try:
         yield tmp
@@ -38,10 +49,94 @@ def atomic_path(target: str | os.PathLike, suffix: str | None = None) -> Iterato
             os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, target)
     except OSError as exc:
-        raise SeatrigError(f"cannot write {target}: {exc.strerror or exc} (the previous file, if any, is unchanged)") from None
+        raise SeatrigError(f"cannot write {given}: {exc.strerror or exc} (the previous file, if any, is unchanged)") from None
     finally:
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
+
+
+#: What a path that is not a regular file is, by its stat mode, for the refusals.
+_NODE_KINDS = ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+               (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+               (stat.S_ISSOCK, "a socket"))
+
+
+def _node_kind(mode: int) -> str:
+    return next((kind for test, kind in _NODE_KINDS if test(mode)), "not a regular file")
+
+
+def _descriptor_link(target: Path) -> Path | None:
+    """The first link of `target`'s chain of symbolic links that names an open file
+    descriptor (/dev/stdout -> /proc/self/fd/1), or None."""
+    hop = Path(os.path.abspath(target))
+    for _ in range(40):  # (a longer chain is a loop: the OS refuses it below)
+        if hop.parts[:2] == ("/", "proc") or hop.parts[:3] == ("/", "dev", "fd") \
+                or hop.as_posix() in ("/dev/stdin", "/dev/stdout", "/dev/stderr"):
+            return hop
+        if not hop.is_symlink():
+            return None
+        hop = Path(os.path.normpath(hop.parent / os.readlink(hop)))
+    return None
+
+
+def regular_target(target: str | os.PathLike) -> Path:
+    """The file a write to `target` really replaces: `target` itself, or the end of its chain
+    of symbolic links (a dangling link: the file it names, created). SeatrigError naming the
+    path when that is something other than a regular file (a folder, FIFO, device, socket)
+    or reaches one through a process's file descriptor (/dev/stdout: replacing what it names
+    would replace the file or pipe the output is redirected to)."""
+    target = Path(target)
+    descriptor = _descriptor_link(target)
+    if descriptor is not None:
+        via = f" (through {descriptor})" if descriptor != Path(os.path.abspath(target)) else ""
+        raise SeatrigError(f"cannot write {target}: it is an open file descriptor{via}, not a regular file "
+                           "(seatrig writes only regular files; give a file name)")
+    try:
+        mode = os.stat(target).st_mode  # follows links
+    except FileNotFoundError:
+        mode = None
+    except OSError as exc:
+        raise SeatrigError(f"cannot write {target}: {exc.strerror or exc}") from None
+    if mode is not None and not stat.S_ISREG(mode):
+        raise SeatrigError(f"cannot write {target}: it is {_node_kind(mode)}, not a regular file "
+                           "(seatrig writes only regular files; give a file name)")
+    return Path(os.path.realpath(target)) if target.is_symlink() else target
+
+
+def check_output_file(target: str | os.PathLike) -> Path:
+    """Check, before a run, that `target` can be written (a regular file or a new path in a
+    folder that exists or can be made); nothing is created. SeatrigError otherwise."""
+    real = regular_target(target)
+    _check_creatable_folder(real.parent if str(real.parent) else Path("."), f"cannot write {target}")
+    return Path(target)
+
+
+def check_output_folder(folder: str | os.PathLike) -> Path:
+    """Check, before a run, that files can be written in `folder` (an existing writable
+    folder, or one that can be made); nothing is created. SeatrigError otherwise."""
+    _check_creatable_folder(Path(folder), f"output folder {folder} cannot be written")
+    return Path(folder)
+
+
+def _check_creatable_folder(folder: Path, refusal: str) -> None:
+    """`folder`, or the nearest of its ancestors that exists, is a folder this process may
+    write into (the run makes the rest when it writes)."""
+    probe = folder
+    while True:
+        try:
+            mode = os.stat(probe).st_mode
+            break
+        except FileNotFoundError:
+            if probe.parent == probe:
+                raise SeatrigError(f"{refusal}: no part of its path exists") from None
+            probe = probe.parent
+        except OSError as exc:
+            raise SeatrigError(f"{refusal}: {exc.strerror or exc}") from None
+    if not stat.S_ISDIR(mode):
+        kind = "a file" if stat.S_ISREG(mode) else _node_kind(mode)
+        raise SeatrigError(f"{refusal}: {probe} is {kind}, not a folder")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise SeatrigError(f"{refusal}: {probe} is not writable (permission denied)")
 
 
 def _umask() -> int:

@@ -177,3 +177,71 @@ except SeatrigError as exc:
     assert "No space left on device" in r.stdout and "previous file" in r.stdout
     assert '{"tfe":' in r.stdout  # the previous result.json is whole
     assert ".tmp" not in r.stdout  # no temporary file left
+
+
+# --- targets that are not regular files: written through (a link) or refused ---------------
+
+def test_a_symlink_is_written_through_to_its_target_and_stays_a_link(tmp_path):
+    (tmp_path / "results").mkdir()
+    (tmp_path / "links").mkdir()
+    real = tmp_path / "results" / "r.json"
+    real.write_text("old")
+    link = tmp_path / "links" / "r.json"
+    link.symlink_to(real)
+    files.write_json(link, {"a": 1})
+    assert link.is_symlink() and os.readlink(link) == str(real)
+    assert json.loads(real.read_text()) == {"a": 1}
+    # the temporary file went beside the real target, and none is left anywhere
+    assert [p.name for p in (tmp_path / "results").iterdir()] == ["r.json"]
+    assert [p.name for p in (tmp_path / "links").iterdir()] == ["r.json"]
+
+
+def test_a_dangling_symlink_creates_the_file_it_names(tmp_path):
+    link = tmp_path / "r.json"
+    link.symlink_to(tmp_path / "new.json")
+    files.write_json(link, {"a": 2})
+    assert link.is_symlink() and json.loads((tmp_path / "new.json").read_text()) == {"a": 2}
+
+
+def test_a_fifo_is_refused_in_one_line_and_stays_a_fifo(tmp_path):
+    import stat
+    fifo = tmp_path / "out.json"
+    os.mkfifo(fifo)
+    with pytest.raises(SeatrigError) as exc:
+        files.write_json(fifo, {"a": 1})  # (writing into it would hang without a reader)
+    message = str(exc.value)
+    assert "\n" not in message and str(fifo) in message and "FIFO" in message and "not a regular file" in message
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    assert [p.name for p in tmp_path.iterdir()] == ["out.json"]
+
+
+@pytest.mark.parametrize("node", ["/dev/null", "/dev/stdout"])
+def test_a_device_or_the_standard_output_is_refused_and_left_alone(node):
+    import stat
+    before = os.lstat(node)
+    # the check first: a seatrig without it fails here, before its write (run as root, that
+    # write would rename a regular file over the system's node)
+    with pytest.raises(SeatrigError, match="not a regular file"):
+        files.check_output_file(node)
+    with pytest.raises(SeatrigError, match=f"cannot write {node}: .*not a regular file"):
+        files.write_text(node, "x")
+    after = os.lstat(node)
+    assert (after.st_mode, after.st_ino) == (before.st_mode, before.st_ino)
+    assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+
+
+def test_a_folder_where_a_file_should_go_is_refused(tmp_path):
+    with pytest.raises(SeatrigError, match="it is a folder, not a regular file"):
+        files.write_json(tmp_path, {})
+
+
+def test_output_checks_create_nothing(tmp_path):
+    assert files.check_output_folder(tmp_path / "a" / "b") == tmp_path / "a" / "b"
+    assert files.check_output_file(tmp_path / "c" / "r.json") == tmp_path / "c" / "r.json"
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    with pytest.raises(SeatrigError, match="is a file, not a folder"):
+        files.check_output_folder(blocker)
+    with pytest.raises(SeatrigError, match="it is a folder"):
+        files.check_output_file(tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
