@@ -23,7 +23,7 @@ from typing import Any, Iterable, Mapping
 
 from . import files
 from .errors import SeatrigError
-from .parameters import OPTION_CHOICES, Parameters
+from .parameters import OPTION_CHOICES, Parameters, shown
 
 
 def read_values(path: str | Path) -> dict[str, Any]:
@@ -52,17 +52,21 @@ def read_values(path: str | Path) -> dict[str, Any]:
         current = getattr(nominal, name)
         if isinstance(current, bool):
             if not isinstance(value, bool):
-                raise SeatrigError(f"parameters file {path}: {name} = {value!r} is not allowed: must be true or false")
+                raise SeatrigError(f"parameters file {path}: {name} = {shown(value)} is not allowed: must be true or false")
         elif isinstance(current, str):
             if not isinstance(value, str):
-                raise SeatrigError(f"parameters file {path}: {name} = {value!r} is not allowed: must be one of "
+                raise SeatrigError(f"parameters file {path}: {name} = {shown(value)} is not allowed: must be one of "
                                    f"{', '.join(repr(c) for c in OPTION_CHOICES.get(name, ()))} (a quoted string)")
-        elif isinstance(value, bool) or not isinstance(value, (int, float)):
-            unit = Parameters.describe(name)["unit"]
-            raise SeatrigError(f"parameters file {path}: {name} = {value!r} is not allowed: must be a number "
-                               f"in {unit} ({Parameters.describe(name)['rule']})")
         else:
-            value = float(value)
+            described = Parameters.describe(name)
+            allowed = f"must be a number in {described['unit']} ({described['rule']})"
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise SeatrigError(f"parameters file {path}: {name} = {shown(value)} is not allowed: {allowed}")
+            try:
+                value = float(value)
+            except OverflowError:  # TOML integers have no size limit; floats stop near 1.8e308
+                raise SeatrigError(f"parameters file {path}: {name} = {shown(value)} is not allowed: it is beyond "
+                                   f"the largest number (about 1.8e308); {allowed}") from None
         values[name] = value
     return values
 

@@ -35,6 +35,11 @@ def _p(value, unit: str, description: str, source: str, check: tuple[str, Callab
 POSITIVE = ("> 0", lambda v: v > 0)
 NON_NEGATIVE = (">= 0", lambda v: v >= 0)
 UNIT_INTERVAL = ("in (0, 1]", lambda v: 0 < v <= 1)
+#: The lightest mass allowed (kg): one gram, three orders of magnitude below any seat frame or
+#: body segment (so a smaller value is a typo or a unit slip), and far above MuJoCo's floor for
+#: the mass of a moving body (mjMINVAL, 1e-15 kg), below which the rig does not compile.
+MIN_MASS_KG = 1e-3
+MASS = (f">= {MIN_MASS_KG:g} kg", lambda v: v >= MIN_MASS_KG)
 
 #: The allowed strings of the option fields.
 OPTION_CHOICES: dict[str, tuple[str, ...]] = {
@@ -53,9 +58,9 @@ class Parameters:
     """
 
     # Seated body and cushioned seat (docs/model.md §2)
-    m1: float = _p(15.1, "kg", "seat upper frame mass", BODY, POSITIVE)
-    m2: float = _p(53.4, "kg", "body part in contact with the backrest", BODY, POSITIVE)
-    m3: float = _p(13.2, "kg", "body part not in contact with the backrest (head, upper trunk)", BODY, POSITIVE)
+    m1: float = _p(15.1, "kg", "seat upper frame mass", BODY, MASS)
+    m2: float = _p(53.4, "kg", "body part in contact with the backrest", BODY, MASS)
+    m3: float = _p(13.2, "kg", "body part not in contact with the backrest (head, upper trunk)", BODY, MASS)
     c12: float = _p(583.9, "N s/m", "damping seat frame - backrest body part", BODY, NON_NEGATIVE)
     c23: float = _p(208.4, "N s/m", "damping between the two body parts", BODY, NON_NEGATIVE)
     c2: float = _p(8.2, "N s/m", "damping of the hands on the steering wheel", BODY, NON_NEGATIVE)
@@ -110,37 +115,38 @@ class Parameters:
             value = getattr(self, f.name)
             if f.name in OPTION_CHOICES:
                 if value not in OPTION_CHOICES[f.name]:
-                    raise SeatrigError(f"parameter {f.name} = {value!r} is not allowed: "
+                    raise SeatrigError(f"parameter {f.name} = {shown(value)} is not allowed: "
                                        f"must be one of {', '.join(OPTION_CHOICES[f.name])}")
                 continue
             if f.type in ("bool", bool):
                 if not isinstance(value, bool):
-                    raise SeatrigError(f"parameter {f.name} = {value!r} is not allowed: must be true or false")
+                    raise SeatrigError(f"parameter {f.name} = {shown(value)} is not allowed: must be true or false")
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise SeatrigError(f"parameter {f.name} = {value!r} is not allowed: must be a number "
+                raise SeatrigError(f"parameter {f.name} = {shown(value)} is not allowed: must be a number "
                                    f"({f.metadata['rule']}, {f.metadata['unit']})")
-            unit = f.metadata["unit"]
-            if not math.isfinite(value) or not f.metadata["ok"](value):
-                raise SeatrigError(f"parameter {f.name} = {value!r} {unit} is not allowed: must be finite and "
-                                   f"{f.metadata['rule']} ({f.metadata['description']})".replace("  ", " "))
+            unit, rule = f.metadata["unit"], f.metadata["rule"]
+            if not _finite(value) or not f.metadata["ok"](value):
+                allowed = "finite" if rule == "finite" else f"finite and {rule}"
+                raise SeatrigError(f"parameter {f.name} = {shown(value)} {unit} is not allowed: must be {allowed} "
+                                   f"({f.metadata['description']})".replace("  ", " "))
         # Relations between fields.
         if self.d_s >= self.D_s:
-            raise SeatrigError(f"parameter d_s = {self.d_s!r} m is not allowed: the wire diameter must be "
-                               f"smaller than the mean coil diameter D_s = {self.D_s!r} m")
+            raise SeatrigError(f"parameter d_s = {shown(self.d_s)} m is not allowed: the wire diameter must be "
+                               f"smaller than the mean coil diameter D_s = {shown(self.D_s)} m")
         if self.q_T <= self.q_C:
-            raise SeatrigError(f"parameter q_T = {self.q_T!r} m is not allowed: the transition travel must "
-                               f"exceed the free travel q_C = {self.q_C!r} m")
+            raise SeatrigError(f"parameter q_T = {shown(self.q_T)} m is not allowed: the transition travel must "
+                               f"exceed the free travel q_C = {shown(self.q_C)} m")
         if not -self.beta_f < self.gamma_f <= self.beta_f:
             # the kinetic force is bounded by k_f / (beta_f + gamma_f): gamma_f = -beta_f lets it grow without end
-            raise SeatrigError(f"parameter gamma_f = {self.gamma_f!r} 1/m is not allowed: Bouc-Wen needs "
-                               f"|gamma_f| <= beta_f = {self.beta_f!r} 1/m and gamma_f > -beta_f for a bounded hysteresis")
+            raise SeatrigError(f"parameter gamma_f = {shown(self.gamma_f)} 1/m is not allowed: Bouc-Wen needs "
+                               f"|gamma_f| <= beta_f = {shown(self.beta_f)} 1/m and gamma_f > -beta_f for a bounded hysteresis")
         try:
             rate = self.spring_rate
         except (OverflowError, ZeroDivisionError):
             rate = math.nan
         if not (math.isfinite(rate) and rate > 0):
-            raise SeatrigError(f"parameters d_s = {self.d_s!r} m, D_s, G, n give a spring rate of {rate!r} N/m: "
+            raise SeatrigError(f"parameters d_s = {shown(self.d_s)} m, D_s, G, n give a spring rate of {shown(rate)} N/m: "
                                "it must be finite and > 0")
         try:
             area = math.pi * self.d_o ** 2 / 4
@@ -151,8 +157,8 @@ class Parameters:
         if not math.isfinite(turbulent):
             c_lam = math.nan
         if not (math.isfinite(c_lam) and c_lam > 0):
-            raise SeatrigError(f"parameters d_o = {self.d_o!r} m, l_o, A_A, A_B give a damper coefficient of "
-                               f"{c_lam!r} N s/m: it must be finite and > 0")
+            raise SeatrigError(f"parameters d_o = {shown(self.d_o)} m, l_o, A_A, A_B give a damper coefficient of "
+                               f"{shown(c_lam)} N s/m: it must be finite and > 0")
         if not (math.isfinite(self.friction_stiffness) and self.friction_stiffness > 0):
             raise SeatrigError("parameters a_f, b_f are not allowed: k_f = a_f (m1+m2+m3) + b_f must be finite and > 0")
 
@@ -234,6 +240,33 @@ class Parameters:
         return self.a_f * self.suspended_mass + self.b_f
 
 
+def shown(value: Any) -> str:
+    """`value` as a message shows it: a number as Python writes a float (also a numpy scalar,
+    whose repr is np.float64(...); an integer too large for a float by its digit count), a
+    string quoted, anything else as its text (a TOML date as 1979-05-27, not a Python repr)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return repr(value)
+    if isinstance(value, int) or (hasattr(value, "dtype") and getattr(value, "ndim", 1) == 0
+                                  and getattr(value.dtype, "kind", "") in "iu"):
+        digits = len(str(abs(int(value))))
+        return str(int(value)) if digits <= 20 else f"an integer of {digits} digits"
+    try:
+        return repr(float(value))
+    except (TypeError, ValueError):
+        text = value.isoformat() if hasattr(value, "isoformat") else str(value)
+        return " ".join(text.split())[:60]
+
+
+def _finite(value) -> bool:
+    """Whether a number is finite (an integer too large for a float is not)."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
 def _convert(name: str, text: str, current: Any) -> Any:
     if isinstance(current, bool):
         lowered = text.lower()
@@ -267,12 +300,12 @@ class DesignBounds:
             if lo is None or hi is None:
                 raise SeatrigError(f"bounds for design variable {name!r} are missing")
             if not (math.isfinite(lo) and math.isfinite(hi)) or lo >= hi:
-                raise SeatrigError(f"bounds {name}={lo!r}:{hi!r} are not allowed: need finite LO < HI")
+                raise SeatrigError(f"bounds {name}={shown(lo)}:{shown(hi)} are not allowed: need finite LO < HI")
             for value in (lo, hi):  # each bound must itself be a valid parameter value
                 try:
                     Parameters.nominal().with_design(**{name: value})
                 except SeatrigError as exc:
-                    raise SeatrigError(f"bounds {name}={lo!r}:{hi!r} are not allowed: {exc}") from None
+                    raise SeatrigError(f"bounds {name}={shown(lo)}:{shown(hi)} are not allowed: {exc}") from None
 
     def with_text_bounds(self, items: list[str]) -> "DesignBounds":
         """Apply `NAME=LO:HI` strings (the CLI's `--bounds`)."""

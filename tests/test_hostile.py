@@ -1,0 +1,102 @@
+"""Hostile input (issue 19): every case a fuzz campaign found giving wrong numbers, losing
+data, a traceback or a leftover. A user error is one line `seatrig: error: ...` with exit
+status 2 and nothing written; a simulation that diverges is exit status 3 and says so."""
+
+import hashlib
+import os
+
+import pytest
+
+from seatrig import Parameters, SeatrigError
+from seatrig import excitation as ex
+from seatrig.cli import main
+
+
+def one_line_error(capsys, status_expected=2) -> str:
+    """The one stderr line of a refused command (its exit status already checked)."""
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    if status_expected == 2:
+        assert lines[0].startswith("seatrig: error: "), err
+    return lines[0]
+
+
+def tree(folder) -> dict:
+    """Every file under `folder` with the SHA-256 of its bytes (folders as None)."""
+    out = {}
+    for root, dirs, names in os.walk(folder):
+        for d in dirs:
+            out[os.path.relpath(os.path.join(root, d), folder)] = None
+        for n in names:
+            path = os.path.join(root, n)
+            out[os.path.relpath(path, folder)] = hashlib.sha256(open(path, "rb").read()).hexdigest()
+    return out
+
+
+@pytest.fixture(scope="module")
+def short_floor(tmp_path_factory):
+    path = tmp_path_factory.mktemp("floor") / "floor.csv"
+    ex.band_limited_noise(duration=4.0).to_csv(path)
+    return str(path)
+
+
+# --- parameters files and values (defects 7, 8, 14) -------------------------------------------
+
+def test_a_huge_integer_in_a_parameters_file_is_one_line(tmp_path, capsys):
+    path = tmp_path / "seat.toml"
+    path.write_text("d_s = 1" + "0" * 400 + "\n")
+    assert main(["simulate", "--parameters", str(path), "--json", str(tmp_path / "out.json")]) == 2
+    line = one_line_error(capsys)
+    assert str(path) in line and "d_s" in line and "must be a number in m" in line
+    assert len(line) < 300 and "0" * 30 not in line  # the 401 digits are not quoted
+    assert not (tmp_path / "out.json").exists()
+
+
+@pytest.mark.parametrize("content, shown, hidden", [
+    ("d_s = 1979-05-27\n", "d_s = 1979-05-27 is not allowed", "datetime"),
+    ("k12 = 07:32:00\n", "k12 = 07:32:00 is not allowed", "datetime"),
+    ("gamma_f = nan\n", "gamma_f = nan 1/m is not allowed: must be finite (", "finite and finite"),
+])
+def test_parameter_messages_show_values_as_the_file_writes_them(tmp_path, content, shown, hidden):
+    from seatrig import parameter_files
+    path = tmp_path / "seat.toml"
+    path.write_text(content)
+    with pytest.raises(SeatrigError) as exc:
+        parameter_files.load(path)
+    assert shown in str(exc.value) and hidden not in str(exc.value)
+
+
+def test_numpy_numbers_are_shown_as_numbers_in_messages():
+    import numpy as np
+    with pytest.raises(SeatrigError) as exc:
+        Parameters.nominal().replace(d_s=np.float64(-1e-3))
+    assert "d_s = -0.001 m is not allowed" in str(exc.value) and "np." not in str(exc.value)
+    from seatrig import robustness
+    p = Parameters.nominal()
+    with pytest.raises(SeatrigError) as exc:  # a tolerance reaching a negative diameter
+        robustness.draw_samples(p, {"d_o": 2e-3}, 20, 0)
+    assert "np." not in str(exc.value) and "float64" not in str(exc.value)
+
+
+@pytest.mark.parametrize("name", ["m1", "m2", "m3"])
+@pytest.mark.parametrize("value", ["1e-300", "1e-16", "1e-14", "0.0009"])
+def test_masses_below_a_gram_are_refused_where_parameters_are_read(name, value):
+    with pytest.raises(SeatrigError) as exc:
+        Parameters.nominal().with_text_settings([f"{name}={value}"])
+    message = str(exc.value)
+    assert f"parameter {name} = " in message and ">= 0.001 kg" in message and "\n" not in message
+    Parameters.nominal().replace(**{name: 1e-3})  # the bound itself is allowed
+
+
+@pytest.mark.parametrize("command", [
+    ["simulate"], ["pareto", "--out", "{tmp}/p"], ["optimize", "--travel-limit", "0.01", "--out", "{tmp}/o"],
+    ["robustness", "--tolerance", "d_s=±1%", "--out", "{tmp}/r"], ["lab", "--out", "{tmp}/l"]])
+def test_a_mass_below_mujocos_minimum_is_the_same_one_line_everywhere(tmp_path, capsys, command):
+    argv = [a.format(tmp=tmp_path) for a in command] + ["--set", "m2=1e-300"]
+    assert main(argv) == 2
+    line = one_line_error(capsys)
+    assert line == "seatrig: error: parameter m2 = 1e-300 kg is not allowed: must be finite and >= 0.001 kg " \
+                   "(body part in contact with the backrest)"
+    assert list(tmp_path.iterdir()) == []  # refused before any folder is made
