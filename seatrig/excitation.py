@@ -473,17 +473,18 @@ class CsvRecord:
         return self.t_start + self.duration
 
 
-def parse_column_choice(text: str | None, quantities: Quantities = FLOOR_RECORD) -> dict:
-    """`t=NAME,a=NAME` (the --columns option) as {"t": "NAME", "a": "NAME"}."""
-    return _pairs(text, "--columns", quantities,
+def parse_column_choice(text: str | None, quantities: Quantities = FLOOR_RECORD, option: str = "--columns") -> dict:
+    """`t=NAME,a=NAME` (the --columns option, or `option` in its messages) as {"t": "NAME", "a": "NAME"}."""
+    return _pairs(text, option, quantities,
                   f"{quantities.columns_hint} (quantities {', '.join(quantities.names)}; names as in the header row)")
 
 
-def parse_unit_choice(text: str | None, quantities: Quantities = FLOOR_RECORD) -> dict:
-    """`a=g,t=ms` (the --units option) as {"a": "g", "t": "ms"}, each unit checked."""
-    pairs = _pairs(text, "--units", quantities, f"{quantities.units_hint} (quantities {', '.join(quantities.names)})")
+def parse_unit_choice(text: str | None, quantities: Quantities = FLOOR_RECORD, option: str = "--units") -> dict:
+    """`a=g,t=ms` (the --units option, or `option` in its messages) as {"a": "g", "t": "ms"},
+    each unit checked."""
+    pairs = _pairs(text, option, quantities, f"{quantities.units_hint} (quantities {', '.join(quantities.names)})")
     for q, unit in pairs.items():
-        _unit_factor(q, unit, "--units", quantities)
+        _unit_factor(q, unit, option, quantities)
     return pairs
 
 
@@ -533,21 +534,40 @@ def _is_number(text: str, decimal_comma: bool) -> bool:
 
 def _find_header(lines: list[str]):
     """(index of the header row, delimiter, decimal comma?): the first row followed by a row
-    of numbers with as many fields; rows above it are a logger's preamble."""
-    for i, line in enumerate(lines[:min(len(lines) - 1, MAX_PREAMBLE_ROWS + 1)]):
-        delimiter = max((",", ";", "\t"), key=line.count)
-        if line.count(delimiter) == 0:
-            continue
-        head = next(csv.reader([line], delimiter=delimiter))
-        data = next(csv.reader([lines[i + 1]], delimiter=delimiter))
-        # a ';' file with commas in its first data rows writes decimal commas (0 may have none)
-        decimal_comma = delimiter == ";" and any("," in ln for ln in lines[i + 1:i + 51])
-        if (len(data) == len(head) and all(_is_number(d, decimal_comma) for d in data if d.strip())
-                and not all(_is_number(h, decimal_comma) for h in head)):
-            return i, delimiter, decimal_comma
+    of numbers with as many fields; rows above it are a logger's preamble. (Failing that, the
+    first followed by a row of numbers with more fields: decimal commas in a ','-separated
+    file, which `read_record` then refuses naming the row.)"""
+    candidates = lines[:min(len(lines) - 1, MAX_PREAMBLE_ROWS + 1)]
+    for same_count in (True, False):
+        for i, line in enumerate(candidates):
+            delimiter = max((",", ";", "\t"), key=line.count)
+            if line.count(delimiter) == 0:
+                continue
+            head = _fields(next(csv.reader([line], delimiter=delimiter)))
+            data = _fields(next(csv.reader([lines[i + 1]], delimiter=delimiter)))
+            # a ';' file with commas in its first data rows writes decimal commas (0 may have none)
+            decimal_comma = delimiter == ";" and any("," in ln for ln in lines[i + 1:i + 51])
+            fits = len(data) == len(head) if same_count else len(data) > len(head)
+            if (fits and all(_is_number(d, decimal_comma) for d in data if d.strip())
+                    and not all(_is_number(h, decimal_comma) for h in head if h.strip())):
+                return i, delimiter, _decimal_comma(delimiter, lines[i + 1:])
     # no preamble recognised: the first row is the header (the errors below name what is wrong)
     delimiter = max((",", ";", "\t"), key=lambda d: lines[0].count(d))
-    return 0, delimiter, False
+    return 0, delimiter, _decimal_comma(delimiter, lines[1:])
+
+
+def _fields(row: list[str]) -> list[str]:
+    """`row` without its trailing empty fields (a logger ending each line with the separator)."""
+    end = len(row)
+    while end and not row[end - 1].strip():
+        end -= 1
+    return row[:end]
+
+
+def _decimal_comma(delimiter: str, data_lines: list[str]) -> bool:
+    """Whether a file writes decimal commas: it is ';'-separated and has a comma in a data row
+    (anywhere: its first rows may be whole numbers, 0 has no comma)."""
+    return delimiter == ";" and any("," in ln for ln in data_lines)
 
 
 def check_finite(where: str, arrays: dict) -> None:
@@ -667,6 +687,16 @@ def read_record(path: str | Path, columns: dict | None = None, units: dict | Non
         unit_text[q] = f"{unit} ({origin})" if origin != "SI default" else unit
     values = {q: [] for q in cols}
     for rowno, row in enumerate(csv.reader(lines[skipped + 1:], delimiter=delimiter), start=1):
+        if len(_fields(row)) > len(_fields(cells)):
+            # dropping the extra fields would read 0,123 as 0: a silently wrong record
+            text = delimiter.join(row)
+            text = text if len(text) <= 40 else text[:37] + "..."
+            decimal_commas = delimiter == "," and not any("." in field for field in row)
+            why = (f"decimal commas with ',' as the separator? {text!r} is read as {len(_fields(row))} fields: "
+                   "write decimal points, or separate the fields with ';'" if decimal_commas else
+                   "each row needs one field per header column")
+            raise SeatrigError(f"{what} {path}, data row {rowno}: {len(_fields(row))} fields, but the header row has "
+                               f"{len(_fields(cells))} ({why})")
         for q, j in cols.items():
             try:
                 cell = row[j]
@@ -675,7 +705,8 @@ def read_record(path: str | Path, columns: dict | None = None, units: dict | Non
             try:
                 values[q].append(float(cell.strip().replace(",", ".") if decimal_comma else cell))
             except ValueError:
-                hint = " (a decimal comma needs ';' as the separator)" if "," in cell and not decimal_comma else ""
+                hint = " (a decimal comma needs ';' as the separator)" \
+                    if "," in cell and not decimal_comma and delimiter != ";" else ""
                 raise SeatrigError(f"{what} {path}, data row {rowno}: {q} = {cell!r} is not a number{hint}") from None
     arrays = {q: np.asarray(v, dtype=float) * factor[q] for q, v in values.items()}
     for q, arr in arrays.items():

@@ -152,3 +152,60 @@ def test_simulate_reads_a_logger_file_as_the_si_file(tmp_path, floor, capfd):
     code4, _, err4 = run("--excitation", str(big), "--json", str(tmp_path / "o.json"))
     assert code4 == 2 and "data row 8" in err4 and err4.count("\n") == 1
     assert "Warning" not in err4 and "QPOS" not in err4 and not (tmp_path / "o.json").exists()
+
+
+# --- hostile files (issue 19): never silently read as other numbers ---------------------------
+
+@pytest.mark.parametrize("preamble", [(), ("Logger,MSR 165", "Serial,12345")])
+@pytest.mark.parametrize("quantities, header, wanted", [
+    (ex.FLOOR_RECORD, ["t", "a"], ("a",)), (ex.LAB_RECORD, ["t", "u", "F"], ("u", "F"))])
+def test_decimal_commas_with_comma_separators_are_refused_naming_the_row(tmp_path, floor, preamble, quantities,
+                                                                          header, wanted):
+    """'0,939' split at its comma read as 0 (the extra fields dropped): a_w 0.595 for 0.939."""
+    columns = [floor.t] + [floor.a + 0.5] * (len(header) - 1)
+    path = _write(tmp_path / "dc.csv", header, np.column_stack(columns), decimal_comma=True, preamble=preamble)
+    with pytest.raises(SeatrigError) as exc:
+        ex.read_record(path, wanted=wanted, quantities=quantities)
+    message = str(exc.value)
+    assert str(path) in message and "data row 1:" in message and "\n" not in message
+    assert f"but the header row has {len(header)}" in message and "decimal commas with ',' as the separator" in message
+
+
+def test_a_row_with_more_fields_than_the_header_is_refused(tmp_path, floor):
+    rows = [f"{t:.3f},{a:.6f}" for t, a in zip(floor.t, floor.a)]
+    rows[7] += ",0.25"  # one row with a stray field, further down
+    path = tmp_path / "extra.csv"
+    path.write_text("t,a\n" + "\n".join(rows) + "\n")
+    with pytest.raises(SeatrigError, match=r"data row 8: 3 fields, but the header row has 2 \(each row needs one "
+                                           r"field per header column\)"):
+        ex.read_record(path, wanted=("a",))
+    # a separator ending every line (empty trailing fields) loses nothing and is read
+    path.write_text("t,a\n" + "\n".join(f"{t:.3f},{a:.6f}," for t, a in zip(floor.t, floor.a)) + "\n")
+    assert ex.read_record(path, wanted=("a",)).n == floor.n
+
+
+def test_a_semicolon_file_with_decimal_commas_only_late_is_read_as_such(tmp_path, floor):
+    """Whole numbers in its first 50 rows, decimal commas after: read, not told 'a decimal comma
+    needs ;' (the file has ';')."""
+    a = np.round(floor.a, 4)
+    a[:60] = 0.0  # (time in whole ms: no comma anywhere in the first 60 rows)
+    lines = ["t [ms];a"] + [f"{i};{v:.4f}".replace(".", ",") if i >= 60 else f"{i};0" for i, v in enumerate(a)]
+    assert not any("," in line for line in lines[:61])
+    path = tmp_path / "late.csv"
+    path.write_text("\n".join(lines) + "\n")
+    rec = ex.read_record(path, wanted=("a",))
+    np.testing.assert_allclose(rec.values["a"], a, atol=1e-12)
+    # a ';' file whose header has a units row under it is refused without telling it to use ';'
+    path.write_text("t;a\nms;m/s^2\n" + "\n".join(lines[1:]) + "\n")
+    with pytest.raises(SeatrigError) as exc:
+        ex.read_record(path, wanted=("a",))
+    assert "needs ';'" not in str(exc.value)
+
+
+def test_each_unit_and_column_option_is_named_in_its_own_message(tmp_path, floor, capsys):
+    path = _write(tmp_path / "r.csv", ["t", "a"], np.column_stack([floor.t, floor.a]))
+    for option, value in (("--floor-units", "a=furlong"), ("--seat-units", "a=furlong"),
+                          ("--floor-columns", "zz"), ("--seat-columns", "zz")):
+        assert cli.main(["assess", "--seat", str(path), "--floor", str(path), option, value]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"seatrig: error: {option}") and err.count("\n") == 1, err

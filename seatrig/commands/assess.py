@@ -50,9 +50,16 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _read(path, which: str, args, shared: tuple[dict, dict]):
-    columns = {**shared[0], **parse_column_choice(getattr(args, f"{which}_columns"))}
-    units = {**shared[1], **parse_unit_choice(getattr(args, f"{which}_units"))}
+def _choices(args, which: str, shared: tuple[dict, dict]) -> tuple[dict, dict]:
+    """(columns, units) for the `which` file: --columns/--units, then --WHICH-columns/--WHICH-units
+    (each option named in its own message)."""
+    columns = {**shared[0], **parse_column_choice(getattr(args, f"{which}_columns"), option=f"--{which}-columns")}
+    units = {**shared[1], **parse_unit_choice(getattr(args, f"{which}_units"), option=f"--{which}-units")}
+    return columns, units
+
+
+def _read(path, which: str, choices: tuple[dict, dict]):
+    columns, units = choices
     record = read_record(path, columns, units, wanted=("a",), what=f"{which} file")
     if record.sample_rate <= MIN_RATE_HZ:
         raise SeatrigError(f"{which} file {path} is sampled at {record.sample_rate:g} Hz: W_d needs more than "
@@ -71,8 +78,9 @@ def check_same_span(floor, seat) -> None:
 
 def run(args) -> int:
     shared = csv_choices_from(args)
-    seat = _read(args.seat, "seat", args, shared)
-    floor = _read(args.floor, "floor", args, shared) if args.floor else None
+    choices = {which: _choices(args, which, shared) for which in ("seat", "floor")}  # every option before any file
+    seat = _read(args.seat, "seat", choices["seat"])
+    floor = _read(args.floor, "floor", choices["floor"]) if args.floor else None
     if floor is not None:
         check_same_span(floor, seat)
     if args.plots:  # after the records are accepted: a refused input leaves no folder behind
