@@ -145,9 +145,15 @@ def evaluate(acceleration, sample_rate: float, weighted: bool = False, curve: st
 
 # --- health: daily exposure --------------------------------------------------------------
 
+#: The longest daily exposure (h): A(8) and the exposure VDV are per working day, which has 24 hours.
+MAX_DAILY_HOURS = 24.0
+
+
 def _check_hours(hours: float) -> float:
-    if not (isinstance(hours, (int, float)) and math.isfinite(hours) and hours > 0):
-        raise SeatrigError(f"exposure time {hours!r} h is not allowed: must be a finite number of hours > 0")
+    if not (isinstance(hours, (int, float)) and not isinstance(hours, bool) and math.isfinite(hours)
+            and 0 < hours <= MAX_DAILY_HOURS):
+        raise SeatrigError(f"exposure time {hours!r} h is not allowed: a daily exposure must be > 0 h and at most "
+                           f"{MAX_DAILY_HOURS:g} h")
     return float(hours)
 
 

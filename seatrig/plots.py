@@ -78,9 +78,10 @@ def check_format(fmt: str) -> str:
 
 
 def check_output(folder, fmt: str = "png") -> Path:
-    """Check the format and that `folder` can be written (created if needed), before a run."""
+    """Check the format and that `folder` can be written, before a run. Nothing is created (a
+    refused run leaves no folder behind): the figures' writes make the folder."""
     check_format(fmt)
-    return files.ensure_writable_folder(folder)
+    return files.check_output_folder(folder)
 
 
 def save(fig, path) -> Path:

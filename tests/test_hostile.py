@@ -100,3 +100,60 @@ def test_a_mass_below_mujocos_minimum_is_the_same_one_line_everywhere(tmp_path, 
     assert line == "seatrig: error: parameter m2 = 1e-300 kg is not allowed: must be finite and >= 0.001 kg " \
                    "(body part in contact with the backrest)"
     assert list(tmp_path.iterdir()) == []  # refused before any folder is made
+
+
+# --- assess (defects 13, 14, 15) ------------------------------------------------------------------
+
+def _record(path, a, rate=1000.0):
+    import numpy as np
+    t = np.arange(a.size) / rate
+    path.write_text("t,a\n" + "\n".join(f"{ti:.4f},{ai:.6f}" for ti, ai in zip(t, a)) + "\n")
+    return str(path)
+
+
+@pytest.fixture()
+def sine_and_zero(tmp_path):
+    import numpy as np
+    t = np.arange(4001) / 1000.0
+    return _record(tmp_path / "sine.csv", np.sin(2 * np.pi * 3 * t)), _record(tmp_path / "zero.csv", 0 * t)
+
+
+@pytest.mark.parametrize("hours", ["1e9", "24.5", "25", "0", "-1", "inf"])
+def test_assess_refuses_more_hours_than_a_day_has(sine_and_zero, hours, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["assess", "--seat", sine_and_zero[0], "--hours", hours])
+    assert exc.value.code == 2
+    line = one_line_error(capsys)
+    assert "--hours" in line and "at most 24 h" in line
+    from seatrig import exposure  # the API refuses the same
+    with pytest.raises(SeatrigError, match="at most 24 h"):
+        exposure.a8(1.0, 25.0)
+
+
+def test_assess_takes_a_whole_day(sine_and_zero, capsys):
+    assert main(["assess", "--seat", sine_and_zero[0], "--hours", "24"]) == 0
+    assert "for 24 h" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("which", ["seat", "floor"])
+def test_an_all_zero_record_is_one_line_and_leaves_no_plots_folder(sine_and_zero, tmp_path, which, capsys):
+    sine, zero = sine_and_zero
+    seat, floor = (zero, sine) if which == "seat" else (sine, zero)
+    argv = ["assess", "--seat", seat, "--floor", floor, "--plots", str(tmp_path / "figs"),
+            "--json", str(tmp_path / "a.json")]
+    assert main(argv) == 2
+    line = one_line_error(capsys)
+    assert f"{which} file {zero}" in line and "zero throughout" in line and "nan" not in line
+    assert not (tmp_path / "figs").exists() and not (tmp_path / "a.json").exists()
+
+
+def test_an_all_zero_seat_record_alone_is_refused_not_printed_as_nan(sine_and_zero, capsys):
+    assert main(["assess", "--seat", sine_and_zero[1]]) == 2  # it printed nan and "reached after never"
+    assert "zero throughout" in one_line_error(capsys)
+
+
+def test_assess_refuses_a_json_target_that_is_not_a_file_before_anything(sine_and_zero, tmp_path, capsys):
+    fifo = tmp_path / "out.json"
+    os.mkfifo(fifo)
+    assert main(["assess", "--seat", sine_and_zero[0], "--json", str(fifo), "--plots", str(tmp_path / "figs")]) == 2
+    assert "FIFO" in one_line_error(capsys) and not (tmp_path / "figs").exists()

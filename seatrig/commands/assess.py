@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import math
 
+import numpy as np
+
 from .. import exposure, files
 from ..errors import SeatrigError
 from ..excitation import parse_column_choice, parse_unit_choice, read_record
@@ -16,13 +18,14 @@ MIN_RATE_HZ = 4 * weighting("Wd").f2
 
 
 def positive_hours(text: str) -> float:
-    """An argparse type: a finite number of hours > 0."""
+    """An argparse type: a daily exposure time in hours, > 0 and at most a day (24 h)."""
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number of hours") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r} h is not allowed: the daily exposure time must be > 0 h")
+    if not (math.isfinite(value) and 0 < value <= exposure.MAX_DAILY_HOURS):
+        raise argparse.ArgumentTypeError(f"{text!r} h is not allowed: the daily exposure time must be > 0 h and at "
+                                         f"most {exposure.MAX_DAILY_HOURS:g} h (a working day)")
     return value
 
 
@@ -64,6 +67,9 @@ def _read(path, which: str, choices: tuple[dict, dict]):
     if record.sample_rate <= MIN_RATE_HZ:
         raise SeatrigError(f"{which} file {path} is sampled at {record.sample_rate:g} Hz: W_d needs more than "
                            f"{MIN_RATE_HZ:g} Hz (its 100 Hz band limit must sit well below Nyquist)")
+    if not np.any(record.values["a"]):  # its a_w is 0: every ratio and exposure time undefined
+        raise SeatrigError(f"{which} file {path}: the acceleration is zero throughout: the record holds no vibration "
+                           "to assess (is it the right column and file?)")
     return record
 
 
@@ -83,7 +89,9 @@ def run(args) -> int:
     floor = _read(args.floor, "floor", choices["floor"]) if args.floor else None
     if floor is not None:
         check_same_span(floor, seat)
-    if args.plots:  # after the records are accepted: a refused input leaves no folder behind
+    if args.json:
+        files.check_output_file(args.json)
+    if args.plots:  # nothing is made before the figures are written: a refused input leaves no folder
         from .. import plots
         plots.check_output(args.plots, args.format)
     seat_ev = exposure.evaluate(seat.values["a"], seat.sample_rate)
@@ -114,6 +122,11 @@ def _hours(h) -> str:
     if h is None or not math.isfinite(h):
         return "never"
     return f"{h:.3g} h" if h < 1e4 else "> 10^4 h"
+
+
+def _reached(h) -> str:
+    """'reached after 3.2 h', or 'never reached' (no vibration reaches a value)."""
+    return "never reached" if h is None or not math.isfinite(h) else f"reached after {_hours(h)}"
 
 
 ROWS = (
@@ -165,10 +178,10 @@ def verdict_lines(result: dict) -> list[str]:
                                      "basic method NOT sufficient (use MTVV and VDV): " + ", ".join(exceeded)))
         lines.append(f"{which}: A(8) {s['a8']:.3f} m/s^2 for {hours:g} h: "
                      + _against(s["a8"], exposure.A8_ACTION_M_S2, exposure.A8_LIMIT_M_S2, "m/s^2")
-                     + f"; action value reached after {_hours(s['hours_to_eav'])}, limit after {_hours(s['hours_to_elv'])}")
+                     + f"; action value {_reached(s['hours_to_eav'])}, limit {_reached(s['hours_to_elv'])}")
         lines.append(f"{which}: VDV {s['vdv_exposure']:.2f} m/s^1.75 for {hours:g} h: "
                      + _against(s["vdv_exposure"], exposure.VDV_ACTION_M_S175, exposure.VDV_LIMIT_M_S175, "m/s^1.75")
-                     + f"; action value reached after {_hours(s['hours_to_eav_vdv'])}, limit after {_hours(s['hours_to_elv_vdv'])}")
+                     + f"; action value {_reached(s['hours_to_eav_vdv'])}, limit {_reached(s['hours_to_elv_vdv'])}")
         z = s["caution_zone"]
         lines.append(f"{which}: ISO 2631-1 Annex B caution zone for {hours:g} h: k a_w {z['k_a_w']:.3f} {z['a_w_form']} "
                      f"{z['a_w_bounds'][0]:.3g}-{z['a_w_bounds'][1]:.3g} m/s^2 (eq. B.1); VDV {s['vdv_exposure']:.2f} "
