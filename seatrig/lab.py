@@ -10,7 +10,10 @@ MuJoCo rig and the same simulation kernel (`seatrig.simulation.Stepper`) do it:
 - the table (floor, mocap) is driven by the test waveform x(t);
 - the seat frame is *held*: its mass is set to `HELD_FRAME_MASS_KG` (1e10 kg) and it starts
   at rest, so the suspension force (a few hundred N) moves it by micrometres at most and the
-  deflection is u = q1 - x = -x to within 1e-6 of the amplitude;
+  deflection is u = q1 - x = -x to within 1e-6 of the amplitude; a design whose forces move
+  it by more than `HELD_FRAME_TOLERANCE` of the amplitude is reported as diverged
+  (SimulationDiverged), as is a run whose figures are not finite: never numbers from a test
+  that did not run;
 - the seated body is decoupled (k12 = c12 = 0), as on a test bench;
 - the force is *measured* like a load cell, from what MuJoCo did to the held frame:
   F = -m1 * a1, with a1 the frame's acceleration over each step from MuJoCo's velocities.
@@ -49,11 +52,16 @@ import numpy as np
 
 from . import excitation as excitation_module
 from . import files
-from .errors import SeatrigError
+from .errors import SeatrigError, SimulationDiverged
 from .parameters import Parameters
 from .simulation import DEFAULT_TIMESTEP_S, Stepper
 
 HELD_FRAME_MASS_KG = 1e10
+#: How far the held frame may move, as a fraction of the test amplitude (nominal: 3e-5). Beyond
+#: it the design's forces drive the 1e10 kg frame (a spring some 1e8 times the nominal one): the
+#: deflection no longer follows the waveform and every figure would be a number from a test
+#: that did not run, so the test is reported as diverged.
+HELD_FRAME_TOLERANCE = 0.01
 DETACHED_SCALE = 1e-12
 #: Part of the free travel q_C used to fit the spring rate (the buffer engages at q_C).
 FREE_TRAVEL_FRACTION = 0.8
@@ -168,12 +176,31 @@ def bench_parameters(p: Parameters, mounted=COMPONENTS) -> Parameters:
     return p.replace(**changes)
 
 
-def run_test(p: Parameters, test: LabTest, timestep: float = DEFAULT_TIMESTEP_S) -> dict:
-    """Run one test on the rig; the last cycle as arrays t (s), u (m), w (m/s), force (N)."""
+def _run_bench(p: Parameters, test: LabTest, timestep: float):
+    """(bench parameters, SimulationResult) of one test from rest; SimulationDiverged when the
+    run diverged or the frame was not held (it moved more than HELD_FRAME_TOLERANCE of the
+    amplitude)."""
     bench = bench_parameters(p, test.mounted)
     stepper = Stepper(bench, test.excitation(1.0 / timestep), timestep, scene=False)
     stepper.data.qvel[stepper.rig.seat_dof] = 0.0  # the frame is held: at rest from the start
-    result = stepper.run()
+    try:
+        result = stepper.run()
+    except SimulationDiverged as exc:
+        raise SimulationDiverged(f"lab test {test.name}: {exc}", exc.time_s) from None
+    drift = float(np.max(np.abs(result.q1)))
+    if not (drift <= HELD_FRAME_TOLERANCE * test.amplitude):  # (NaN too)
+        raise SimulationDiverged(
+            f"lab test {test.name} diverged: the held seat frame moved {drift * 1e3:.3g} mm, more than "
+            f"{HELD_FRAME_TOLERANCE:.0%} of the {test.amplitude * 1e3:g} mm amplitude, so the deflection did not "
+            f"follow the test: the design's forces are beyond the virtual rig (spring rate {p.spring_rate:.3g} N/m, "
+            f"k_f {p.friction_stiffness:.3g} N/m; check the parameters)")
+    return bench, result
+
+
+def run_test(p: Parameters, test: LabTest, timestep: float = DEFAULT_TIMESTEP_S) -> dict:
+    """Run one test on the rig; the last cycle as arrays t (s), u (m), w (m/s), force (N).
+    SimulationDiverged when the test did not run as a test (see `_run_bench`)."""
+    bench, result = _run_bench(p, test, timestep)
     force = -bench.m1 * result.a1  # the load cell: the force MuJoCo applied to the held frame
     u_mid = 0.5 * (result.u[:-1] + result.u[1:])
     w_mid = 0.5 * (result.w[:-1] + result.w[1:])
@@ -305,6 +332,9 @@ def characterise(p: Parameters, label: str = "design", tests=None, travel_limit:
         figures.update(identify_damping(damper))
     figures.update(identify_friction(curves["friction"], by_name["friction"].amplitude, figures["spring_rate"]))
     figures["held_frame_drift"] = max(c.pop("held_frame_drift") for c in curves.values())
+    bad = [k for k, v in figures.items() if isinstance(v, float) and not math.isfinite(v)]
+    if bad:  # a figure of a test that ran is a number; anything else is not one to print
+        raise SimulationDiverged(f"the lab tests of design {label!r} diverged: {bad[0]} came out as {figures[bad[0]]}")
     figures.update(model_figures(p))
     return LabResult(label, p, tests, curves, figures)
 
@@ -323,10 +353,7 @@ def test_record(p: Parameters, test: LabTest, timestep: float = DEFAULT_TIMESTEP
     """The whole run of one test as a laboratory record: t (s), u (m), F (N) from the start
     at rest (the Bouc-Wen state is 0 at the first sample), the load-cell force paired with
     the mid-step deflection as in `run_test`."""
-    bench = bench_parameters(p, test.mounted)
-    stepper = Stepper(bench, test.excitation(1.0 / timestep), timestep, scene=False)
-    stepper.data.qvel[stepper.rig.seat_dof] = 0.0
-    result = stepper.run()
+    bench, result = _run_bench(p, test, timestep)
     return {"t": result.t[:-1] + 0.5 * timestep, "u": 0.5 * (result.u[:-1] + result.u[1:]),
             "F": (-bench.m1 * result.a1)[:-1]}
 

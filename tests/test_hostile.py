@@ -157,3 +157,32 @@ def test_assess_refuses_a_json_target_that_is_not_a_file_before_anything(sine_an
     os.mkfifo(fifo)
     assert main(["assess", "--seat", sine_and_zero[0], "--json", str(fifo), "--plots", str(tmp_path / "figs")]) == 2
     assert "FIFO" in one_line_error(capsys) and not (tmp_path / "figs").exists()
+
+
+# --- a divergence is reported as such, exit 3 (defects 5, 10) -------------------------------------
+
+def test_lab_reports_a_blown_up_test_as_diverged_not_as_numbers(tmp_path, capsys):
+    """--set n=1e-7: a spring of 9.4e11 N/m drags the held 1e10 kg frame 16 mm; the lab printed
+    'sliding -8127666.1 N' and exited 0."""
+    out = tmp_path / "lab"
+    status = main(["lab", "--set", "n=1e-7", "--out", str(out), "--json", str(tmp_path / "lab.json"),
+                   "--records", str(tmp_path / "records")])
+    captured = capsys.readouterr()
+    assert status == 3, captured.err
+    assert "diverged" in captured.err and len(captured.err.strip().splitlines()) == 1
+    assert "sliding" not in captured.out and "spring rate" not in captured.out
+    assert sorted(p.name for p in tmp_path.iterdir()) == []  # no folder, no file
+
+
+@pytest.mark.parametrize("compare", [False, True])
+def test_the_lab_api_and_the_reports_lab_section_raise_diverged(compare):
+    from seatrig import lab
+    from seatrig.errors import SimulationDiverged
+    blown = Parameters.nominal().replace(n=1e-7)
+    tests = lab.default_tests()
+    with pytest.raises(SimulationDiverged, match="diverged"):
+        if compare:  # the report characterises both designs the same way
+            [lab.characterise(p, label, tests) for p, label in ((Parameters.nominal(), "conventional"),
+                                                                 (blown, "optimised"))]
+        else:
+            lab.test_record(blown, tests[0])

@@ -75,9 +75,11 @@ def run(args) -> int:
     designs = [first] + ([second] if second is not None else [])
     for p in designs:  # refuse before anything runs or is written
         lab.check_amplitudes(p, tests, args.travel_limit)
-    plots.check_output(args.out, args.format)
+    plots.check_output(args.out, args.format)  # (nothing is made before the tests have run)
     if args.records:
-        files.ensure_writable_folder(args.records)
+        files.check_output_folder(args.records)
+    if args.json:
+        files.check_output_file(args.json)
     if args.labels:
         labels = list(args.labels)[:len(designs)]
     else:
