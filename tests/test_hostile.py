@@ -186,3 +186,66 @@ def test_the_lab_api_and_the_reports_lab_section_raise_diverged(compare):
                                                                  (blown, "optimised"))]
         else:
             lab.test_record(blown, tests[0])
+
+
+FAST = ["--pool", "threads", "--workers", "1"]
+
+
+def _search(command, floor, out, *extra):
+    """argv of a small optimize or pareto run on the short floor."""
+    size = ["--travel-limit", "0.01", "--budget", "16"] if command == "optimize" else \
+        ["--points", "2", "--budget", "16", "--fill", "0"]
+    return [command, "--excitation", floor, *size, *FAST, "--out", str(out), *extra]
+
+
+@pytest.fixture(scope="module")
+def finished_runs(short_floor, tmp_path_factory):
+    """A finished optimize folder and a finished Pareto folder (made once for the module)."""
+    root = tmp_path_factory.mktemp("runs")
+    assert main(_search("optimize", short_floor, root / "opt")) == 0
+    assert main(_search("pareto", short_floor, root / "front")) == 0
+    return root
+
+
+@pytest.mark.parametrize("case", ["pareto into optimize", "pareto into optimize, journal only",
+                                  "optimize into pareto", "optimize, other limit, journal only",
+                                  "optimize, other seed, journal only"])
+def test_a_resume_of_another_run_is_refused_and_changes_nothing(short_floor, finished_runs, tmp_path, case, capsys):
+    import shutil
+    source, command, extra, why = {
+        "pareto into optimize": ("opt", "pareto", [], "is the journal of a 'seatrig optimize' run"),
+        "pareto into optimize, journal only": ("opt", "pareto", [], "is the journal of a 'seatrig optimize' run"),
+        "optimize into pareto": ("front", "optimize", [], "is the journal of a 'seatrig pareto' run"),
+        "optimize, other limit, journal only": ("opt", "optimize", ["--travel-limit", "0.011"], "other settings"),
+        "optimize, other seed, journal only": ("opt", "optimize", ["--seed", "5"], "other settings"),
+    }[case]
+    folder = tmp_path / source
+    shutil.copytree(finished_runs / source, folder)
+    if "journal only" in case:  # stopped before its first checkpoint (or the checkpoints removed)
+        for name in ("checkpoint.json", "checkpoint.prev.json"):
+            (folder / name).unlink()
+    with open(folder / "journal.jsonl", "ab") as fh:  # a torn last line: a resume would repair it
+        fh.write(b'{"key": "torn')
+    before = tree(folder)
+    capsys.readouterr()
+    assert main(_search(command, short_floor, folder, *extra, "--resume")) == 2
+    line = one_line_error(capsys)
+    assert "--resume" in line and why in line and "nothing in the folder was changed" in line
+    assert tree(folder) == before
+
+
+def test_the_journal_never_replaces_another_runs_journal(tmp_path):
+    from seatrig.optimisation.journal import Journal
+    path = tmp_path / "journal.jsonl"
+    theirs = Journal(path, {"kind": "pareto", "seed": 0}).start()
+    theirs.record("a", {"tfe": 0.9})
+    before = path.read_bytes()
+    for settings, message in (({"kind": "body", "names": ["m2"]}, "'seatrig pareto' run, not of this "
+                                                                   "'seatrig identify --fit' one"),
+                              ({"kind": "pareto", "seed": 1}, "made with other settings")):
+        with pytest.raises(SeatrigError, match=message):
+            Journal(path, settings).load()
+        assert path.read_bytes() == before
+    assert Journal(path, {"kind": "pareto", "seed": 0}).load().get("a") == {"tfe": 0.9}
+
+

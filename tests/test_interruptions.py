@@ -367,15 +367,14 @@ def test_damaged_journal_lines_are_ignored_and_redone(short, tmp_path, capsys):
     assert resumed.records == full.records and resumed.tfe == full.tfe
     assert resumed.reused_evaluations == 2  # of the 3 journaled in generation 6, one was damaged
     assert rest.finished == (1 + 96 + 1) - 44 + 1
-    # a journal of other settings is not used, and says so
-    other = optimize(PARAMS, short, 0.011, budget=96, seed=3, evaluate=Counting(), out_dir=tmp_path / "c")
+    # a journal of other settings is another run's work: refused, and left as it is (it was replaced)
+    optimize(PARAMS, short, 0.011, budget=96, seed=3, evaluate=Counting(), out_dir=tmp_path / "c")
     (tmp_path / "c" / "checkpoint.json").unlink()
     (tmp_path / "c" / "checkpoint.prev.json").unlink()
     (tmp_path / "c" / "journal.jsonl").write_bytes(path.read_bytes())
-    capsys.readouterr()
-    again = optimize(PARAMS, short, 0.011, budget=96, seed=3, evaluate=Counting(), out_dir=tmp_path / "c", resume=True)
-    assert "other settings" in capsys.readouterr().err
-    assert again.reused_evaluations == 0 and again.records == other.records
+    with pytest.raises(SeatrigError, match="other settings.*nothing in the folder was changed"):
+        optimize(PARAMS, short, 0.011, budget=96, seed=3, evaluate=Counting(), out_dir=tmp_path / "c", resume=True)
+    assert (tmp_path / "c" / "journal.jsonl").read_bytes() == path.read_bytes()
 
 
 def test_resume_without_anything_to_resume_is_refused(short, tmp_path):

@@ -130,7 +130,8 @@ def run_settings(parameters: Parameters, excitation: Excitation, travel_limit: f
             "seed": search.seed, "penalty": search.penalty, "popsize": search.popsize, "sigma0": search.sigma0,
             "x0": [float(v) for v in x_start], "timestep": float(search.timestep),
             "parameters": parameters.to_dict(), "excitation": excitation.fingerprint,
-            "cases": getattr(evaluate, "fingerprint", None), "criterion": search.criterion, "seatrig": __version__}
+            "cases": getattr(evaluate, "fingerprint", None), "criterion": search.criterion, "seatrig": __version__,
+            "kind": "optimize"}
 
 
 def _new_strategy(x_start, search: SearchSettings, state: dict):

@@ -20,6 +20,8 @@ from .interrupts import interrupts_deferred
 
 JOURNAL_SCHEMA = "seatrig-evaluation-journal/1"
 JOURNAL_NAME = "journal.jsonl"
+#: The command that makes a journal of each run kind (the settings' "kind"), for the refusals.
+RUN_COMMANDS = {"optimize": "optimize", "pareto": "pareto", "body": "identify --fit"}
 
 
 def note(message: str) -> None:
@@ -58,19 +60,39 @@ class Journal:
     again). Lines are appended with one write and fsynced as each evaluation completes
     (`record`, safe to call from an executor's callback thread); `get(key)` gives a
     journaled record back, exactly as the evaluation returned it (JSON keeps every bit of a
-    float). A journal made with other settings is not used.
+    float). The header also names the run's kind (settings["kind"]: "optimize", "pareto",
+    "body"), so a resume can say whose journal it found. A journal made with other settings
+    (another command, or the same with other options) is refused on a resume, never replaced:
+    it is another run's work.
     """
 
     def __init__(self, path: Path, settings: dict):
         self.path = Path(path)
         self.settings_sha256 = digest(json_round(settings))
+        self.kind = settings.get("kind") if isinstance(settings, dict) else None
         self.entries: dict[str, dict] = {}
         self.failure: str | None = None
         self._lock = threading.Lock()
 
     def _header(self) -> bytes:
         head = {"schema": JOURNAL_SCHEMA, "settings_sha256": self.settings_sha256}
+        if self.kind is not None:
+            head["kind"] = self.kind
         return (json.dumps({**head, "sha256": digest(head)}, separators=(",", ":")) + "\n").encode("utf-8")
+
+    def _refuse_other_run(self, head: dict) -> None:
+        """SeatrigError (the file untouched) when the journal's header is another run's."""
+        if head.get("settings_sha256") == self.settings_sha256:
+            return
+        theirs = head.get("kind")
+        if theirs is not None and self.kind is not None and theirs != self.kind:
+            command = lambda kind: f"seatrig {RUN_COMMANDS.get(kind, kind)}"  # noqa: E731
+            whose = (f"is the journal of a '{command(theirs)}' run, not of this '{command(self.kind)}' one: "
+                     f"resume it with '{command(theirs)}'")
+        else:
+            whose = "was made with other settings: resume it with the options that made it"
+        raise SeatrigError(f"--resume: {self.path} {whose}, or start this run in another --out "
+                           "(nothing in the folder was changed)")
 
     def start(self) -> "Journal":
         """A new, empty journal (replacing any old one), written atomically."""
@@ -80,25 +102,19 @@ class Journal:
 
     def load(self) -> "Journal":
         """The journaled evaluations of an interrupted run: a torn last line is cut off, damaged
-        lines are skipped, each with a note; a missing, foreign or unreadable journal starts a
-        new one."""
+        lines are skipped, each with a note; a missing journal, or one without a valid header,
+        starts a new one. A journal of another run (other settings) or one that cannot be read
+        is refused (SeatrigError), and the file is left as it is."""
         self.entries = {}
         try:
             data = self.path.read_bytes()
         except FileNotFoundError:
             return self.start()
         except OSError as exc:
-            note(f"{self.path} cannot be read ({exc.strerror or exc}); starting a new journal")
-            return self.start()
+            raise SeatrigError(f"--resume: the journal {self.path} cannot be read ({exc.strerror or exc}); "
+                               "nothing in the folder was changed") from None
         lines = data.split(b"\n")
         torn = lines.pop()  # after the last newline: empty unless a write was cut off
-        if torn:
-            try:
-                os.truncate(self.path, len(data) - len(torn))
-            except OSError as exc:
-                raise SeatrigError(f"cannot repair the journal {self.path}: {exc.strerror or exc}") from None
-            note(f"{self.path.name}: ignored a torn last line ({len(torn)} bytes, an evaluation cut off by a kill); "
-                  "it is simulated again")
         try:
             head = json.loads(lines[0]) if lines else None
             ok = isinstance(head, dict) and head.get("sha256") == digest({k: v for k, v in head.items() if k != "sha256"}) \
@@ -108,9 +124,14 @@ class Journal:
         if not ok:
             note(f"{self.path} has no valid header; its evaluations are not used (starting a new journal)")
             return self.start()
-        if head.get("settings_sha256") != self.settings_sha256:
-            note(f"{self.path} was made with other settings; its evaluations are not used (starting a new journal)")
-            return self.start()
+        self._refuse_other_run(head)  # before anything is repaired: another run's file stays as it is
+        if torn:
+            try:
+                os.truncate(self.path, len(data) - len(torn))
+            except OSError as exc:
+                raise SeatrigError(f"cannot repair the journal {self.path}: {exc.strerror or exc}") from None
+            note(f"{self.path.name}: ignored a torn last line ({len(torn)} bytes, an evaluation cut off by a kill); "
+                  "it is simulated again")
         damaged = 0
         for line in lines[1:]:
             try:

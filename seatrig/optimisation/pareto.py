@@ -165,7 +165,7 @@ def study_settings(parameters: Parameters, excitation: Excitation, points: int, 
             "budget": search.budget, "seed": search.seed,
             "penalty": search.penalty, "timestep": float(search.timestep), "parameters": parameters.to_dict(),
             "excitation": excitation.fingerprint, "cases": getattr(evaluate, "fingerprint", None),
-            "criterion": search.criterion, "seatrig": __version__}
+            "criterion": search.criterion, "seatrig": __version__, "kind": "pareto"}
 
 
 @dataclasses.dataclass
