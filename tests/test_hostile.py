@@ -249,3 +249,22 @@ def test_the_journal_never_replaces_another_runs_journal(tmp_path):
     assert Journal(path, {"kind": "pareto", "seed": 0}).load().get("a") == {"tfe": 0.9}
 
 
+def test_an_interrupted_pareto_study_names_its_own_folder_to_resume(short_floor, tmp_path, capsys):
+    """The ε Ctrl-C hint said 'state saved in DIR/points/01', inviting a resume of that folder."""
+    from seatrig.optimisation import OptimisationInterrupted, pareto_study
+    from seatrig.commands.stopping import interrupted
+
+    def stop_in_a_point(info):
+        if info.get("point") == 1:
+            raise KeyboardInterrupt
+
+    floor = ex.load_csv(short_floor)
+    kw = dict(points=2, budget=16, fill=0, seed=0)
+    with pytest.raises(OptimisationInterrupted) as caught:
+        pareto_study(Parameters.nominal(), floor, out_dir=tmp_path / "study", progress=stop_in_a_point, **kw)
+    assert caught.value.folder == tmp_path / "study" and "points" not in str(caught.value)
+    assert interrupted(caught.value.folder, caught.value.generation, "pareto") == 130
+    hint = capsys.readouterr().err
+    assert f"saved in {tmp_path / 'study'} " in hint and "points" not in hint
+    again = pareto_study(Parameters.nominal(), floor, out_dir=tmp_path / "study", resume=True, **kw)
+    assert again.points == pareto_study(Parameters.nominal(), floor, **kw).points  # the hint's folder resumes

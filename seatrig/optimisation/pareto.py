@@ -149,9 +149,8 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
                                      broken_hint="; the study can be continued with --resume"), method, stopping, fill)
     try:
         return study.run()
-    except OptimisationInterrupted:
-        raise
     except KeyboardInterrupt:
+        # the study's folder is what --resume takes (an ε point's search saved in points/NN)
         raise OptimisationInterrupted(folder, None) from None
 
 
