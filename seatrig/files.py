@@ -174,6 +174,38 @@ def write_json(target: str | os.PathLike, data: Any) -> None:
     write_text(target, json.dumps(_clean(data), indent=2, allow_nan=False) + "\n")
 
 
+class NewOutputs:
+    """What a run is about to create in `folder` (the folder itself, if it does not exist yet),
+    so that a run refused before it produced anything can take it back (`discard`): a refused
+    run leaves no new folder and no new file. Files that were there before are never touched."""
+
+    def __init__(self, folder: str | os.PathLike):
+        self.folder = Path(folder)
+        self.existed = self.folder.is_dir()
+        self.before = set(self._entries()) if self.existed else set()
+
+    def _entries(self) -> list[Path]:
+        return [Path(root) / name for root, dirs, names in os.walk(self.folder) for name in dirs + names]
+
+    def discard(self) -> None:
+        """Remove what was created since: new files, then the new folders (deepest first), then
+        the folder itself if this run made it and it is empty."""
+        if not self.folder.is_dir():
+            return
+        new = [path for path in self._entries() if path not in self.before]
+        for path in new:
+            if path.is_symlink() or not path.is_dir():
+                with contextlib.suppress(OSError):
+                    path.unlink()
+        for path in sorted((p for p in new if p.is_dir() and not p.is_symlink()), key=lambda p: len(p.parts),
+                           reverse=True):
+            with contextlib.suppress(OSError):
+                path.rmdir()
+        if not self.existed:
+            with contextlib.suppress(OSError):
+                self.folder.rmdir()
+
+
 def ensure_writable_folder(folder: str | os.PathLike) -> Path:
     """Create `folder` if needed and check that files can be created in it."""
     folder = Path(folder)

@@ -19,7 +19,7 @@ from typing import Callable
 
 import numpy as np
 
-from .errors import SeatrigError
+from .errors import SeatrigError, SimulationDiverged
 from .excitation import Excitation
 from .parameters import DESIGN_VARIABLES, DesignBounds, Parameters
 from .simulation import DEFAULT_TIMESTEP_S
@@ -47,10 +47,12 @@ def parse_tolerance(text: str, parameters: Parameters) -> tuple[str, float]:
 
 def _evaluate_all(parameter_sets: list[Parameters], excitation: Excitation, executor, evaluate,
                   timestep: float) -> list[tuple]:
-    """(TFE, travel in m) of each parameter set simulated with `timestep` (s); (None, None)
-    where the simulation failed."""
+    """(TFE, travel in m, failure) of each parameter set simulated with `timestep` (s):
+    failure None, or where the simulation failed (None, None, {"diverged": bool, "error": why})."""
     if evaluate is not None:
-        return [evaluate(p) for p in parameter_sets]
+        values = [evaluate(p) for p in parameter_sets]
+        return [(t, s, None if t is not None else {"diverged": False, "error": "the evaluation gave no result"})
+                for t, s in values]
     from .evaluation import evaluate_design
     from .executors import share
     shared = share(executor, excitation)
@@ -60,7 +62,7 @@ def _evaluate_all(parameter_sets: list[Parameters], excitation: Excitation, exec
     else:
         n = len(designs)
         records = list(executor.map(evaluate_design, parameter_sets, [shared] * n, designs, [timestep] * n))
-    return [(r["tfe"], r["travel"]) if r["tfe"] is not None else (None, None) for r in records]
+    return [(r["tfe"], r["travel"], None) if r["tfe"] is not None else (None, None, r) for r in records]
 
 
 def sensitivities(parameters: Parameters, excitation: Excitation, bounds: DesignBounds | None = None,
@@ -87,9 +89,12 @@ def sensitivities(parameters: Parameters, excitation: Excitation, bounds: Design
                     raise SeatrigError(f"sensitivity step for {name} leaves the allowed range: {exc}") from None
             points[(name, scale)] = (hi, lo, len(sets) - 2)
     values = _evaluate_all(sets, excitation, executor, evaluate, timestep)
-    base_tfe, base_travel = values[0]
+    base_tfe, base_travel, failure = values[0]
     if base_tfe is None:
-        raise SeatrigError("the design itself diverged: no sensitivities")
+        reason = " ".join(str(failure["error"] or "no reason recorded").split())
+        if failure["diverged"]:  # reported as a divergence (exit 3), as simulate reports it
+            raise SimulationDiverged(f"the design itself diverged, so it has no sensitivities: {reason}")
+        raise SeatrigError(f"the design itself could not be simulated, so it has no sensitivities: {reason}")
     out = {"design": parameters.design, "tfe": base_tfe, "travel": base_travel, "relative_step": relative_step,
            "variables": {}}
     for name in DESIGN_VARIABLES:
@@ -156,7 +161,7 @@ def monte_carlo(parameters: Parameters, excitation: Excitation, tolerances: dict
         raise SeatrigError("no tolerances given: use --tolerance NAME=±X (for example d_s=±0.02e-3)")
     sets = draw_samples(parameters, tolerances, samples, seed, distribution)
     values = _evaluate_all(sets, excitation, executor, evaluate, timestep)
-    ok = [(t, s) for t, s in values if t is not None]
+    ok = [(t, s) for t, s, _ in values if t is not None]
     diverged = len(values) - len(ok)
     tfe = np.array([t for t, _ in ok])
     travel = np.array([s for _, s in ok])
@@ -166,7 +171,7 @@ def monte_carlo(parameters: Parameters, excitation: Excitation, tolerances: dict
     out = {"design": parameters.design, "tolerances": tolerances, "distribution": distribution, "samples": samples,
            "seed": seed, "diverged": diverged, "tfe": stats(tfe) if tfe.size else None,
            "travel": stats(travel) if travel.size else None,
-           "values": [{"tfe": t, "travel": s} for t, s in values]}
+           "values": [{"tfe": t, "travel": s} for t, s, _ in values]}
     if travel_limit is not None:
         exceed = int(np.sum(travel > travel_limit)) + diverged  # a diverged sample fails the limit
         lo, hi = wilson_interval(exceed, samples)

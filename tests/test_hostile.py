@@ -198,6 +198,37 @@ def _search(command, floor, out, *extra):
     return [command, "--excitation", floor, *size, *FAST, "--out", str(out), *extra]
 
 
+def test_pareto_and_robustness_report_a_diverging_design_as_diverged(short_floor, tmp_path, capsys):
+    """--set k12=1e12: exit 2 and "every corner design of the bounds failed to simulate"."""
+    for argv in (_search("pareto", short_floor, tmp_path / "p", "--set", "k12=1e12"),
+                 _search("optimize", short_floor, tmp_path / "o", "--set", "k12=1e12"),
+                 ["robustness", "--excitation", short_floor, "--set", "k12=1e12", "--tolerance", "d_s=±1%",
+                  "--samples", "2", *FAST[2:], "--out", str(tmp_path / "r")]):
+        assert main(argv) == 3, argv
+        line = one_line_error(capsys, status_expected=3)
+        assert line.startswith("seatrig: ") and "diverged" in line
+    assert list(tmp_path.iterdir()) == []  # and no journal, study, checkpoint or folder is left
+
+
+def test_a_travel_range_below_every_design_is_refused_before_anything_is_written(short_floor, tmp_path, capsys):
+    own = tmp_path / "mine"
+    own.mkdir()
+    (own / "notes.txt").write_text("the user's own file")
+    for out in (tmp_path / "new", own):
+        assert main(_search("pareto", short_floor, out, "--travel-range", "0.0001", "0.0002")) == 2
+        line = one_line_error(capsys)
+        assert "below every design's travel" in line and "0.1 to 0.2 mm" in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]
+    assert tree(own) == {"notes.txt": hashlib.sha256(b"the user's own file").hexdigest()}
+
+
+@pytest.mark.parametrize("command", ["optimize", "pareto"])
+def test_a_resume_into_a_folder_that_does_not_exist_makes_nothing(short_floor, tmp_path, command, capsys):
+    assert main(_search(command, short_floor, tmp_path / "new", "--resume")) == 2
+    assert "does not exist" in one_line_error(capsys)
+    assert list(tmp_path.iterdir()) == []
+
+
 @pytest.fixture(scope="module")
 def finished_runs(short_floor, tmp_path_factory):
     """A finished optimize folder and a finished Pareto folder (made once for the module)."""

@@ -160,8 +160,9 @@ def _search_inputs(args) -> _SearchInputs:
     search = SearchSettings(bounds=bounds, budget=budget, seed=args.seed, timestep=args.timestep,
                             criterion=args.criterion)
     from .. import files
-    check_engine_options(args)  # refused before the output folder is made
-    files.ensure_writable_folder(args.out)
+    check_engine_options(args)
+    # made by the run (a --resume of a folder that does not exist makes none), taken back if it is refused
+    files.check_output_folder(args.out)
     if not args.cases:
         return _SearchInputs(parameters, excitation_from(args), search)
     from ..cases import load_cases

@@ -62,7 +62,7 @@ def run(args) -> int:
     tolerances = dict(robustness.parse_tolerance(t, parameters) for t in args.tolerance)
     if not tolerances:
         raise SeatrigError("no tolerances given: use --tolerance NAME=±X (for example --tolerance d_s=±0.02e-3)")
-    out = files.ensure_writable_folder(args.out)
+    out = files.check_output_folder(args.out)  # made when the results are written: a refused run leaves none
     if hasattr(plots, "check_output"):
         plots.check_output(out, args.format)
     excitation = excitation_from(args)

@@ -91,6 +91,11 @@ class BatchEvaluator:
                         journal.record_future(key, future)
             raise
         if journal is not None:
+            # every result is journaled when the batch returns: a future's callback may not have
+            # run yet, and a late one would write after the caller moved on (or removed the journal)
+            for _, _, key, future in pending:
+                if key is not None:
+                    journal.record_future(key, future)
             journal.check()
         self.reused += reused
         if full and not options:

@@ -35,7 +35,7 @@ from typing import Callable
 import numpy as np
 
 from .. import __version__, files
-from ..errors import SeatrigError
+from ..errors import SeatrigError, SimulationDiverged
 from ..evaluation import evaluate_design
 from ..excitation import Excitation
 from ..parameters import DESIGN_VARIABLES, Parameters
@@ -94,9 +94,12 @@ def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float
     if unknown:
         raise SeatrigError(f"unknown design variable {unknown[0]!r} in x0: allowed are {', '.join(DESIGN_VARIABLES)}")
     x_start = np.clip(to_unit({**parameters.design, **start}, search.bounds), 0.0, 1.0)
-    folder = files.ensure_writable_folder(out_dir) if out_dir is not None else None
-    if resume and folder is None:
+    if resume and out_dir is None:
         raise SeatrigError("--resume needs the output folder of the interrupted run (--out DIR)")
+    if resume and not Path(out_dir).is_dir():  # (checked before anything is made)
+        raise SeatrigError(f"--resume: no checkpoint in {out_dir}: the folder does not exist (start without --resume)")
+    new_outputs = files.NewOutputs(out_dir) if out_dir is not None and not resume else None
+    folder = files.ensure_writable_folder(out_dir) if out_dir is not None else None
 
     settings = run_settings(parameters, excitation, travel_limit, search, x_start, evaluate)
     if stop_rule is not None and getattr(stop_rule, "settings", None) is not None:
@@ -104,7 +107,8 @@ def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float
     journal = Journal(folder / JOURNAL_NAME, settings) if folder is not None else None
     run = _CmaesRun(parameters, excitation, travel_limit, search, settings, folder, point, progress,
                     BatchEvaluator.on(executor, evaluate, parameters, excitation, search.timestep, journal,
-                                      broken_hint="; the run can be continued with --resume"), stop_rule, resimulate)
+                                      broken_hint="; the run can be continued with --resume"), stop_rule, resimulate,
+                    new_outputs=new_outputs if point is None else None)
     run.start(x_start, resume, nominal)
     try:
         run.run_generations()
@@ -160,6 +164,8 @@ class _CmaesRun:
     evaluator: BatchEvaluator
     stop_rule: Callable[[list[dict]], str | None] | None = None
     resimulate: bool = True
+    #: what a fresh standalone run creates in its folder, taken back when it has nothing to show
+    new_outputs: files.NewOutputs | None = None
     state: dict = dataclasses.field(default_factory=dict)
 
     @property
@@ -247,8 +253,15 @@ class _CmaesRun:
         if answer is None:
             answer = least_violating(seen, search.criterion_key)
         if answer is None:
-            raise SeatrigError(f"every one of the {len(records)} evaluations failed (first: "
-                               f"{records[0]['error'] if records else 'none'}); check the parameters and excitation")
+            failed = records or [nominal]
+            first = " ".join(str(failed[0].get("error") or "no reason recorded").split())
+            if self.new_outputs is not None:  # nothing to resume or keep: the run leaves nothing behind
+                self.new_outputs.discard()
+            if all(r.get("diverged") for r in failed):
+                raise SimulationDiverged(f"every one of the {len(failed)} evaluations diverged (first: {first}); "
+                                         "check the parameters and excitation")
+            raise SeatrigError(f"every one of the {len(failed)} evaluations failed (first: {first}); "
+                               "check the parameters and excitation")
         key = journal_key("final", self.point, design_values(answer["design"]))
         try:
             final = self.penalised(self.evaluator([answer["design"]], [key], full=True)[0]) if self.resimulate \

@@ -29,7 +29,7 @@ from typing import Callable
 import numpy as np
 
 from .. import __version__, files
-from ..errors import SeatrigError
+from ..errors import SeatrigError, SimulationDiverged
 from ..evaluation import evaluate_design
 from ..excitation import Excitation
 from ..parameters import DESIGN_VARIABLES, DesignBounds, Parameters
@@ -138,15 +138,20 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
     if search is None and "budget" not in search_options:
         search_options = {**search_options, "budget": METHOD_BUDGETS[method]}
     search = SearchSettings.from_options(search, search_options)
-    folder = files.ensure_writable_folder(out_dir) if out_dir is not None else None
-    if resume and folder is None:
+    if resume and out_dir is None:
         raise SeatrigError("--resume needs the output folder of the interrupted study (--out DIR)")
+    if resume and not Path(out_dir).is_dir():  # (checked before anything is made)
+        raise SeatrigError(f"--resume: no Pareto study in {out_dir}: the folder does not exist "
+                           "(start without --resume)")
+    new_outputs = files.NewOutputs(out_dir) if out_dir is not None and not resume else None
+    folder = files.ensure_writable_folder(out_dir) if out_dir is not None else None
     settings = study_settings(parameters, excitation, points, travel_range, search, evaluate, method, stopping, fill)
     journal = Journal(folder / JOURNAL_NAME, settings) if folder is not None else None
     study = _Study(parameters, excitation, points, travel_range, search, settings, folder, resume, progress,
                    executor, evaluate,
                    BatchEvaluator.on(executor, evaluate, parameters, excitation, search.timestep, journal,
-                                     broken_hint="; the study can be continued with --resume"), method, stopping, fill)
+                                     broken_hint="; the study can be continued with --resume"), method, stopping, fill,
+                   new_outputs=new_outputs)
     try:
         return study.run()
     except KeyboardInterrupt:
@@ -187,6 +192,7 @@ class _Study:
     method: str = DEFAULT_METHOD
     stopping: HypervolumeStopping = HypervolumeStopping()
     fill: int = DEFAULT_FILL_BUDGET
+    new_outputs: files.NewOutputs | None = None  # what a fresh study creates, taken back when it is refused
     nominal: dict | None = None  # its evaluation, once made
 
     def point_folder(self, i: int) -> Path | None:
@@ -232,17 +238,42 @@ class _Study:
                 raise OptimisationInterrupted(self.folder, 0) from None
             study = {"schema": STUDY_SCHEMA, "settings": self.settings, "nominal": evaluated[0],
                      "corners": evaluated[1:]}
+            self.check_corners(study["corners"])
             if self.folder is not None:
                 files.write_json(self.folder / STUDY_NAME, study)
         return study
+
+    def refused(self, error: Exception) -> Exception:
+        """`error`, after taking back what this fresh study created: a refused study leaves no
+        new folder or file (a resumed one keeps its folder as it was)."""
+        if self.new_outputs is not None:
+            self.new_outputs.discard()
+        return error
+
+    def check_corners(self, corners: list[dict]) -> None:
+        """Refuse a study none of whose corner designs simulates (exit 3 when they diverged),
+        or whose travel range lies below every corner's travel (no design could meet it)."""
+        travels = [c["travel"] for c in corners if c.get("travel") is not None]
+        if not travels:
+            first = " ".join(str(corners[0].get("error") or "no reason recorded").split())
+            if all(c.get("diverged") for c in corners):
+                raise self.refused(SimulationDiverged(f"every corner design of the bounds diverged (first: {first}); "
+                                                      "check the bounds and parameters"))
+            raise self.refused(SeatrigError(f"every corner design of the bounds failed to simulate (first: {first}); "
+                                            "check the bounds and parameters"))
+        if self.travel_range is not None and self.travel_range[1] < min(travels):
+            lo, hi = self.travel_range
+            raise self.refused(SeatrigError(
+                f"travel range {lo * 1e3:.4g} to {hi * 1e3:.4g} mm is below every design's travel: the stiffest "
+                f"corner design of the bounds travels {min(travels) * 1e3:.4g} mm on this excitation; give a range "
+                "reaching above it (or leave --travel-range out)"))
 
     def run(self) -> ParetoResult:
         key = self.search.criterion_key
         study = self.nominal_and_corners()
         nominal, corners = study["nominal"], study["corners"]
         self.nominal = nominal
-        if not any(c.get("travel") is not None for c in corners):
-            raise SeatrigError("every corner design of the bounds failed to simulate; check the bounds and parameters")
+        self.check_corners(corners)  # (also those of a resumed study)
         archive = FrontArchive(key)
         # (a nominal design outside the bounds counts as an evaluation but is no design of the front)
         archive.add(nominal if in_bounds(nominal["design"], self.search.bounds) else {**nominal, key: None})
