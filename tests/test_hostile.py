@@ -24,14 +24,18 @@ def one_line_error(capsys, status_expected=2) -> str:
 
 
 def tree(folder) -> dict:
-    """Every file under `folder` with the SHA-256 of its bytes (folders as None)."""
+    """Every file under `folder` with the SHA-256 of its bytes (folders as None, anything that
+    is not a regular file, a FIFO say, by its mode: opening a FIFO would wait for a writer)."""
+    import stat
     out = {}
     for root, dirs, names in os.walk(folder):
         for d in dirs:
             out[os.path.relpath(os.path.join(root, d), folder)] = None
         for n in names:
             path = os.path.join(root, n)
-            out[os.path.relpath(path, folder)] = hashlib.sha256(open(path, "rb").read()).hexdigest()
+            mode = os.lstat(path).st_mode
+            out[os.path.relpath(path, folder)] = hashlib.sha256(open(path, "rb").read()).hexdigest() \
+                if stat.S_ISREG(mode) else stat.filemode(mode)
     return out
 
 
@@ -299,3 +303,43 @@ def test_an_interrupted_pareto_study_names_its_own_folder_to_resume(short_floor,
     assert f"saved in {tmp_path / 'study'} " in hint and "points" not in hint
     again = pareto_study(Parameters.nominal(), floor, out_dir=tmp_path / "study", resume=True, **kw)
     assert again.points == pareto_study(Parameters.nominal(), floor, **kw).points  # the hint's folder resumes
+
+
+# --- outputs: all checked before any is written (defects 6, 13) --------------------------------------
+
+@pytest.mark.parametrize("bad", ["folder", "fifo", "file's folder"])
+def test_simulate_checks_every_output_before_writing_any(short_floor, tmp_path, bad, capsys):
+    """--json out.json --csv DIR wrote out.json, then failed on the folder."""
+    target = {"folder": tmp_path / "histories", "fifo": tmp_path / "pipe.csv",
+              "file's folder": tmp_path / "plain.txt" / "h.csv"}[bad]
+    if bad == "folder":
+        target.mkdir()
+    elif bad == "fifo":
+        os.mkfifo(target)
+    else:
+        target.parent.write_text("a file, not a folder")
+    before = tree(tmp_path)
+    argv = ["simulate", "--excitation", short_floor, "--json", str(tmp_path / "out.json"), "--csv", str(target),
+            "--plots", str(tmp_path / "figs")]
+    assert main(argv) == 2
+    assert str(target) in one_line_error(capsys) or bad == "file's folder"
+    assert tree(tmp_path) == before  # no out.json, no figs folder
+
+
+def test_simulate_writes_through_a_symlink_and_keeps_it(short_floor, tmp_path, capsys):
+    real = tmp_path / "results" / "out.json"
+    real.parent.mkdir()
+    real.write_text("{}")
+    link = tmp_path / "latest.json"
+    link.symlink_to(real)
+    assert main(["simulate", "--excitation", short_floor, "--json", str(link)]) == 0
+    import json
+    assert link.is_symlink() and "tfe" in json.loads(real.read_text())
+
+
+def test_a_fifo_as_parameters_template_is_refused_not_replaced(tmp_path, capsys):
+    import stat
+    fifo = tmp_path / "seat.toml"
+    os.mkfifo(fifo)
+    assert main(["parameters", "--toml", str(fifo)]) == 2
+    assert "FIFO" in one_line_error(capsys) and stat.S_ISFIFO(os.lstat(fifo).st_mode)

@@ -4,7 +4,6 @@
 
 from __future__ import annotations
 
-import os
 import sys
 
 from .common import positive_int
@@ -36,8 +35,8 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from .. import bench, files
-    if args.json:  # refused before minutes of measuring, not after
-        files.ensure_writable_folder(os.path.dirname(os.path.abspath(args.json)))
+    if args.json:  # refused before minutes of measuring, not after (and nothing made for it)
+        files.check_output_file(args.json)
     report = bench.run_benchmark(quick=args.quick, repeats=args.repeats,
                                  progress=lambda text: print(f"... {text}", file=sys.stderr, flush=True))
     print(bench.format_table(report))

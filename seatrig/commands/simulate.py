@@ -34,15 +34,24 @@ def register(sub) -> None:
     q.set_defaults(func=list_parameters)
 
 
+def check_outputs(args) -> None:
+    """Every output of the run can be written: checked before anything is simulated or written
+    (a refused --csv must not leave the --json written before it); nothing is created."""
+    for target in (args.json, getattr(args, "csv", None)):
+        if target:
+            files.check_output_file(target)
+    if getattr(args, "plots", None):
+        from .. import plots  # the format too
+        plots.check_output(args.plots, args.format)
+
+
 def run(args) -> int:
     check_timestep(args)
     parameters = parameters_from(args)
     if args.cases:
         return run_cases(args, parameters)
     excitation = excitation_from(args)
-    if args.plots:
-        from .. import plots  # checks the format and folder before the run
-        plots.check_output(args.plots, args.format)
+    check_outputs(args)
     result = simulate(parameters, excitation, timestep=args.timestep)
     s = result.summary()
     if "read" in excitation.source:
@@ -76,7 +85,7 @@ def list_parameters(args) -> int:
         from ..parameter_files import template
         if args.toml == "-":
             print(template(p), end="")
-        else:
+        else:  # (a folder, FIFO or device there is refused in one line, never replaced)
             files.write_text(args.toml, template(p))
             print(f"written       {args.toml}")
         return 0
@@ -91,6 +100,7 @@ def run_cases(args, parameters) -> int:
     from ..cases import load_cases
     if args.excitation or args.csv or args.plots:
         raise SeatrigError("--cases gives each case its own excitation: --excitation, --csv and --plots do not apply")
+    check_outputs(args)
     rows = []
     print(f"{'case':24s} {'TFE':>7s} {'travel mm':>10s} {'a_w seat':>9s} {'buffer':>6s}")
     for case in load_cases(args.cases, parameters):
