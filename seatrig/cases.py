@@ -22,11 +22,10 @@ Cases are described in TOML (schema in `load_cases`).
 from __future__ import annotations
 
 import dataclasses
-import math
 import tomllib
 from pathlib import Path
 
-from .errors import SeatrigError
+from .errors import SeatrigError, finite, shown
 from .excitation import GENERATORS, Excitation, default_excitation, load_csv
 from .parameters import Parameters
 
@@ -50,8 +49,8 @@ class LoadCase:
 
 def scale_operator(parameters: Parameters, mass_ratio: float) -> Parameters:
     """The body scaled by `mass_ratio` at constant natural frequencies and damping ratios."""
-    if not (isinstance(mass_ratio, (int, float)) and math.isfinite(mass_ratio) and 0.2 <= mass_ratio <= 5.0):
-        raise SeatrigError(f"mass_ratio = {mass_ratio!r} is not allowed: must be in [0.2, 5]")
+    if not (isinstance(mass_ratio, (int, float)) and finite(mass_ratio) and 0.2 <= mass_ratio <= 5.0):
+        raise SeatrigError(f"mass_ratio = {shown(mass_ratio)} is not allowed: must be in [0.2, 5]")
     return parameters.replace(**{name: getattr(parameters, name) * mass_ratio for name in BODY_MASSES + BODY_COEFFICIENTS})
 
 
@@ -141,12 +140,14 @@ def load_cases(path: str | Path, parameters: Parameters | None = None) -> list[L
         if bad:
             raise SeatrigError(f"{here}: body key {sorted(bad)[0]!r} is not a body parameter (allowed: {', '.join(sorted(allowed))})")
         try:
-            p = p.replace(**{k: float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v for k, v in body.items()})
+            # (an integer beyond a float stays an integer: Parameters refuses it in one line)
+            p = p.replace(**{k: float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) and finite(v) else v
+                             for k, v in body.items()})
         except SeatrigError as exc:
             raise SeatrigError(f"{here}: {exc}") from None
         weight = entry.get("weight", 1.0)
-        if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not (math.isfinite(weight) and weight > 0):
-            raise SeatrigError(f"{here}: weight = {weight!r} must be a number > 0")
+        if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not (finite(weight) and weight > 0):
+            raise SeatrigError(f"{here}: weight = {shown(weight)} must be a finite number > 0")
         excitation = _case_excitation(entry.get("excitation"), path.parent, here)
         cases.append(LoadCase(name, p, excitation, float(weight), entry.get("operator", "")))
     return cases
@@ -169,5 +170,5 @@ def _case_excitation(spec, folder: Path, here: str) -> Excitation:
     args = {k: v for k, v in spec.items() if k != "kind"}
     try:
         return GENERATORS[kind](**args)
-    except TypeError as exc:
+    except (SeatrigError, TypeError, OverflowError) as exc:  # (a bad value, a wrong key or type)
         raise SeatrigError(f"{here}: excitation {kind}: {exc}") from None

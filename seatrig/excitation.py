@@ -21,7 +21,7 @@ import numpy as np
 from scipy import signal
 
 from . import files
-from .errors import SeatrigError
+from .errors import SeatrigError, finite, shown
 
 MIN_DURATION_S = 2.0
 #: Allowed deviation of a CSV's sampling intervals from their median (relative).
@@ -47,8 +47,8 @@ class Excitation:
             object.__setattr__(self, name, arr)
         if not (self.x.shape == self.v.shape == self.a.shape and self.x.ndim == 1):
             raise SeatrigError("excitation x, v and a must be 1-D arrays of the same length")
-        if not (math.isfinite(self.sample_rate) and self.sample_rate > 0):
-            raise SeatrigError(f"excitation sample rate {self.sample_rate!r} Hz must be finite and > 0")
+        if not (finite(self.sample_rate) and self.sample_rate > 0):
+            raise SeatrigError(f"excitation sample rate {shown(self.sample_rate)} Hz must be finite and > 0")
         for name in ("x", "v", "a"):
             if not np.all(np.isfinite(getattr(self, name))):
                 raise SeatrigError(f"excitation {name} contains NaN or infinite values")
@@ -157,10 +157,10 @@ def _windowed(t, x, v, a, duration, fade):
 
 
 def _time(duration: float, sample_rate: float) -> np.ndarray:
-    if not (math.isfinite(duration) and duration >= MIN_DURATION_S):
-        raise SeatrigError(f"duration {duration!r} s is not allowed: must be >= {MIN_DURATION_S:g} s")
-    if not (math.isfinite(sample_rate) and 10 <= sample_rate <= 100_000):
-        raise SeatrigError(f"sample rate {sample_rate!r} Hz is not allowed: must be in [10, 100000]")
+    if not (finite(duration) and duration >= MIN_DURATION_S):
+        raise SeatrigError(f"duration {shown(duration)} s is not allowed: must be finite and >= {MIN_DURATION_S:g} s")
+    if not (finite(sample_rate) and 10 <= sample_rate <= 100_000):
+        raise SeatrigError(f"sample rate {shown(sample_rate)} Hz is not allowed: must be in [10, 100000]")
     n = int(round(duration * sample_rate)) + 1
     return np.arange(n) / sample_rate
 
@@ -176,8 +176,8 @@ def band_limited_noise(duration: float = 60.0, f_low: float = 0.5, f_high: float
     t = _time(duration, sample_rate)
     if not (0 < f_low < f_high < sample_rate / 2):
         raise SeatrigError(f"noise band {f_low:g}-{f_high:g} Hz is not allowed: need 0 < f_low < f_high < {sample_rate / 2:g} Hz")
-    if not (math.isfinite(rms_acceleration) and rms_acceleration > 0):
-        raise SeatrigError(f"rms_acceleration {rms_acceleration!r} m/s^2 must be finite and > 0")
+    if not (finite(rms_acceleration) and rms_acceleration > 0):
+        raise SeatrigError(f"rms_acceleration {shown(rms_acceleration)} m/s^2 must be finite and > 0")
     # One period of a Fourier series over the record, T = duration: lines k/T in the band with
     # equal acceleration amplitude and random phases. The continuous signal depends only on
     # (duration, band, seed), not on the sample rate, so any rate samples the same motion.
@@ -224,7 +224,7 @@ def triangle(frequency: float, amplitude: float, duration: float, sample_rate: f
     t = _time(duration, sample_rate)
     _check_positive(frequency=frequency, amplitude=amplitude)
     if not 0 < corner < 0.5:
-        raise SeatrigError(f"triangle corner fraction {corner!r} must be in (0, 0.5)")
+        raise SeatrigError(f"triangle corner fraction {shown(corner)} must be in (0, 0.5)")
     period = 1.0 / frequency
     tau = corner * period
     speed = amplitude / (period / 4 - tau * (0.5 - 1 / np.pi))
@@ -343,8 +343,8 @@ def _recipe(kind: str, **arguments) -> dict:
 
 def _check_positive(**values):
     for name, value in values.items():
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-            raise SeatrigError(f"{name} = {value!r} is not allowed: must be finite and > 0")
+        if not (isinstance(value, (int, float)) and finite(value) and value > 0):
+            raise SeatrigError(f"{name} = {shown(value)} is not allowed: must be finite and > 0")
 
 
 def default_excitation(sample_rate: float = 1000.0) -> Excitation:

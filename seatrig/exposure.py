@@ -35,7 +35,7 @@ import math
 import numpy as np
 
 from . import iso2631
-from .errors import SeatrigError
+from .errors import SeatrigError, finite, shown
 
 #: Multiplying factors k (ISO 2631-1 §7.2.3, §8.2.2): x on the seat surface.
 K_HEALTH_X = 1.4
@@ -150,9 +150,9 @@ MAX_DAILY_HOURS = 24.0
 
 
 def _check_hours(hours: float) -> float:
-    if not (isinstance(hours, (int, float)) and not isinstance(hours, bool) and math.isfinite(hours)
+    if not (isinstance(hours, (int, float)) and not isinstance(hours, bool) and finite(hours)
             and 0 < hours <= MAX_DAILY_HOURS):
-        raise SeatrigError(f"exposure time {hours!r} h is not allowed: a daily exposure must be > 0 h and at most "
+        raise SeatrigError(f"exposure time {shown(hours)} h is not allowed: a daily exposure must be > 0 h and at most "
                            f"{MAX_DAILY_HOURS:g} h")
     return float(hours)
 
@@ -267,8 +267,8 @@ def scaled_to_floor_level(excitation, floor_a_w: float):
     `floor_a_w` m/s^2, e.g. `TR25398_FORE_AFT_M_S2["dozing"]`. The seat must be simulated
     again on it: friction and end stops make the seat's response non-linear in the level."""
     from .excitation import Excitation
-    if not (isinstance(floor_a_w, (int, float)) and math.isfinite(floor_a_w) and floor_a_w > 0):
-        raise SeatrigError(f"floor level {floor_a_w!r} m/s^2 is not allowed: must be finite and > 0")
+    if not (isinstance(floor_a_w, (int, float)) and finite(floor_a_w) and floor_a_w > 0):
+        raise SeatrigError(f"floor level {shown(floor_a_w)} m/s^2 is not allowed: must be finite and > 0")
     now = iso2631.weighted_rms(excitation.a, excitation.sample_rate, "Wd")
     if not now > 0:
         raise SeatrigError("the excitation's weighted acceleration is zero: it cannot be scaled to a level")

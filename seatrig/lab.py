@@ -52,7 +52,7 @@ import numpy as np
 
 from . import excitation as excitation_module
 from . import files
-from .errors import SeatrigError, SimulationDiverged
+from .errors import SeatrigError, SimulationDiverged, finite, shown
 from .parameters import Parameters
 from .simulation import DEFAULT_TIMESTEP_S, Stepper
 
@@ -147,11 +147,11 @@ def physical_travel(p: Parameters) -> float:
 def check_amplitudes(p: Parameters, tests, travel_limit: float | None = None) -> float:
     """Refuse a test amplitude beyond the physical travel; returns the limit (m)."""
     limit = physical_travel(p) if travel_limit is None else float(travel_limit)
-    if not (math.isfinite(limit) and limit > 0):
-        raise SeatrigError(f"travel limit {travel_limit!r} m must be finite and > 0")
+    if not (finite(limit) and limit > 0):
+        raise SeatrigError(f"travel limit {shown(travel_limit)} m must be finite and > 0")
     for test in tests:
-        if not (math.isfinite(test.amplitude) and test.amplitude > 0):
-            raise SeatrigError(f"lab test {test.name}: amplitude {test.amplitude!r} m must be finite and > 0")
+        if not (finite(test.amplitude) and test.amplitude > 0):
+            raise SeatrigError(f"lab test {test.name}: amplitude {shown(test.amplitude)} m must be finite and > 0")
         if test.amplitude > limit:
             raise SeatrigError(f"lab test {test.name}: amplitude {test.amplitude * 1e3:g} mm would drive the "
                                f"suspension beyond its physical travel of +/-{limit * 1e3:g} mm "

@@ -22,8 +22,8 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 from . import files
-from .errors import SeatrigError
-from .parameters import OPTION_CHOICES, Parameters, shown
+from .errors import SeatrigError, shown
+from .parameters import OPTION_CHOICES, Parameters
 
 
 def read_values(path: str | Path) -> dict[str, Any]:

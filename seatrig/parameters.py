@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from . import forces
-from .errors import SeatrigError
+from .errors import SeatrigError, finite, shown
 
 #: Where each value comes from: the paper's table and the section of docs/model.md that
 #: states the law it enters, its value and (for the restored ones) how it was restored.
@@ -126,7 +126,7 @@ class Parameters:
                 raise SeatrigError(f"parameter {f.name} = {shown(value)} is not allowed: must be a number "
                                    f"({f.metadata['rule']}, {f.metadata['unit']})")
             unit, rule = f.metadata["unit"], f.metadata["rule"]
-            if not _finite(value) or not f.metadata["ok"](value):
+            if not finite(value) or not f.metadata["ok"](value):
                 allowed = "finite" if rule == "finite" else f"finite and {rule}"
                 raise SeatrigError(f"parameter {f.name} = {shown(value)} {unit} is not allowed: must be {allowed} "
                                    f"({f.metadata['description']})".replace("  ", " "))
@@ -238,33 +238,6 @@ class Parameters:
     def friction_stiffness(self) -> float:
         """Bouc-Wen stiffness k_f = a_f (m1 + m2 + m3) + b_f in N/m (docs/model.md §6)."""
         return self.a_f * self.suspended_mass + self.b_f
-
-
-def shown(value: Any) -> str:
-    """`value` as a message shows it: a number as Python writes a float (also a numpy scalar,
-    whose repr is np.float64(...); an integer too large for a float by its digit count), a
-    string quoted, anything else as its text (a TOML date as 1979-05-27, not a Python repr)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return repr(value)
-    if isinstance(value, int) or (hasattr(value, "dtype") and getattr(value, "ndim", 1) == 0
-                                  and getattr(value.dtype, "kind", "") in "iu"):
-        digits = len(str(abs(int(value))))
-        return str(int(value)) if digits <= 20 else f"an integer of {digits} digits"
-    try:
-        return repr(float(value))
-    except (TypeError, ValueError):
-        text = value.isoformat() if hasattr(value, "isoformat") else str(value)
-        return " ".join(text.split())[:60]
-
-
-def _finite(value) -> bool:
-    """Whether a number is finite (an integer too large for a float is not)."""
-    try:
-        return math.isfinite(value)
-    except OverflowError:
-        return False
 
 
 def _convert(name: str, text: str, current: Any) -> Any:

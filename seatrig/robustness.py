@@ -19,7 +19,7 @@ from typing import Callable
 
 import numpy as np
 
-from .errors import SeatrigError, SimulationDiverged
+from .errors import SeatrigError, SimulationDiverged, shown
 from .excitation import Excitation
 from .parameters import DESIGN_VARIABLES, DesignBounds, Parameters
 from .simulation import DEFAULT_TIMESTEP_S
@@ -75,7 +75,7 @@ def sensitivities(parameters: Parameters, excitation: Excitation, bounds: Design
     Simulated with `timestep` (s)."""
     bounds = bounds or DesignBounds()
     if not (0 < relative_step <= 0.25):
-        raise SeatrigError(f"relative step {relative_step!r} must be in (0, 0.25]")
+        raise SeatrigError(f"relative step {shown(relative_step)} must be in (0, 0.25]")
     sets, points = [parameters], {}
     for name in DESIGN_VARIABLES:
         x, h = getattr(parameters, name), relative_step * (bounds.upper[name] - bounds.lower[name])
@@ -133,7 +133,7 @@ def draw_samples(parameters: Parameters, tolerances: dict[str, float], samples: 
     if distribution not in DISTRIBUTIONS:
         raise SeatrigError(f"distribution {distribution!r} is not one of {', '.join(DISTRIBUTIONS)}")
     if samples < 2:
-        raise SeatrigError(f"samples = {samples!r} must be >= 2")
+        raise SeatrigError(f"samples = {shown(samples)} must be >= 2")
     rng = np.random.default_rng(seed)
     names = sorted(tolerances)
     if distribution == "uniform":

@@ -343,3 +343,34 @@ def test_a_fifo_as_parameters_template_is_refused_not_replaced(tmp_path, capsys)
     os.mkfifo(fifo)
     assert main(["parameters", "--toml", str(fifo)]) == 2
     assert "FIFO" in one_line_error(capsys) and stat.S_ISFIFO(os.lstat(fifo).st_mode)
+
+
+@pytest.mark.parametrize("case, shown", [
+    ("body = { m2 = 1" + "0" * 400 + " }", "m2 = an integer of 401 digits kg is not allowed"),
+    ("body = { m2 = 1e-300 }", "m2 = 1e-300 kg is not allowed: must be finite and >= 0.001 kg"),
+    ("weight = 1979-05-27", "weight = 1979-05-27 must be a finite number > 0"),
+    ("mass_ratio = 1" + "0" * 400, "mass_ratio = an integer of 401 digits is not allowed"),
+    ('excitation = { kind = "sine", frequency = 1, amplitude = 0.01, duration = 1' + "0" * 400 + " }",
+     "duration an integer of 401 digits s is not allowed"),
+])
+def test_a_cases_file_with_hostile_values_is_one_line(tmp_path, case, shown):
+    from seatrig.cases import load_cases
+    path = tmp_path / "cases.toml"
+    path.write_text(f'[[case]]\nname = "a"\n{case}\n')
+    with pytest.raises(SeatrigError) as exc:
+        load_cases(path, Parameters.nominal())
+    message = str(exc.value)
+    assert shown in message and str(path) in message and "datetime" not in message and "\n" not in message
+
+
+def test_search_settings_show_numpy_numbers_as_numbers():
+    import numpy as np
+    from seatrig.optimisation import SearchSettings
+    for options, shown in (({"sigma0": np.float64(2.0)}, "sigma0 2.0 is not"),
+                           ({"penalty": np.float64(-1.0)}, "penalty weight -1.0 is not"),
+                           ({"timestep": np.float64(0.01)}, "timestep 0.01 s is not")):
+        with pytest.raises(SeatrigError) as exc:
+            SearchSettings(**options)
+        assert shown in str(exc.value) and "np." not in str(exc.value)
+    with pytest.raises(SeatrigError, match="sigma0 an integer of 401 digits"):
+        SearchSettings(sigma0=10 ** 400)

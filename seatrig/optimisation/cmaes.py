@@ -28,14 +28,13 @@ from __future__ import annotations
 
 import concurrent.futures
 import dataclasses
-import math
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
 from .. import __version__, files
-from ..errors import SeatrigError, SimulationDiverged
+from ..errors import SeatrigError, SimulationDiverged, finite, shown
 from ..evaluation import evaluate_design
 from ..excitation import Excitation
 from ..parameters import DESIGN_VARIABLES, Parameters
@@ -121,8 +120,8 @@ def _checked_limit(travel_limit) -> float | None:
     if travel_limit is None:
         return None
     if isinstance(travel_limit, bool) or not isinstance(travel_limit, (int, float)) \
-            or not math.isfinite(travel_limit) or travel_limit <= 0:
-        raise SeatrigError(f"travel limit {travel_limit!r} m is not allowed: must be finite and > 0 (in metres)")
+            or not finite(travel_limit) or travel_limit <= 0:
+        raise SeatrigError(f"travel limit {shown(travel_limit)} m is not allowed: must be finite and > 0 (in metres)")
     return float(travel_limit)
 
 

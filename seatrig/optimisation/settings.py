@@ -9,7 +9,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from ..errors import SeatrigError
+from ..errors import SeatrigError, finite, shown
 from ..parameters import DESIGN_VARIABLES, DesignBounds
 from ..simulation import DEFAULT_TIMESTEP_S
 
@@ -49,12 +49,12 @@ def lowest_sample_rate_hz(curve: str = OBJECTIVE_WEIGHTING) -> float:
 def check_timestep(timestep, name: str = "timestep") -> float:
     """The simulation step (s) as a float, or SeatrigError naming what is allowed: the step
     must give a sample rate above the W_d weighting's lowest (400 Hz: a step below 2.5 ms)."""
-    if isinstance(timestep, bool) or not isinstance(timestep, (int, float)) or not math.isfinite(timestep) \
+    if isinstance(timestep, bool) or not isinstance(timestep, (int, float)) or not finite(timestep) \
             or timestep <= 0:
-        raise SeatrigError(f"{name} {timestep!r} s is not allowed: must be a finite number of seconds > 0")
+        raise SeatrigError(f"{name} {shown(timestep)} s is not allowed: must be a finite number of seconds > 0")
     floor_hz = lowest_sample_rate_hz()
     if 1.0 / timestep <= floor_hz:
-        raise SeatrigError(f"{name} {timestep!r} s is not allowed: TFE's W_d weighting needs a sample rate above "
+        raise SeatrigError(f"{name} {shown(timestep)} s is not allowed: TFE's W_d weighting needs a sample rate above "
                            f"{floor_hz:g} Hz, so the step must be below {1.0 / floor_hz:g} s "
                            f"(default {DEFAULT_TIMESTEP_S:g})")
     return float(timestep)
@@ -85,15 +85,16 @@ class SearchSettings:
         popsize = self.popsize or default_popsize()
         budget, seed, penalty = self.budget, self.seed, self.penalty
         if isinstance(budget, bool) or not isinstance(budget, int) or budget < popsize:
-            raise SeatrigError(f"budget {budget!r} is not allowed: must be a whole number of evaluations >= {popsize} "
+            raise SeatrigError(f"budget {shown(budget)} is not allowed: must be a whole number of evaluations >= {popsize} "
                                "(one generation of the search)")
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise SeatrigError(f"seed {seed!r} is not allowed: must be a whole number >= 0")
-        if not (isinstance(penalty, (int, float)) and math.isfinite(penalty) and penalty > 0):
-            raise SeatrigError(f"penalty weight {penalty!r} is not allowed: must be finite and > 0")
-        sigma0 = SIGMA0 if self.sigma0 is None else float(self.sigma0)
-        if not (math.isfinite(sigma0) and 0 < sigma0 <= 1):
-            raise SeatrigError(f"sigma0 {sigma0!r} is not allowed: must be in (0, 1] (fraction of each range)")
+            raise SeatrigError(f"seed {shown(seed)} is not allowed: must be a whole number >= 0")
+        if not (isinstance(penalty, (int, float)) and finite(penalty) and penalty > 0):
+            raise SeatrigError(f"penalty weight {shown(penalty)} is not allowed: must be finite and > 0")
+        sigma0 = SIGMA0 if self.sigma0 is None else self.sigma0
+        if not (finite(sigma0) and 0 < sigma0 <= 1):
+            raise SeatrigError(f"sigma0 {shown(sigma0)} is not allowed: must be in (0, 1] (fraction of each range)")
+        sigma0 = float(sigma0)
         if not isinstance(self.criterion, str) or self.criterion not in CRITERIA:
             raise SeatrigError(f"criterion {self.criterion!r} is not allowed: use one of {', '.join(CRITERIA)}")
         if not isinstance(self.bounds, DesignBounds):
