@@ -24,6 +24,9 @@ from . import files
 from .errors import SeatrigError, finite, shown
 
 MIN_DURATION_S = 2.0
+#: Highest sample rate of a generated excitation, and so of a simulation (Hz): a 60 s run at
+#: 100 kHz already holds 6 million samples per channel.
+MAX_SAMPLE_RATE_HZ = 100_000
 #: Allowed deviation of a CSV's sampling intervals from their median (relative).
 UNIFORM_TOLERANCE = 0.01
 #: High-pass corner of the band-limited integration of an acceleration-only record (Hz).
@@ -159,8 +162,8 @@ def _windowed(t, x, v, a, duration, fade):
 def _time(duration: float, sample_rate: float) -> np.ndarray:
     if not (finite(duration) and duration >= MIN_DURATION_S):
         raise SeatrigError(f"duration {shown(duration)} s is not allowed: must be finite and >= {MIN_DURATION_S:g} s")
-    if not (finite(sample_rate) and 10 <= sample_rate <= 100_000):
-        raise SeatrigError(f"sample rate {shown(sample_rate)} Hz is not allowed: must be in [10, 100000]")
+    if not (finite(sample_rate) and 10 <= sample_rate <= MAX_SAMPLE_RATE_HZ):
+        raise SeatrigError(f"sample rate {shown(sample_rate)} Hz is not allowed: must be in [10, {MAX_SAMPLE_RATE_HZ}]")
     n = int(round(duration * sample_rate)) + 1
     return np.arange(n) / sample_rate
 

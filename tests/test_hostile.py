@@ -374,3 +374,17 @@ def test_search_settings_show_numpy_numbers_as_numbers():
         assert shown in str(exc.value) and "np." not in str(exc.value)
     with pytest.raises(SeatrigError, match="sigma0 an integer of 401 digits"):
         SearchSettings(sigma0=10 ** 400)
+
+
+@pytest.mark.parametrize("command", ["simulate", "lab", "robustness"])
+@pytest.mark.parametrize("step", ["1e-7", "9e-6"])
+def test_a_step_beyond_the_excitations_highest_rate_is_one_line(short_floor, tmp_path, command, step, capsys):
+    """--timestep 1e-7 with a CSV floor tried to allocate 5 GiB (a traceback) or waited for it."""
+    argv = {"simulate": ["simulate", "--excitation", short_floor],
+            "lab": ["lab", "--out", str(tmp_path / "lab")],
+            "robustness": ["robustness", "--excitation", short_floor, "--tolerance", "d_s=±1%",
+                           "--out", str(tmp_path / "r")]}[command]
+    assert main([*argv, "--timestep", step]) == 2
+    line = one_line_error(capsys)
+    assert "--timestep" in line and "at least 1e-05 s" in line
+    assert list(tmp_path.iterdir()) == []

@@ -48,10 +48,15 @@ def lowest_sample_rate_hz(curve: str = OBJECTIVE_WEIGHTING) -> float:
 
 def check_timestep(timestep, name: str = "timestep") -> float:
     """The simulation step (s) as a float, or SeatrigError naming what is allowed: the step
-    must give a sample rate above the W_d weighting's lowest (400 Hz: a step below 2.5 ms)."""
+    must give a sample rate above the W_d weighting's lowest (400 Hz: a step below 2.5 ms) and
+    at most the excitations' highest (100 kHz: a step of at least 10 us)."""
     if isinstance(timestep, bool) or not isinstance(timestep, (int, float)) or not finite(timestep) \
             or timestep <= 0:
         raise SeatrigError(f"{name} {shown(timestep)} s is not allowed: must be a finite number of seconds > 0")
+    from ..excitation import MAX_SAMPLE_RATE_HZ
+    if 1.0 / timestep > MAX_SAMPLE_RATE_HZ:  # (a CSV floor resampled to 1e7 Hz ran out of memory)
+        raise SeatrigError(f"{name} {shown(timestep)} s is not allowed: the step must be at least "
+                           f"{1.0 / MAX_SAMPLE_RATE_HZ:g} s (a sample rate of at most {MAX_SAMPLE_RATE_HZ:g} Hz)")
     floor_hz = lowest_sample_rate_hz()
     if 1.0 / timestep <= floor_hz:
         raise SeatrigError(f"{name} {shown(timestep)} s is not allowed: TFE's W_d weighting needs a sample rate above "
