@@ -173,7 +173,7 @@ GOOD = "t,u,F\n" + "".join(f"{i * 1e-3:g},{1e-3 * math.sin(2 * math.pi * i / 200
 
 
 @pytest.mark.parametrize("content, message", [
-    (GOOD.replace("\n0.005,", "\n0.005,nan,", 1), "NaN"),
+    (GOOD.replace(f"\n0.005,{1e-3 * math.sin(2 * math.pi * 5 / 200):.6g},", "\n0.005,nan,", 1), "NaN"),  # u = nan
     (GOOD.replace("0.003,", "0.0031,", 1), "not uniform"),
     (GOOD.replace("t,u,F", "t,u,G"), "no 'F' column"),
     ("t,u,F\n" + "".join(f"{i * 1e-3:g},{i * 1e-6:g},0\n" for i in range(600)), "motion reversal"),
