@@ -93,7 +93,7 @@ def regular_target(target: str | os.PathLike) -> Path:
                            "(seatrig writes only regular files; give a file name)")
     try:
         mode = os.stat(target).st_mode  # follows links
-    except FileNotFoundError:
+    except (FileNotFoundError, NotADirectoryError):  # a new path (its folder is checked where it is made)
         mode = None
     except OSError as exc:
         raise SeatrigError(f"cannot write {target}: {exc.strerror or exc}") from None
@@ -107,7 +107,8 @@ def check_output_file(target: str | os.PathLike) -> Path:
     """Check, before a run, that `target` can be written (a regular file or a new path in a
     folder that exists or can be made); nothing is created. SeatrigError otherwise."""
     real = regular_target(target)
-    _check_creatable_folder(real.parent if str(real.parent) else Path("."), f"cannot write {target}")
+    folder = real.parent if str(real.parent) else Path(".")
+    _check_creatable_folder(folder, f"cannot write {target}: its folder {folder} cannot be written")
     return Path(target)
 
 
@@ -126,7 +127,7 @@ def _check_creatable_folder(folder: Path, refusal: str) -> None:
         try:
             mode = os.stat(probe).st_mode
             break
-        except FileNotFoundError:
+        except (FileNotFoundError, NotADirectoryError):  # (a file above it is named below)
             if probe.parent == probe:
                 raise SeatrigError(f"{refusal}: no part of its path exists") from None
             probe = probe.parent
