@@ -185,8 +185,18 @@ class NewOutputs:
         self.existed = self.folder.is_dir()
         self.before = set(self._entries()) if self.existed else set()
 
+    #: How deep a run writes (DIR/points/01/journal.jsonl); deeper entries are never looked at,
+    #: so a run given a big existing folder (--out .) does not walk all of it.
+    DEPTH = 3
+
     def _entries(self) -> list[Path]:
-        return [Path(root) / name for root, dirs, names in os.walk(self.folder) for name in dirs + names]
+        found = []
+        for root, dirs, names in os.walk(self.folder):
+            depth = len(Path(root).relative_to(self.folder).parts) + 1
+            found += [Path(root) / name for name in dirs + names]
+            if depth >= self.DEPTH:
+                dirs.clear()
+        return found
 
     def discard(self) -> None:
         """Remove what was created since: new files, then the new folders (deepest first), then
