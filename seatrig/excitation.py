@@ -21,9 +21,12 @@ import numpy as np
 from scipy import signal
 
 from . import files
-from .errors import SeatrigError
+from .errors import SeatrigError, finite, shown
 
 MIN_DURATION_S = 2.0
+#: Highest sample rate of a generated excitation, and so of a simulation (Hz): a 60 s run at
+#: 100 kHz already holds 6 million samples per channel.
+MAX_SAMPLE_RATE_HZ = 100_000
 #: Allowed deviation of a CSV's sampling intervals from their median (relative).
 UNIFORM_TOLERANCE = 0.01
 #: High-pass corner of the band-limited integration of an acceleration-only record (Hz).
@@ -47,8 +50,8 @@ class Excitation:
             object.__setattr__(self, name, arr)
         if not (self.x.shape == self.v.shape == self.a.shape and self.x.ndim == 1):
             raise SeatrigError("excitation x, v and a must be 1-D arrays of the same length")
-        if not (math.isfinite(self.sample_rate) and self.sample_rate > 0):
-            raise SeatrigError(f"excitation sample rate {self.sample_rate!r} Hz must be finite and > 0")
+        if not (finite(self.sample_rate) and self.sample_rate > 0):
+            raise SeatrigError(f"excitation sample rate {shown(self.sample_rate)} Hz must be finite and > 0")
         for name in ("x", "v", "a"):
             if not np.all(np.isfinite(getattr(self, name))):
                 raise SeatrigError(f"excitation {name} contains NaN or infinite values")
@@ -157,10 +160,10 @@ def _windowed(t, x, v, a, duration, fade):
 
 
 def _time(duration: float, sample_rate: float) -> np.ndarray:
-    if not (math.isfinite(duration) and duration >= MIN_DURATION_S):
-        raise SeatrigError(f"duration {duration!r} s is not allowed: must be >= {MIN_DURATION_S:g} s")
-    if not (math.isfinite(sample_rate) and 10 <= sample_rate <= 100_000):
-        raise SeatrigError(f"sample rate {sample_rate!r} Hz is not allowed: must be in [10, 100000]")
+    if not (finite(duration) and duration >= MIN_DURATION_S):
+        raise SeatrigError(f"duration {shown(duration)} s is not allowed: must be finite and >= {MIN_DURATION_S:g} s")
+    if not (finite(sample_rate) and 10 <= sample_rate <= MAX_SAMPLE_RATE_HZ):
+        raise SeatrigError(f"sample rate {shown(sample_rate)} Hz is not allowed: must be in [10, {MAX_SAMPLE_RATE_HZ}]")
     n = int(round(duration * sample_rate)) + 1
     return np.arange(n) / sample_rate
 
@@ -176,8 +179,8 @@ def band_limited_noise(duration: float = 60.0, f_low: float = 0.5, f_high: float
     t = _time(duration, sample_rate)
     if not (0 < f_low < f_high < sample_rate / 2):
         raise SeatrigError(f"noise band {f_low:g}-{f_high:g} Hz is not allowed: need 0 < f_low < f_high < {sample_rate / 2:g} Hz")
-    if not (math.isfinite(rms_acceleration) and rms_acceleration > 0):
-        raise SeatrigError(f"rms_acceleration {rms_acceleration!r} m/s^2 must be finite and > 0")
+    if not (finite(rms_acceleration) and rms_acceleration > 0):
+        raise SeatrigError(f"rms_acceleration {shown(rms_acceleration)} m/s^2 must be finite and > 0")
     # One period of a Fourier series over the record, T = duration: lines k/T in the band with
     # equal acceleration amplitude and random phases. The continuous signal depends only on
     # (duration, band, seed), not on the sample rate, so any rate samples the same motion.
@@ -224,7 +227,7 @@ def triangle(frequency: float, amplitude: float, duration: float, sample_rate: f
     t = _time(duration, sample_rate)
     _check_positive(frequency=frequency, amplitude=amplitude)
     if not 0 < corner < 0.5:
-        raise SeatrigError(f"triangle corner fraction {corner!r} must be in (0, 0.5)")
+        raise SeatrigError(f"triangle corner fraction {shown(corner)} must be in (0, 0.5)")
     period = 1.0 / frequency
     tau = corner * period
     speed = amplitude / (period / 4 - tau * (0.5 - 1 / np.pi))
@@ -343,8 +346,8 @@ def _recipe(kind: str, **arguments) -> dict:
 
 def _check_positive(**values):
     for name, value in values.items():
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-            raise SeatrigError(f"{name} = {value!r} is not allowed: must be finite and > 0")
+        if not (isinstance(value, (int, float)) and finite(value) and value > 0):
+            raise SeatrigError(f"{name} = {shown(value)} is not allowed: must be finite and > 0")
 
 
 def default_excitation(sample_rate: float = 1000.0) -> Excitation:
@@ -473,17 +476,18 @@ class CsvRecord:
         return self.t_start + self.duration
 
 
-def parse_column_choice(text: str | None, quantities: Quantities = FLOOR_RECORD) -> dict:
-    """`t=NAME,a=NAME` (the --columns option) as {"t": "NAME", "a": "NAME"}."""
-    return _pairs(text, "--columns", quantities,
+def parse_column_choice(text: str | None, quantities: Quantities = FLOOR_RECORD, option: str = "--columns") -> dict:
+    """`t=NAME,a=NAME` (the --columns option, or `option` in its messages) as {"t": "NAME", "a": "NAME"}."""
+    return _pairs(text, option, quantities,
                   f"{quantities.columns_hint} (quantities {', '.join(quantities.names)}; names as in the header row)")
 
 
-def parse_unit_choice(text: str | None, quantities: Quantities = FLOOR_RECORD) -> dict:
-    """`a=g,t=ms` (the --units option) as {"a": "g", "t": "ms"}, each unit checked."""
-    pairs = _pairs(text, "--units", quantities, f"{quantities.units_hint} (quantities {', '.join(quantities.names)})")
+def parse_unit_choice(text: str | None, quantities: Quantities = FLOOR_RECORD, option: str = "--units") -> dict:
+    """`a=g,t=ms` (the --units option, or `option` in its messages) as {"a": "g", "t": "ms"},
+    each unit checked."""
+    pairs = _pairs(text, option, quantities, f"{quantities.units_hint} (quantities {', '.join(quantities.names)})")
     for q, unit in pairs.items():
-        _unit_factor(q, unit, "--units", quantities)
+        _unit_factor(q, unit, option, quantities)
     return pairs
 
 
@@ -533,21 +537,40 @@ def _is_number(text: str, decimal_comma: bool) -> bool:
 
 def _find_header(lines: list[str]):
     """(index of the header row, delimiter, decimal comma?): the first row followed by a row
-    of numbers with as many fields; rows above it are a logger's preamble."""
-    for i, line in enumerate(lines[:min(len(lines) - 1, MAX_PREAMBLE_ROWS + 1)]):
-        delimiter = max((",", ";", "\t"), key=line.count)
-        if line.count(delimiter) == 0:
-            continue
-        head = next(csv.reader([line], delimiter=delimiter))
-        data = next(csv.reader([lines[i + 1]], delimiter=delimiter))
-        # a ';' file with commas in its first data rows writes decimal commas (0 may have none)
-        decimal_comma = delimiter == ";" and any("," in ln for ln in lines[i + 1:i + 51])
-        if (len(data) == len(head) and all(_is_number(d, decimal_comma) for d in data if d.strip())
-                and not all(_is_number(h, decimal_comma) for h in head)):
-            return i, delimiter, decimal_comma
+    of numbers with as many fields; rows above it are a logger's preamble. (Failing that, the
+    first followed by a row of numbers with more fields: decimal commas in a ','-separated
+    file, which `read_record` then refuses naming the row.)"""
+    candidates = lines[:min(len(lines) - 1, MAX_PREAMBLE_ROWS + 1)]
+    for same_count in (True, False):
+        for i, line in enumerate(candidates):
+            delimiter = max((",", ";", "\t"), key=line.count)
+            if line.count(delimiter) == 0:
+                continue
+            head = _fields(next(csv.reader([line], delimiter=delimiter)))
+            data = _fields(next(csv.reader([lines[i + 1]], delimiter=delimiter)))
+            # a ';' file with commas in its first data rows writes decimal commas (0 may have none)
+            decimal_comma = delimiter == ";" and any("," in ln for ln in lines[i + 1:i + 51])
+            fits = len(data) == len(head) if same_count else len(data) > len(head)
+            if (fits and all(_is_number(d, decimal_comma) for d in data if d.strip())
+                    and not all(_is_number(h, decimal_comma) for h in head if h.strip())):
+                return i, delimiter, _decimal_comma(delimiter, lines[i + 1:])
     # no preamble recognised: the first row is the header (the errors below name what is wrong)
     delimiter = max((",", ";", "\t"), key=lambda d: lines[0].count(d))
-    return 0, delimiter, False
+    return 0, delimiter, _decimal_comma(delimiter, lines[1:])
+
+
+def _fields(row: list[str]) -> list[str]:
+    """`row` without its trailing empty fields (a logger ending each line with the separator)."""
+    end = len(row)
+    while end and not row[end - 1].strip():
+        end -= 1
+    return row[:end]
+
+
+def _decimal_comma(delimiter: str, data_lines: list[str]) -> bool:
+    """Whether a file writes decimal commas: it is ';'-separated and has a comma in a data row
+    (anywhere: its first rows may be whole numbers, 0 has no comma)."""
+    return delimiter == ";" and any("," in ln for ln in data_lines)
 
 
 def check_finite(where: str, arrays: dict) -> None:
@@ -667,6 +690,16 @@ def read_record(path: str | Path, columns: dict | None = None, units: dict | Non
         unit_text[q] = f"{unit} ({origin})" if origin != "SI default" else unit
     values = {q: [] for q in cols}
     for rowno, row in enumerate(csv.reader(lines[skipped + 1:], delimiter=delimiter), start=1):
+        if len(_fields(row)) > len(_fields(cells)):
+            # dropping the extra fields would read 0,123 as 0: a silently wrong record
+            text = delimiter.join(row)
+            text = text if len(text) <= 40 else text[:37] + "..."
+            decimal_commas = delimiter == "," and not any("." in field for field in row)
+            why = (f"decimal commas with ',' as the separator? {text!r} is read as {len(_fields(row))} fields: "
+                   "write decimal points, or separate the fields with ';'" if decimal_commas else
+                   "each row needs one field per header column")
+            raise SeatrigError(f"{what} {path}, data row {rowno}: {len(_fields(row))} fields, but the header row has "
+                               f"{len(_fields(cells))} ({why})")
         for q, j in cols.items():
             try:
                 cell = row[j]
@@ -675,7 +708,8 @@ def read_record(path: str | Path, columns: dict | None = None, units: dict | Non
             try:
                 values[q].append(float(cell.strip().replace(",", ".") if decimal_comma else cell))
             except ValueError:
-                hint = " (a decimal comma needs ';' as the separator)" if "," in cell and not decimal_comma else ""
+                hint = " (a decimal comma needs ';' as the separator)" \
+                    if "," in cell and not decimal_comma and delimiter != ";" else ""
                 raise SeatrigError(f"{what} {path}, data row {rowno}: {q} = {cell!r} is not a number{hint}") from None
     arrays = {q: np.asarray(v, dtype=float) * factor[q] for q, v in values.items()}
     for q, arr in arrays.items():

@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 from . import files
-from .errors import SeatrigError
+from .errors import SeatrigError, shown
 from .parameters import DESIGN_VARIABLES, OPTION_CHOICES, Parameters
 
 
@@ -64,17 +64,21 @@ def _typed(data: Mapping[str, Any], where: str, string_note: str = "") -> dict[s
         current = getattr(nominal, name)
         if isinstance(current, bool):
             if not isinstance(value, bool):
-                raise SeatrigError(f"{where}: {name} = {value!r} is not allowed: must be true or false")
+                raise SeatrigError(f"{where}: {name} = {shown(value)} is not allowed: must be true or false")
         elif isinstance(current, str):
             if not isinstance(value, str):
-                raise SeatrigError(f"{where}: {name} = {value!r} is not allowed: must be one of "
+                raise SeatrigError(f"{where}: {name} = {shown(value)} is not allowed: must be one of "
                                    f"{', '.join(repr(c) for c in OPTION_CHOICES.get(name, ()))} {string_note}".rstrip())
-        elif isinstance(value, bool) or not isinstance(value, (int, float)):
-            unit = Parameters.describe(name)["unit"]
-            raise SeatrigError(f"{where}: {name} = {value!r} is not allowed: must be a number "
-                               f"in {unit} ({Parameters.describe(name)['rule']})")
         else:
-            value = float(value)
+            described = Parameters.describe(name)
+            allowed = f"must be a number in {described['unit']} ({described['rule']})"
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise SeatrigError(f"{where}: {name} = {shown(value)} is not allowed: {allowed}")
+            try:
+                value = float(value)
+            except OverflowError:  # TOML integers have no size limit; floats stop near 1.8e308
+                raise SeatrigError(f"{where}: {name} = {shown(value)} is not allowed: it is beyond "
+                                   f"the largest number (about 1.8e308); {allowed}") from None
         values[name] = value
     return values
 

@@ -19,7 +19,7 @@ from typing import Callable
 
 import numpy as np
 
-from .errors import SeatrigError
+from .errors import SeatrigError, SimulationDiverged, shown
 from .excitation import Excitation
 from .parameters import DESIGN_VARIABLES, DesignBounds, Parameters
 from .simulation import DEFAULT_TIMESTEP_S
@@ -60,14 +60,16 @@ def parse_tolerance_spec(text: str, parameters: Parameters) -> tuple[str, float,
 
 def _evaluate_all(parameter_sets: list[Parameters], excitation: Excitation, executor, evaluate,
                   timestep: float, progress: Callable[[int, int], None] | None = None) -> list[tuple]:
-    """(TFE, travel in m) of each parameter set simulated with `timestep` (s); (None, None)
-    where the simulation failed. `progress(done, total)` after each one (in order)."""
+    """(TFE, travel in m, failure) of each parameter set simulated with `timestep` (s):
+    failure None, or where the simulation failed (None, None, {"diverged": bool, "error": why}).
+    `progress(done, total)` after each one (in order)."""
     n = len(parameter_sets)
     tell = progress or (lambda done, total: None)
     if evaluate is not None:
         values = []
         for p in parameter_sets:
-            values.append(evaluate(p))
+            t, s = evaluate(p)
+            values.append((t, s, None if t is not None else {"diverged": False, "error": "the evaluation gave no result"}))
             tell(len(values), n)
         return values
     from .evaluation import evaluate_design
@@ -82,7 +84,7 @@ def _evaluate_all(parameter_sets: list[Parameters], excitation: Excitation, exec
     for task in tasks:
         records.append(task())
         tell(len(records), n)
-    return [(r["tfe"], r["travel"]) if r["tfe"] is not None else (None, None) for r in records]
+    return [(r["tfe"], r["travel"], None) if r["tfe"] is not None else (None, None, r) for r in records]
 
 
 def sensitivities(parameters: Parameters, excitation: Excitation, bounds: DesignBounds | None = None,
@@ -95,7 +97,7 @@ def sensitivities(parameters: Parameters, excitation: Excitation, bounds: Design
     Simulated with `timestep` (s); `progress(done, total)` after each simulation."""
     bounds = bounds or DesignBounds()
     if not (0 < relative_step <= 0.25):
-        raise SeatrigError(f"relative step {relative_step!r} must be in (0, 0.25]")
+        raise SeatrigError(f"relative step {shown(relative_step)} must be in (0, 0.25]")
     sets, points = [parameters], {}
     for name in DESIGN_VARIABLES:
         x, h = getattr(parameters, name), relative_step * (bounds.upper[name] - bounds.lower[name])
@@ -109,9 +111,12 @@ def sensitivities(parameters: Parameters, excitation: Excitation, bounds: Design
                     raise SeatrigError(f"sensitivity step for {name} leaves the allowed range: {exc}") from None
             points[(name, scale)] = (hi, lo, len(sets) - 2)
     values = _evaluate_all(sets, excitation, executor, evaluate, timestep, progress)
-    base_tfe, base_travel = values[0]
+    base_tfe, base_travel, failure = values[0]
     if base_tfe is None:
-        raise SeatrigError("the design itself diverged: no sensitivities")
+        reason = " ".join(str(failure["error"] or "no reason recorded").split())
+        if failure["diverged"]:  # reported as a divergence (exit 3), as simulate reports it
+            raise SimulationDiverged(f"the design itself diverged, so it has no sensitivities: {reason}")
+        raise SeatrigError(f"the design itself could not be simulated, so it has no sensitivities: {reason}")
     out = {"design": parameters.design, "tfe": base_tfe, "travel": base_travel, "relative_step": relative_step,
            "variables": {}}
     for name in DESIGN_VARIABLES:
@@ -158,7 +163,7 @@ def draw_samples(parameters: Parameters, tolerances: dict[str, float], samples: 
     if distribution not in DISTRIBUTIONS:
         raise SeatrigError(f"distribution {distribution!r} is not one of {', '.join(DISTRIBUTIONS)}")
     if samples < 2:
-        raise SeatrigError(f"samples = {samples!r} must be >= 2")
+        raise SeatrigError(f"samples = {shown(samples)} must be >= 2")
     rng = np.random.default_rng(seed)
     names = sorted(tolerances)
     if distribution == "uniform":
@@ -186,7 +191,7 @@ def monte_carlo(parameters: Parameters, excitation: Excitation, tolerances: dict
         raise SeatrigError("no tolerances given: use --tolerance NAME=±X (for example d_s=±0.02e-3)")
     sets = draw_samples(parameters, tolerances, samples, seed, distribution)
     values = _evaluate_all(sets, excitation, executor, evaluate, timestep, progress)
-    ok = [(t, s) for t, s in values if t is not None]
+    ok = [(t, s) for t, s, _ in values if t is not None]
     diverged = len(values) - len(ok)
     tfe = np.array([t for t, _ in ok])
     travel = np.array([s for _, s in ok])
@@ -196,8 +201,8 @@ def monte_carlo(parameters: Parameters, excitation: Excitation, tolerances: dict
     out = {"design": parameters.design, "tolerances": tolerances, "distribution": distribution, "samples": samples,
            "seed": seed, "diverged": diverged, "tfe": stats(tfe) if tfe.size else None,
            "travel": stats(travel) if travel.size else None,
-           "values": [{"tfe": t, "travel": s} for t, s in values]}
+           "values": [{"tfe": t, "travel": s} for t, s, _ in values]}
     if travel_limit is not None:
         out["travel_limit"] = travel_limit
-        out["p_exceed"] = exceedance([s for _, s in values], travel_limit)  # a diverged sample fails the limit
+        out["p_exceed"] = exceedance([s for _, s, _ in values], travel_limit)  # a diverged sample fails the limit
     return out

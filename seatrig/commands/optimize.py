@@ -216,8 +216,9 @@ def _search_inputs(args) -> _SearchInputs:
                             criterion=args.criterion)
     tolerance = _tolerance_from(args, parameters, bounds)
     from .. import files
-    check_engine_options(args)  # refused before the output folder is made
-    files.ensure_writable_folder(args.out)
+    check_engine_options(args)
+    # made by the run (a --resume of a folder that does not exist makes none), taken back if it is refused
+    files.check_output_folder(args.out)
     if not args.cases:
         return _SearchInputs(parameters, excitation_from(args), search, tolerance=tolerance)
     from ..cases import load_cases

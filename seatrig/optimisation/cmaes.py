@@ -28,14 +28,13 @@ from __future__ import annotations
 
 import concurrent.futures
 import dataclasses
-import math
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
 from .. import __version__, files
-from ..errors import SeatrigError
+from ..errors import SeatrigError, SimulationDiverged, finite, shown
 from ..evaluation import evaluate_design
 from ..excitation import Excitation
 from ..parameters import DESIGN_VARIABLES, Parameters
@@ -109,9 +108,12 @@ def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float
     if unknown:
         raise SeatrigError(f"unknown design variable {unknown[0]!r} in x0: allowed are {', '.join(DESIGN_VARIABLES)}")
     x_start = np.clip(to_unit({**parameters.design, **start}, search.bounds), 0.0, 1.0)
-    folder = files.ensure_writable_folder(out_dir) if out_dir is not None else None
-    if resume and folder is None:
+    if resume and out_dir is None:
         raise SeatrigError("--resume needs the output folder of the interrupted run (--out DIR)")
+    if resume and not Path(out_dir).is_dir():  # (checked before anything is made)
+        raise SeatrigError(f"--resume: no checkpoint in {out_dir}: the folder does not exist (start without --resume)")
+    new_outputs = files.NewOutputs(out_dir) if out_dir is not None and not resume else None
+    folder = files.ensure_writable_folder(out_dir) if out_dir is not None else None
 
     settings = run_settings(parameters, excitation, travel_limit, search, x_start, evaluate, margin, tolerance)
     if stop_rule is not None and getattr(stop_rule, "settings", None) is not None:
@@ -121,7 +123,8 @@ def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float
     run = _CmaesRun(parameters, excitation, held, search, settings, folder, point, progress,
                     BatchEvaluator.on(executor, evaluate, parameters, excitation, search.timestep, journal,
                                       broken_hint="; the run can be continued with --resume"), stop_rule, resimulate,
-                    stated_limit=travel_limit, margin=margin, tolerance=tolerance)
+                    stated_limit=travel_limit, margin=margin, tolerance=tolerance,
+                    new_outputs=new_outputs if point is None else None)
     run.start(x_start, resume, nominal)
     try:
         run.run_generations()
@@ -134,8 +137,8 @@ def _checked_limit(travel_limit) -> float | None:
     if travel_limit is None:
         return None
     if isinstance(travel_limit, bool) or not isinstance(travel_limit, (int, float)) \
-            or not math.isfinite(travel_limit) or travel_limit <= 0:
-        raise SeatrigError(f"travel limit {travel_limit!r} m is not allowed: must be finite and > 0 (in metres)")
+            or not finite(travel_limit) or travel_limit <= 0:
+        raise SeatrigError(f"travel limit {shown(travel_limit)} m is not allowed: must be finite and > 0 (in metres)")
     return float(travel_limit)
 
 
@@ -165,7 +168,8 @@ def run_settings(parameters: Parameters, excitation: Excitation, travel_limit: f
             "seed": search.seed, "penalty": search.penalty, "popsize": search.popsize, "sigma0": search.sigma0,
             "x0": [float(v) for v in x_start], "timestep": float(search.timestep),
             "parameters": parameters.to_dict(), "excitation": excitation.fingerprint,
-            "cases": getattr(evaluate, "fingerprint", None), "criterion": search.criterion, "seatrig": __version__}
+            "cases": getattr(evaluate, "fingerprint", None), "criterion": search.criterion, "seatrig": __version__,
+            "kind": "optimize"}
 
 
 def _new_strategy(x_start, search: SearchSettings, state: dict):
@@ -198,6 +202,8 @@ class _CmaesRun:
     stated_limit: float | None = None
     margin: float = 0.0
     tolerance: ToleranceConstraint | None = None
+    #: what a fresh standalone run creates in its folder, taken back when it has nothing to show
+    new_outputs: files.NewOutputs | None = None
     state: dict = dataclasses.field(default_factory=dict)
 
     @property
@@ -331,8 +337,15 @@ class _CmaesRun:
         if answer is None:
             answer = least_violating(seen, search.criterion_key)
         if answer is None:
-            raise SeatrigError(f"every one of the {len(records)} evaluations failed (first: "
-                               f"{records[0]['error'] if records else 'none'}); check the parameters and excitation")
+            failed = records or [nominal]
+            first = " ".join(str(failed[0].get("error") or "no reason recorded").split())
+            if self.new_outputs is not None:  # nothing to resume or keep: the run leaves nothing behind
+                self.new_outputs.discard()
+            if all(r.get("diverged") for r in failed):
+                raise SimulationDiverged(f"every one of the {len(failed)} evaluations diverged (first: {first}); "
+                                         "check the parameters and excitation")
+            raise SeatrigError(f"every one of the {len(failed)} evaluations failed (first: {first}); "
+                               "check the parameters and excitation")
         key = journal_key("final", self.point, design_values(answer["design"]))
         try:
             if self.resimulate:  # (the answer's Monte Carlo holds for its re-simulation: the same design)
