@@ -13,9 +13,10 @@ from seatrig.cli import main
 
 
 def one_line_error(capsys, status_expected=2) -> str:
-    """The one stderr line of a refused command (its exit status already checked)."""
+    """The one stderr line of a refused command (its exit status already checked), besides the
+    progress lines a long command prints off a terminal before it stops."""
     err = capsys.readouterr().err
-    lines = err.strip().splitlines()
+    lines = [line for line in err.strip().splitlines() if not line.startswith("progress: ")]
     assert len(lines) == 1, err
     assert "Traceback" not in err
     if status_expected == 2:
