@@ -467,3 +467,29 @@ def test_a_friction_fit_without_the_masses_is_refused_and_with_them_keeps_them(r
     sources = json.loads((tmp_path / "id" / "identify.json").read_text())["parameter_sources"]
     assert sources["m2"] == f"given in {tmp_path / 'seat.toml'}" and sources["beta_f"] == "identified"
     assert sources["d_o"] == "the paper's"
+
+
+def test_ctrl_c_in_a_body_fit_names_the_folder_to_resume(seated_tests, tmp_path, monkeypatch, capsys):
+    # (it printed only "seatrig: interrupted", unlike optimize and pareto)
+    import signal
+
+    from seatrig.cli import main
+    from seatrig.identification import body
+    floor, seat = seated_tests[0]
+    floor.to_csv(tmp_path / "floor_a.csv")
+    np.savetxt(tmp_path / "seat_a.csv", np.column_stack([floor.t, seat]), delimiter=",", header="t,a", comments="")
+    out = tmp_path / "out"
+
+    def stopped(base, floor, seat, names, out_dir, **kwargs):
+        out_dir.mkdir(parents=True, exist_ok=True)
+        (out_dir / "journal.jsonl").write_text("")  # what a started fit has written
+        raise KeyboardInterrupt
+    monkeypatch.setattr(body, "fit_body", stopped)
+    before = signal.getsignal(signal.SIGINT)
+    try:
+        assert main(["identify", "--floor", str(tmp_path / "floor_a.csv"), "--seat", str(tmp_path / "seat_a.csv"),
+                     "--fit", "k12", "--paper-body", "--workers", "1", "--out", str(out)]) == 130
+    finally:
+        signal.signal(signal.SIGINT, before)
+    err = capsys.readouterr().err
+    assert f"state saved in {out}" in err and "'seatrig identify' command again with --resume" in err
