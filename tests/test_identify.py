@@ -459,7 +459,11 @@ def test_a_friction_fit_without_the_masses_is_refused_and_with_them_keeps_them(r
     from seatrig.cli import main
     args = ["identify", "--friction", *map(str, record_files["friction"])]
     assert main([*args, "--out", str(tmp_path / "refused")]) == 2
-    assert "m1, m2, m3 are not given" in capsys.readouterr().err and not (tmp_path / "refused").exists()
+    assert "none of m1, m2, m3 is given" in capsys.readouterr().err and not (tmp_path / "refused").exists()
+    # a seat file that states the operator's mass states the body: the other masses are the paper's, and said so
+    (tmp_path / "operator.toml").write_text("m2 = 70.0\n")
+    assert main([*args, "--parameters", str(tmp_path / "operator.toml"), "--out", str(tmp_path / "m2")]) == 0
+    assert "note: m1, m3 are the paper's in k_f" in capsys.readouterr().out
     (tmp_path / "seat.toml").write_text("m1 = 15.1\nm2 = 53.4\nm3 = 13.2\nF_fs = 120.0\n")
     assert main([*args, "--parameters", str(tmp_path / "seat.toml"), "--out", str(tmp_path / "id")]) == 0
     out = capsys.readouterr().out

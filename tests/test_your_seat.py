@@ -85,8 +85,7 @@ def test_identify_keeps_your_seat_and_its_file_simulates_like_it(folder, capsys)
     rec = folder / "records"
     assert main(["lab", "--parameters", str(folder / "my_seat.toml"), "--records", str(rec),
                  "--out", str(folder / "lab")]) == 0
-    args = ["identify", "--parameters", str(folder / "my_seat.toml"), "--set", "m1=15.1", "--set", "m3=13.2",
-            "--out", str(folder / "id")]
+    args = ["identify", "--parameters", str(folder / "my_seat.toml"), "--out", str(folder / "id")]
     for kind, pattern in (("spring", "force_deflection*.csv"), ("damper", "damper_*.csv"), ("friction", "friction*.csv")):
         args += [f"--{kind}", *map(str, sorted(rec.glob(pattern)))]
     assert main(args) == 0

@@ -76,9 +76,14 @@ def register(sub) -> None:
 MASSES = ("m1", "m2", "m3")
 
 
-def _unstated_body(needed, sources: dict, args) -> list[str]:
-    """The parameters of `needed` that the user did not state (--parameters, --set)."""
-    return [] if args.paper_body else [n for n in needed if n not in sources]
+def _check_body(needed, sources: dict, args, refusal: str) -> str | None:
+    """Refuse (SeatrigError `refusal`) a fit that rests on `needed` when the user stated none of
+    them (--parameters, --set) and did not say --paper-body: the body is then unstated, not
+    chosen. Where some are stated, the note naming those that are the paper's (None: none)."""
+    paper = [n for n in needed if n not in sources]
+    if len(paper) == len(needed) and not args.paper_body:
+        raise SeatrigError(refusal)
+    return f"{', '.join(paper)} {'is' if len(paper) == 1 else 'are'} the paper's" if paper else None
 
 
 def run(args) -> int:
@@ -117,25 +122,31 @@ def _run(args) -> int:
     names = _fit_names(args.fit) if seated else []
     # What is fitted must not silently rest on the paper's body: the friction's k_f includes the
     # masses on the suspension, and a body fit rests on every body parameter it does not fit.
+    body_notes = []
     if args.friction:
-        missing = _unstated_body(MASSES, sources, args)
-        if missing:
-            raise SeatrigError(f"the friction's k_f = a_f (m1 + m2 + m3) + b_f depends on the masses on the "
-                               f"suspension, and {', '.join(missing)} are not given: state your seat's and "
-                               "operator's masses with --parameters FILE.toml or --set, or add --paper-body "
-                               "for the paper's (m1 15.1, m2 53.4, m3 13.2 kg)")
+        note = _check_body(MASSES, sources, args,
+                           "the friction's k_f = a_f (m1 + m2 + m3) + b_f depends on the masses on the suspension, "
+                           "and none of m1, m2, m3 is given: state your seat's and operator's masses with "
+                           "--parameters FILE.toml or --set, or add --paper-body for the paper's "
+                           "(m1 15.1, m2 53.4, m3 13.2 kg)")
+        if note:
+            body_notes.append(f"{note} in k_f = a_f (m1 + m2 + m3) + b_f (state them to use your own)")
     if seated:
-        missing = _unstated_body([n for n in BODY_PARAMETERS if n not in names], sources, args)
-        if missing:
-            raise SeatrigError(f"the body fit rests on the body parameters it does not fit, and {', '.join(missing)} "
-                               "are not given: state them with --parameters FILE.toml or --set (or fit them too), "
-                               "or add --paper-body for the paper's (docs/model.md §2)")
+        needed = [n for n in BODY_PARAMETERS if n not in names]
+        note = _check_body(needed, sources, args,
+                           f"the body fit rests on the body parameters it does not fit ({', '.join(needed)}), and "
+                           "none of them is given: state them with --parameters FILE.toml or --set (or fit them "
+                           "too), or add --paper-body for the paper's (docs/model.md §2)") if needed else None
+        if note:
+            body_notes.append(f"{note} in the body fit (state them to use your own)")
     records = [read_record(path, kind, columns, units) for kind, path in given]
     seated_records = _seated_records(args, base, names) if seated else None  # read and checked before any fit
     for record in records:
         print(record.taken)
         for note in record.notes:
             print(f"note: {note}")
+    for note in body_notes:
+        print(f"note: {note}")
     out = Path(args.out)
     identified: dict[str, str] = {}  # name -> note of every identified parameter
     seat = base
