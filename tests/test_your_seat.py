@@ -73,8 +73,11 @@ def test_a_pareto_study_writes_every_named_point_as_your_seat(folder):
         design_file = out / "points" / f"{p['point']:02d}" / "design.toml"
         seat = Parameters.from_dict(tomllib.loads(design_file.read_text()))
         assert seat == Parameters.nominal().replace(**MY_SEAT).with_design(**p["design"])
-        sim = _simulated(folder, design_file)
-        assert (sim["tfe"], sim["travel"]) == (p["tfe"], p["travel"])
+        # the point's folder tells of one seat: its result.json is the named point (and a parameters file too)
+        assert json.loads((design_file.parent / "result.json").read_text()) == p
+        for source in (design_file, design_file.parent / "result.json"):
+            sim = _simulated(folder, source)
+            assert (sim["tfe"], sim["travel"]) == (p["tfe"], p["travel"]), source
         row = dict(zip(header, rows[p["point"]]))
         for key in KEYS:  # the engineering figures beside the design variables
             assert float(row[key]) == engineering_figures(seat)[key]

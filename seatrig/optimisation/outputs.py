@@ -77,6 +77,8 @@ def write_pareto_csv(path: Path, points: list[dict]) -> None:
 
 
 DESIGN_FILE = "design.toml"
+#: In a Pareto study's points/NN/: the answer of that limit's own ε search (result.json is the named point).
+SEARCH_RESULT_FILE = "search_result.json"
 
 
 def write_design_file(path: Path, result: dict, what: str) -> None:
@@ -116,9 +118,16 @@ def write_study_files(folder: Path, records: list[dict], points: list[dict], stu
     write_pareto_csv(folder / "pareto.csv", points)
     write_front_csv(folder / "front.csv", study.get("front") or [])
     for p in points:
+        # points/NN/ holds the named point: result.json and design.toml as pareto.json has it (the
+        # limit's own ε search, which may have lost to a design another search found, is kept as
+        # search_result.json), so that every file of a point tells of one seat
+        point_folder = folder / "points" / f"{p['point']:02d}"
+        own = point_folder / "result.json"
+        if own.is_file():
+            files.write_bytes(point_folder / SEARCH_RESULT_FILE, own.read_bytes())
+        files.write_json(own, p)
         if p.get("parameters"):
-            write_design_file(folder / "points" / f"{p['point']:02d}" / DESIGN_FILE, p,
-                              f"named point {p['point']} of the Pareto study in {folder}")
+            write_design_file(point_folder / DESIGN_FILE, p, f"named point {p['point']} of the Pareto study in {folder}")
 
 
 FRONT_COLUMNS = ("travel", "tfe", "vdv_ratio", *DESIGN_VARIABLES)
