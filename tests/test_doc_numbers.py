@@ -27,7 +27,9 @@ README = (ROOT / "README.md").read_text(encoding="utf-8")
 MODEL = (ROOT / "docs" / "model.md").read_text(encoding="utf-8")
 STUDY = json.loads((ROOT / "docs" / "default_study.json").read_text())
 #: Margins of the accuracy cells against a fresh run: percentage points, and the reference's TFE.
-PERCENT_MARGIN = {"tfe": 0.05, "travel": 0.3}
+#: Measured spread between the newest and the lowest declared versions: up to 0.02 points for TFE
+#: and 0.61 for travel (the 0.25 ms runs; the 1 ms ones are identical).
+PERCENT_MARGIN = {"tfe": 0.05, "travel": 1.0}
 REFERENCE_TFE_MARGIN = 2e-4
 
 
@@ -51,10 +53,12 @@ def test_the_paper_s_seat_numbers_are_what_simulate_gives(nominal):
     floor = seatrig.simulate(seatrig.Parameters.nominal().replace(hands_reference="floor"), ex.band_limited_noise())
     assert (f"on the default excitation TFE {nominal.tfe:.4f} → {floor.tfe:.4f} and s_tx "
             f"{nominal.travel * 1e3:.2f} → {floor.travel * 1e3:.2f} mm") in MODEL
-    assert STUDY["pareto"]["nominal"] == {"tfe": nominal.tfe, "travel": nominal.travel}
+    # (the last bit of TFE differs between the newest and the lowest declared versions)
+    assert STUDY["pareto"]["nominal"]["tfe"] == pytest.approx(nominal.tfe, rel=1e-12)
+    assert STUDY["pareto"]["nominal"]["travel"] == pytest.approx(nominal.travel, rel=1e-9)
     spikes = f"±{abs(nominal.a1).max():.1f} m/s² for the nominal design"  # the breakaway spikes
     assert f"short spikes (up to {spikes})" in README and f"short spikes (up to\n  {spikes})" in MODEL
-    assert STUDY["optimize"]["travel_limit"] == nominal.travel
+    assert STUDY["optimize"]["travel_limit"] == pytest.approx(nominal.travel, rel=1e-9)
 
 
 def _table(text: str, header_start: str) -> list[list[str]]:
@@ -110,7 +114,7 @@ def test_the_accuracy_prose_states_bounds_the_run_meets_and_not_loosely(accuracy
                            _stated(r"travel\s+moved up to ([\d.]+) % where δ_f ≤ 0.5", MODEL)],
         "nominal_travel_vs_reference": [_stated(r"and ([\d.]+) % at the nominal δ_f = 1 \(the test", README),
                                         _stated(r"within ([\d.]+) % at the\s+nominal δ_f = 1", MODEL)],
-        "nominal_travel_vs_step": [_stated(r"\(([\d.]+) % at δ_f = 1\)", README),
+        "nominal_travel_vs_step": [_stated(r"\(([\d.]+) % at δ_f = 1;", README),
                                    _stated(r"and ([\d.]+) % at δ_f = 1, so the tests", MODEL)],
     }
     for key, bounds in stated.items():

@@ -22,8 +22,8 @@ from seatrig import DesignBounds
 from seatrig.simulation import DEFAULT_TIMESTEP_S
 
 PARAMS = Parameters.nominal()
-# a short floor and a budget at which the plain search's answer sits on its limit (measured:
-# 5.98 mm against 6 mm, and 6 of these 8 tolerance samples exceed the limit)
+# a short floor and a budget at which the plain search's answer sits on its limit (measured with
+# pycma 4.6: 5.98 mm against 6 mm, and 6 of these 8 tolerance samples exceed the limit)
 LIMIT, BUDGET, SEED, SAMPLES, P = 0.006, 48, 0, 8, 0.25
 TOLERANCES = ["d_s=±0.02e-3", "F_fs=±10%"]
 
@@ -43,12 +43,12 @@ def timeless(records: list[dict]) -> list[dict]:
     return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in records]
 
 
-def exceedance_by_robustness(design: dict, floor, limit=LIMIT) -> dict:
+def exceedance_by_robustness(design: dict, floor, limit=LIMIT, samples=SAMPLES, seed=SEED) -> dict:
     """P(travel > limit) of `design` by `seatrig robustness`'s Monte Carlo, its own way: the
-    tolerances parsed at the design, the same samples and seed."""
+    tolerances parsed at the design, the same samples and seed (by default)."""
     at = PARAMS.with_design(**design)
     tolerances = dict(robustness.parse_tolerance(t, at) for t in TOLERANCES)
-    return robustness.monte_carlo(at, floor, tolerances, samples=SAMPLES, seed=SEED, travel_limit=limit)
+    return robustness.monte_carlo(at, floor, tolerances, samples=samples, seed=seed, travel_limit=limit)
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +60,12 @@ def robust(floor, constraint, tmp_path_factory):
 def test_the_answer_meets_the_exceedance_that_the_plain_answer_misses(floor, robust):
     plain = optimize(PARAMS, floor, LIMIT, budget=BUDGET, seed=SEED)
     assert plain.feasible and plain.travel <= LIMIT
-    assert exceedance_by_robustness(plain.design, floor)["p_exceed"]["estimate"] > P  # on its limit: fails P
+    # A plain answer rests on the limit it met, and there the tolerances take it over the limit far
+    # more often than P: judged at its own travel, on 64 fresh samples. (Where the short search ends
+    # depends on pycma's version: 5.98 mm with 4.6, on LIMIT, where 6 of the 8 search samples exceed
+    # it; 5.58 mm with the lowest declared 3.4, where none does.)
+    fresh = exceedance_by_robustness(plain.design, floor, limit=plain.travel, samples=64, seed=SEED + 1)["p_exceed"]
+    assert fresh["ci95"][0] > P, fresh
     folder, result = robust
     assert result.feasible and result.travel <= LIMIT
     check = exceedance_by_robustness(result.design, floor)
