@@ -152,18 +152,7 @@ def _from_result_json(path: Path) -> LoadedParameters:
     where = f"result JSON {path}"
     if isinstance(data.get("parameters"), dict):
         given = data["parameters"]
-        unknown = sorted(set(given) - set(Parameters.names()))
-        if unknown:
-            raise SeatrigError(f"{where}: unknown parameter {unknown[0]!r} under 'parameters': allowed names are "
-                               f"{', '.join(Parameters.names())}")
-        p = _validated(Parameters.nominal(), _typed(given, where), where)
-        design = data.get("design")
-        if isinstance(design, dict):  # a result that records both must mean one seat
-            differ = [n for n in DESIGN_VARIABLES if n in design and design[n] != getattr(p, n)]
-            if differ:
-                n = differ[0]
-                raise SeatrigError(f"{where}: its 'design' and 'parameters' disagree on {n} "
-                                   f"({design[n]!r} against {getattr(p, n)!r})")
+        p = recorded_seat(given, data.get("design"), where)
         missing = len(Parameters.names()) - len(given)
         origin = ("every parameter from the file's 'parameters'" if not missing else
                   f"{len(given)} parameters from the file's 'parameters', {missing} of the paper's seat")
@@ -177,6 +166,23 @@ def _from_result_json(path: Path) -> LoadedParameters:
     p = _validated(Parameters.nominal(), _typed(design, where), where)
     return LoadedParameters(p, "result design", "its design variables on the paper's seat "
                                                 "(the file holds no other parameter)", tuple(DESIGN_VARIABLES))
+
+
+def recorded_seat(given: Mapping[str, Any], design: Any, where: str) -> Parameters:
+    """The seat a result records under `parameters` (`given`, on the paper's seat for any it
+    lacks), checked name by name and against the result's `design` where it has one."""
+    unknown = sorted(set(given) - set(Parameters.names()))
+    if unknown:
+        raise SeatrigError(f"{where}: unknown parameter {unknown[0]!r} under 'parameters': allowed names are "
+                           f"{', '.join(Parameters.names())}")
+    p = _validated(Parameters.nominal(), _typed(given, where), where)
+    if isinstance(design, dict):  # a result that records both must mean one seat
+        differ = [n for n in DESIGN_VARIABLES if n in design and design[n] != getattr(p, n)]
+        if differ:
+            n = differ[0]
+            raise SeatrigError(f"{where}: its 'design' and 'parameters' disagree on {n} "
+                               f"({shown(design[n])} against {shown(getattr(p, n))})")
+    return p
 
 
 def _validated(base: Parameters, values: dict[str, Any], where: str) -> Parameters:

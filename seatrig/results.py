@@ -88,14 +88,8 @@ def best_seat(source: str | os.PathLike, base):
     """The whole seat of `best_design(source)`: the parameters the result file records with it
     (written since 0.4), else `base` (a `Parameters`: the seat the command was given) with the
     design. Returns (Parameters, a short description)."""
-    from .parameters import Parameters
+    from .parameter_files import recorded_seat
     design, how, parameters = best_design(source, with_parameters=True)
     if isinstance(parameters, dict):
-        try:
-            seat = Parameters.from_dict(parameters)
-        except (SeatrigError, TypeError) as exc:
-            raise SeatrigError(f"{source}: its 'parameters' are not a valid seat: {one_line(exc)}") from None
-        if seat.design != design:
-            raise SeatrigError(f"{source}: its 'parameters' disagree with its 'design'")
-        return seat, how + " (its own seat's parameters)"
+        return recorded_seat(parameters, design, str(source)), how + " (its own seat's parameters)"
     return base.with_design(**design), how + " (its design on the given seat: the file records no other parameters)"
