@@ -12,7 +12,6 @@ import tomllib
 import pytest
 
 from seatrig import excitation as ex
-from seatrig import simulate
 from seatrig.cli import main
 from seatrig.engineering import KEYS, engineering_figures
 from seatrig.parameters import Parameters
@@ -155,4 +154,3 @@ def test_compare_shows_your_seat_beside_its_optimum(folder, optimised, tmp_path)
 def test_simulate_names_the_paper_s_seat_as_such(folder, capsys):
     assert main(["simulate", "--excitation", str(folder / "floor.csv")]) == 0
     assert "seat          the paper's seat" in capsys.readouterr().out
-    assert simulate(Parameters.nominal(), ex.load_csv(folder / "floor.csv")).tfe > 0

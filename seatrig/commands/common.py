@@ -84,11 +84,6 @@ def parameters_and_sources(args) -> tuple[Parameters, dict[str, str]]:
     return p, sources
 
 
-def seat_name(p: Parameters) -> str:
-    """How output names a seat (`Parameters.seat_name`)."""
-    return p.seat_name
-
-
 def seat_line(p: Parameters, args=None, label: str = "seat") -> str:
     """One line naming the seat a command runs and every parameter that differs from the paper's,
     with where they came from (--parameters FILE, --set)."""

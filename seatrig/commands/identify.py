@@ -174,7 +174,7 @@ def _run(args) -> int:
             identified[name] = ("identified from the seated test" + ("" if prof["determined"] else ", POORLY DETERMINED")
                                 + f"; objective +{prof['relative_rise'] * 100:.3g} % at x{math.exp(0.1):.3g}")
         seat = seat.replace(**body["values"])
-    provenance = _provenance(seat, identified, sources, args.paper_body)
+    provenance = _provenance(identified, sources, args.paper_body)
     notes = {name: identified.get(name, provenance[name]) for name in Parameters.names()}
     header = ["seatrig identify: the seat with its identified parameters (every parameter, SI units)",
               "each line says where its value comes from: identified, given (--parameters FILE, --set) or "
@@ -201,7 +201,7 @@ def _run(args) -> int:
     return 0
 
 
-def _provenance(seat: Parameters, identified: dict, sources: dict, paper_body: bool) -> dict[str, str]:
+def _provenance(identified: dict, sources: dict, paper_body: bool) -> dict[str, str]:
     """Where each parameter's value comes from: 'identified', 'given in FILE', 'given by --set'
     or 'the paper's' (with --paper-body said so for the body's parameters)."""
     from ..identification.body import BODY_PARAMETERS

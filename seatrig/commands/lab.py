@@ -8,7 +8,7 @@ from .. import files, results
 from ..errors import SeatrigError
 from ..parameters import Parameters
 from ..simulation import DEFAULT_TIMESTEP_S
-from .common import add_parameters_option, check_timestep, finite_float, parameters_from, seat_line, seat_name
+from .common import add_parameters_option, check_timestep, finite_float, parameters_from, seat_line
 
 
 def register(sub) -> None:
@@ -82,7 +82,7 @@ def run(args) -> int:
     if args.labels:
         labels = list(args.labels)[:len(designs)]
     else:
-        labels = [seat_name(first), "optimised" if args.compare and "=" not in args.compare[0] else "changed"][:len(designs)]
+        labels = [first.seat_name, "optimised" if args.compare and "=" not in args.compare[0] else "changed"][:len(designs)]
     if len(set(labels)) != len(labels):
         raise SeatrigError(f"--labels must differ (got {labels[0]!r} twice)")
     results = [lab.characterise(p, label, tests, args.travel_limit, args.timestep) for p, label in zip(designs, labels)]

@@ -18,7 +18,7 @@ if TYPE_CHECKING:  # (imported when used: `seatrig --help` stays quick)
     from ..excitation import Excitation
     from ..optimisation import SearchSettings
 from .common import (add_model_options, add_quiet_option, check_timestep, excitation_from, finite_float,
-                     parameters_from, positive_int, quiet, seat_line, seat_name, whole_number)
+                     parameters_from, positive_int, quiet, seat_line, whole_number)
 from .engine_options import add_engine_options, check_engine_options, engine_from
 from .stopping import engine_stopping_cleanly, interrupted, stopping_cleanly
 
@@ -302,7 +302,7 @@ def _run_optimize(args) -> int:
     if d.get("engineering"):
         from ..engineering import format_engineering
         print(f"engineering   {format_engineering(d['engineering'])}")
-    base = seat_name(parameters)
+    base = parameters.seat_name
     limit = _mm(result.travel_limit) + (f" minus margin {_mm(margin)} = {_mm(result.effective_travel_limit)}"
                                         if margin else "")
     if d["nominal"]["tfe"] is None:
@@ -420,7 +420,7 @@ def _run_pareto(args) -> int:
               f"{ref['vdv_ratio' if args.criterion == 'vdv' else 'tfe']:.4f})")
     print(f"travel range  {_mm(study.travel_range[0])} to {_mm(study.travel_range[1])} ({study.range_source})")
     print(seat_line(parameters, args, "base"))
-    base = seat_name(parameters)
+    base = parameters.seat_name
     if study.nominal["tfe"] is None:
         print(f"{'unchanged':14s}{base} failed: {_failure(study.nominal)}")
     else:

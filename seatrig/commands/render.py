@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .common import (add_model_options, add_quiet_option, check_timestep, excitation_from, finite_float,
-                     parameters_from, quiet, seat_line, seat_name)
+                     parameters_from, quiet, seat_line)
 
 
 def register(sub) -> None:
@@ -56,7 +56,7 @@ def run(args) -> int:
     settings = render.VideoSettings(start=args.start, duration=args.duration, fps=args.fps, width=args.width,
                                     height=args.height, camera=args.camera, slowmo=args.slowmo, magnify=args.magnify,
                                     shadows=not args.no_shadows)
-    designs = [("" if not args.compare else seat_name(parameters), parameters)]
+    designs = [("" if not args.compare else parameters.seat_name, parameters)]
     print(seat_line(parameters, args))
     if args.compare:  # on the compared file's own seat where it records one, else on this one
         from ..results import best_seat

@@ -436,19 +436,3 @@ def summary(fit: SuspensionFit) -> dict:
         "given_parameters": base.to_dict(),
     })
     return out
-
-
-def parameters_file_values(fit: SuspensionFit) -> tuple[dict, dict]:
-    """(values, notes) for `identified.toml`: the given parameters that differ from the
-    nominal seat, then the identified ones (noted with their standard errors)."""
-    identified = fit.identified_parameters()
-    _, errors, _ = fit.figures()
-    nominal = Parameters.nominal()
-    values = {name: getattr(fit.base, name) for name in Parameters.names()
-              if getattr(fit.base, name) != getattr(nominal, name) and name not in identified}
-    notes = {name: "given" for name in values}
-    for name, value in identified.items():
-        values[name] = value
-        se = errors.get(name)
-        notes[name] = f"identified, standard error {se:.3g}" if se is not None else "identified"
-    return values, notes
