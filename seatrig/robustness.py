@@ -60,31 +60,34 @@ def parse_tolerance_spec(text: str, parameters: Parameters) -> tuple[str, float,
 
 def _evaluate_all(parameter_sets: list[Parameters], excitation: Excitation, executor, evaluate,
                   timestep: float, progress: Callable[[int, int], None] | None = None) -> list[tuple]:
-    """(TFE, travel in m, failure) of each parameter set simulated with `timestep` (s):
-    failure None, or where the simulation failed (None, None, {"diverged": bool, "error": why}).
-    `progress(done, total)` after each one (in order)."""
-    n = len(parameter_sets)
-    tell = progress or (lambda done, total: None)
-    if evaluate is not None:
-        values = []
-        for p in parameter_sets:
-            t, s = evaluate(p)
-            values.append((t, s, None if t is not None else {"diverged": False, "error": "the evaluation gave no result"}))
-            tell(len(values), n)
-        return values
+    """(TFE, travel in m, failure) of each parameter set simulated with `timestep` (s), on the
+    one batch evaluation (`optimisation.batch.BatchEvaluator`): failure None, or where the
+    simulation failed (None, None, {"diverged": bool, "error": why}). `evaluate(p) -> (TFE,
+    travel)`: a stand-in for the simulation (run in this process). `progress(done, total)`
+    after each one (in order)."""
     from .evaluation import evaluate_design
-    from .executors import share
-    shared = share(executor, excitation)
-    if executor is None:
-        tasks = (lambda p=p: evaluate_design(p, shared, p.design, timestep) for p in parameter_sets)
+    from .optimisation.batch import BatchEvaluator
+    if evaluate is not None:
+        evaluation, executor = _StandIn(evaluate), None
     else:
-        futures = [executor.submit(evaluate_design, p, shared, p.design, timestep) for p in parameter_sets]
-        tasks = (f.result for f in futures)
-    records = []
-    for task in tasks:
-        records.append(task())
-        tell(len(records), n)
+        evaluation = evaluate_design
+    evaluator = BatchEvaluator.on(executor, evaluation, parameter_sets[0], excitation, timestep, each=progress)
+    records = evaluator([p.design for p in parameter_sets], parameters=list(parameter_sets))
     return [(r["tfe"], r["travel"], None) if r["tfe"] is not None else (None, None, r) for r in records]
+
+
+class _StandIn:
+    """`evaluate(p) -> (TFE, travel)` in the signature of `evaluation.evaluate_design`."""
+
+    def __init__(self, evaluate: Callable[[Parameters], tuple]):
+        self.evaluate = evaluate
+
+    def __call__(self, parameters: Parameters, excitation, design: dict, timestep: float) -> dict:
+        tfe, travel = self.evaluate(parameters)
+        if tfe is None:
+            return {"design": dict(design), "tfe": None, "travel": None, "diverged": False,
+                    "error": "the evaluation gave no result"}
+        return {"design": dict(design), "tfe": tfe, "travel": travel}
 
 
 def sensitivities(parameters: Parameters, excitation: Excitation, bounds: DesignBounds | None = None,

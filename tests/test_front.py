@@ -193,9 +193,12 @@ def test_interrupted_study_resumes_to_the_same_front(short, tmp_path, method, bu
     assert seen[-1] == stop_at
     again = pareto_study(PARAMS, short, 3, None, budget=budget, seed=1, method=method, out_dir=tmp_path,
                          resume=True)
-    if method == "comocma":  # replayed from the journal (an ε search replays its checkpoint instead):
-        # three iterations, each one kernel's incumbent and its 8 candidates
-        assert again.reused_evaluations == 3 * (1 + 8)
+    # replayed from the journal alone: the nominal and the 16 corners, and then what the searches
+    # had evaluated before the interruption
+    if method == "comocma":  # three iterations, each one kernel's incumbent and its 8 candidates
+        assert again.reused_evaluations == 1 + 16 + 3 * (1 + 8)
+    else:  # the soft end's search (point 3) and point 2's first two generations of 8
+        assert again.reused_evaluations == 1 + 16 + again.search["evaluations_per_point"]["3"] + 2 * 8
     assert _without_reuse(again.to_dict()) == _without_reuse(reference)
 
 

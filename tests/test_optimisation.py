@@ -118,30 +118,29 @@ def test_resume_after_interruption_gives_the_uninterrupted_answer(short, tmp_pat
         optimize(PARAMS, short, 0.010, budget=160, seed=2, evaluate=analytic, out_dir=tmp_path / "b",
                  progress=_interrupt_after(4))
     assert caught.value.generation == 4 and not (tmp_path / "b" / "result.json").exists()
-    # np.random used in between must not matter: pycma's random state travels with the run
+    # np.random used in between must not matter: each search draws from its own generator
     np.random.seed(12345)
     resumed = optimize(PARAMS, short, 0.010, budget=160, seed=2, evaluate=analytic, out_dir=tmp_path / "b",
                        resume=True)
-    assert resumed.records == full.records
-    assert resumed.to_dict() == full.to_dict()
-    assert json.loads((tmp_path / "a" / "result.json").read_text()) == json.loads((tmp_path / "b" / "result.json").read_text())
-    # other settings are refused, so is a missing or corrupt checkpoint
+    assert resumed.records == full.records and resumed.reused_evaluations == 1 + 4 * 8  # nominal, 4 generations
+    assert resumed.to_dict() == {**full.to_dict(), "reused_evaluations": resumed.reused_evaluations}
+    assert {**json.loads((tmp_path / "a" / "result.json").read_text()), "reused_evaluations": 0} == \
+        {**json.loads((tmp_path / "b" / "result.json").read_text()), "reused_evaluations": 0}
+    assert not list((tmp_path / "b").glob("checkpoint*"))  # the journal is the run's only storage
+    # other settings are refused, so is a folder with nothing to resume
     with pytest.raises(SeatrigError, match="other settings"):
         optimize(PARAMS, short, 0.011, budget=160, seed=2, evaluate=analytic, out_dir=tmp_path / "b", resume=True)
-    with pytest.raises(SeatrigError, match="no checkpoint"):
+    with pytest.raises(SeatrigError, match="nothing to resume"):
         optimize(PARAMS, short, 0.010, evaluate=analytic, out_dir=tmp_path / "empty", resume=True)
-    # a tampered newest checkpoint is detected; the previous one (and the journal) give the same answer
-    doc = json.loads((tmp_path / "b" / "checkpoint.json").read_text())
-    doc["records"][3]["tfe"] += 0.01
-    (tmp_path / "b" / "checkpoint.json").write_text(json.dumps(doc))
+    # a tampered journal line is detected by its checksum and simulated again: the same answer
+    journal = tmp_path / "b" / "journal.jsonl"
+    lines = journal.read_bytes().split(b"\n")
+    lines[4] = lines[4].replace(b'"tfe":', b'"tfe":1', 1)
+    journal.write_bytes(b"\n".join(lines))
     again = optimize(PARAMS, short, 0.010, budget=160, seed=2, evaluate=analytic, out_dir=tmp_path / "b", resume=True)
-    assert again.records == full.records and again.reused_evaluations == 8 + 1  # its last generation, the final run
-    assert {**again.to_dict(), "reused_evaluations": 0} == full.to_dict()
-    # with both checkpoints damaged nothing is guessed
-    (tmp_path / "b" / "checkpoint.json").write_text(json.dumps(doc))
-    (tmp_path / "b" / "checkpoint.prev.json").write_text(json.dumps(doc))
-    with pytest.raises(SeatrigError, match="corrupt"):
-        optimize(PARAMS, short, 0.010, budget=160, seed=2, evaluate=analytic, out_dir=tmp_path / "b", resume=True)
+    # the nominal, every candidate and the final re-simulation came back from the journal but the damaged one
+    assert again.records == full.records and again.reused_evaluations == 1 + again.evaluations + 1 - 1
+    assert {**again.to_dict(), "reused_evaluations": 0} == {**full.to_dict(), "reused_evaluations": 0}
 
 
 def test_short_real_optimisation_beats_nominal_within_the_limit(short, tmp_path):
@@ -229,7 +228,7 @@ def test_pareto_study_automatic_range_is_non_dominated_and_resumable(short, tmp_
     again = pareto_study(PARAMS, short, points=4, budget=120, seed=0, evaluate=analytic, out_dir=tmp_path / "b",
                          resume=True, stopping=BUDGET_ONLY)
     assert _without_reuse(again.to_dict()) == _without_reuse(study.to_dict())
-    with pytest.raises(SeatrigError, match="no Pareto study"):
+    with pytest.raises(SeatrigError, match="nothing to resume"):
         pareto_study(PARAMS, short, points=4, evaluate=analytic, out_dir=tmp_path / "c", resume=True)
 
 
@@ -277,9 +276,10 @@ def test_cli_optimize_end_to_end(short_csv, tmp_path, capsys):
     assert len(journaled) == 1 + 1 + 16 + 1  # header, nominal, candidates, final re-simulation
     assert main(args + ["--resume"]) == 0
     again = json.loads((out / "result.json").read_text())
-    assert again["reused_evaluations"] == 1 and {**again, "reused_evaluations": 0} == d
+    # (every evaluation comes back from the journal: the nominal, 2 generations of 8, the final run)
+    assert again["reused_evaluations"] == 1 + 16 + 1 and {**again, "reused_evaluations": 0} == d
     assert (out / "journal.jsonl").read_text().splitlines() == journaled
-    assert "1 finished evaluation reused" in capsys.readouterr().out
+    assert "18 finished evaluations reused" in capsys.readouterr().out
 
 
 def test_cli_pareto_end_to_end(short_csv, tmp_path):
@@ -314,7 +314,7 @@ def _exit_status(argv) -> int:
     (["--travel-limit", "0.01", "--bounds", "d_s=2e-3:1e-3"], "LO < HI"),
     (["--travel-limit", "0.01", "--bounds", "d_s=1e-3:20e-3"], "d_s"),
     (["--travel-limit", "0.01", "--bounds", "k12=1:2"], "unknown design variable"),
-    (["--travel-limit", "0.01", "--resume"], "no checkpoint"),
+    (["--travel-limit", "0.01", "--resume"], "nothing to resume"),
 ])
 def test_cli_bad_input_exits_2(short_csv, tmp_path, capsys, extra, message):
     code = _exit_status(["optimize", "--excitation", short_csv, "--budget", "8", "--out", str(tmp_path / "x"), *extra])
@@ -333,13 +333,13 @@ def test_cli_usage_errors_exit_2(short_csv, tmp_path):
                          "tcp://127.0.0.1:9", "--out", str(tmp_path)]) == 2
 
 
-def test_cli_corrupt_checkpoint_unwritable_folder_and_unreachable_limit(short_csv, tmp_path, capsys):
+def test_cli_nothing_to_resume_unwritable_folder_and_unreachable_limit(short_csv, tmp_path, capsys):
     out = tmp_path / "c"
     out.mkdir()
-    (out / "checkpoint.json").write_text("{not json")
+    (out / "result.json").write_text("{}")
     base = ["optimize", "--excitation", short_csv, "--budget", "8", "--workers", "1"]
     assert main(base + ["--travel-limit", "0.01", "--out", str(out), "--resume"]) == 2
-    assert "corrupt" in capsys.readouterr().err
+    assert "nothing to resume" in capsys.readouterr().err and (out / "result.json").read_text() == "{}"
     blocker = tmp_path / "file"
     blocker.write_text("")
     assert main(base + ["--travel-limit", "0.01", "--out", str(blocker / "sub")]) == 2

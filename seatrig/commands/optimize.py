@@ -32,7 +32,7 @@ def register(sub) -> None:
     p = sub.add_parser("optimize", help="CMA-ES search of the design minimising TFE under a travel limit",
                        description="Find d_s, d_o, l_o, delta_f minimising TFE with the suspension travel at or "
                                    "below --travel-limit (CMA-ES, penalty on the travel excess). Writes "
-                                   "DIR/result.json, DIR/evaluations.csv, a checkpoint per generation and a journal of "
+                                   "DIR/result.json, DIR/evaluations.csv, a journal of "
                                    "every finished evaluation (journal.jsonl), so --resume loses nothing.")
     p.add_argument("--travel-limit", type=finite_float, required=True, metavar="METRES",
                    help="largest allowed suspension travel s_tx = max u - min u, in m (e.g. 0.0123)")

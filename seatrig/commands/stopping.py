@@ -29,7 +29,7 @@ def interrupted(folder, generation, command: str) -> int:
         print(f"\nseatrig: interrupted before anything was saved; run 'seatrig {command}' again", file=sys.stderr)
     else:
         after = f" after generation {generation}" if generation else ""
-        print(f"\nseatrig: interrupted; state saved{after} in {folder} (checkpoint and journal of finished "
+        print(f"\nseatrig: interrupted; state saved{after} in {folder} (a journal of the finished "
               f"evaluations); to continue, run the same 'seatrig {command}' command again with --resume",
               file=sys.stderr)
     return 130
@@ -43,8 +43,7 @@ def resumable_folder(folder, holds: Callable[[Path], bool] | None = None):
     folder_path = Path(folder)
     if holds is not None:
         return folder if holds(folder_path) else None
-    saved = _optimisation().resumable(folder_path) or (folder_path / "study.json").is_file()
-    return folder if saved else None
+    return folder if _optimisation().resumable(folder_path) else None
 
 
 def stopping_cleanly(command: Callable, args, name: str, holds: Callable[[Path], bool] | None = None) -> int:

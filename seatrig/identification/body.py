@@ -9,10 +9,11 @@ over the band where the measured coherence is >= `MIN_COHERENCE` (and inside
 magnitude ratio plus the squared phase difference (rad).
 
 It is minimised with CMA-ES (pycma) over bounded, log-scaled parameters (unit space
-[0, 1] = [lower, upper] in ln), a whole generation evaluated through any executor
-(`seatrig.executors`), every finished evaluation journaled (`seatrig.optimisation.Journal`,
-keys from `journal_key`): a seeded run asks the same samples again, so `resume=True`
-reuses every journaled evaluation and finishes with the answer of an uninterrupted run.
+[0, 1] = [lower, upper] in ln): `BodyFit`, an ask/tell search run by the optimisation's one
+loop (`seatrig.optimisation.loop`), a whole generation evaluated through any executor
+(`seatrig.executors`), every finished evaluation journaled (`seatrig.optimisation.Journal`):
+a seeded run asks the same samples again, so `resume=True` reuses every journaled
+evaluation and finishes with the answer of an uninterrupted run.
 
 How well each parameter is determined: a profile of the objective at the optimum, each
 parameter moved by a factor exp(+/-PROFILE_STEP) with the others fixed; the relative rise
@@ -33,6 +34,8 @@ from .. import criteria
 from ..errors import SeatrigError, SimulationDiverged
 from ..excitation import Excitation
 from ..parameters import Parameters
+from ..optimisation.journal import journal_key
+from ..optimisation.protocol import Candidate, SearchMethod, own_generator, pycma_random_options
 from ..simulation import DEFAULT_TIMESTEP_S, simulate
 
 MIN_COHERENCE = 0.8
@@ -121,16 +124,76 @@ def default_bounds(base: Parameters, names: Sequence[str]) -> dict[str, tuple[fl
     return bounds
 
 
+class BodyObjective:
+    """The evaluation of one candidate of the body fit in the signature every batch evaluation
+    has (`optimisation.batch.BatchEvaluator`): (parameters, excitation, design, timestep),
+    with `design` the fitted parameters' values by name (picklable: workers run it)."""
+
+    def __init__(self, names: Sequence[str], target_H: np.ndarray, band: np.ndarray):
+        self.names, self.target_H, self.band = list(names), target_H, band
+
+    def __call__(self, parameters: Parameters, excitation, design: dict, timestep: float = DEFAULT_TIMESTEP_S) -> dict:
+        return evaluate_body(parameters, excitation, self.names, [design[n] for n in self.names], self.target_H,
+                             self.band, timestep)
+
+
+class BodyFit(SearchMethod):
+    """The body fit's CMA-ES as an ask/tell search (`optimisation.protocol`): pycma on the
+    log-scaled unit box, drawing from its own generator, until pycma's rules stop it."""
+
+    def __init__(self, names: list[str], x0, lo: np.ndarray, hi: np.ndarray, budget: int, seed: int, sigma0: float):
+        import cma
+
+        self.names, self.lo, self.hi, self.budget = names, lo, hi, budget
+        # pycma needs two dimensions or more: a single parameter gets a second, inert coordinate
+        start = list(x0) + ([0.5] if len(names) == 1 else [])
+        # pycma's seed 0 means "seed from the clock": seed + 1 keeps every --seed reproducible (as optimize does)
+        self.es = cma.CMAEvolutionStrategy(start, sigma0, {"bounds": [0.0, 1.0], "maxfevals": budget, "verbose": -9,
+                                                           **pycma_random_options(own_generator(seed + 1)),
+                                                           "tolfun": 1e-9, "tolx": 1e-5})
+        self.history: list[dict] = []
+        self.generation = 0
+        self._asked = None
+
+    def values(self, x) -> list[float]:
+        """Unit box -> the fitted parameters' values (SI)."""
+        return [float(math.exp(l + (h - l) * xi)) for xi, l, h in zip(x[:len(self.names)], self.lo, self.hi)]
+
+    def stop(self) -> str | None:
+        reasons = self.es.stop()
+        return ", ".join(f"{k}" for k in reasons) if reasons else None
+
+    def ask(self) -> list[Candidate]:
+        self._asked = self.es.ask()
+        return [Candidate(dict(zip(self.names, v)), journal_key("candidate", None, v))
+                for v in (self.values(x) for x in self._asked)]
+
+    def measure(self, candidates, evaluations, evaluate) -> list[dict]:
+        return [r if "objective" in r else {"objective": FAILED_OBJECTIVE, "failed": r.get("error")}
+                for r in evaluations]
+
+    def tell(self, candidates, evaluations) -> None:
+        self.es.tell(self._asked, [r["objective"] for r in evaluations])
+        self.generation += 1
+        self.history += [{"values": dict(c.design), **r} for c, r in zip(candidates, evaluations)]
+
+    def progress(self) -> dict:
+        return {"generation": self.es.countiter, "evaluations": len(self.history), "budget": self.budget,
+                "best": min(r["objective"] for r in self.history)}
+
+    def result(self) -> dict:
+        return min(self.history, key=lambda r: r["objective"])
+
+
 def fit_body(base: Parameters, floor: Excitation, seat_acceleration: np.ndarray, names: Sequence[str],
              out_dir, engine=None, budget: int = 240, seed: int = 1, sigma0: float = 0.25,
              resume: bool = False, timestep: float = DEFAULT_TIMESTEP_S, bounds=None,
              progress: Callable[[dict], None] | None = None) -> dict:
     """CMA-ES fit of `names` (see the module docstring); returns the result dictionary.
     `progress(info)` after each generation: generation, evaluations, budget, best (objective)."""
-    import cma
-
-    from ..executors import serial, share
-    from ..optimisation import Journal, journal_key
+    from ..optimisation.batch import BatchEvaluator
+    from ..optimisation.journal import Journal
+    from ..optimisation.loop import evaluate_candidates, run_search
 
     names = list(names)
     unknown = [n for n in names if n not in Parameters.names()]
@@ -143,46 +206,17 @@ def fit_body(base: Parameters, floor: Excitation, seat_acceleration: np.ndarray,
     lo = np.array([math.log(bounds[n][0]) for n in names])
     hi = np.array([math.log(bounds[n][1]) for n in names])
     x0 = np.clip((np.array([math.log(getattr(base, n)) for n in names]) - lo) / (hi - lo), 0.0, 1.0)
-    to_values = lambda x: [float(math.exp(l + (h - l) * xi)) for xi, l, h in zip(x, lo, hi)]  # noqa: E731
     out = Path(out_dir)
     settings = {"kind": "body", "names": names, "bounds": {n: list(bounds[n]) for n in names}, "seed": seed,
                 "sigma0": sigma0, "budget": budget, "timestep": timestep, "floor": floor.fingerprint,
                 "target": [[float(z.real), float(z.imag)] for z in target["H"]], "base": base.to_dict()}
-    journal = Journal(out / "journal.jsonl", settings)
-    journal.load() if resume else journal.start()
-    engine = engine or serial()
-    shared = share(engine, floor)
-
-    def evaluate_all(value_lists: list[list[float]], kind: str) -> list[dict]:
-        keys = [journal_key(kind, None, v) for v in value_lists]
-        results: list[dict | None] = [journal.get(k) for k in keys]
-        futures = {}
-        for i, (key, values) in enumerate(zip(keys, value_lists)):
-            if results[i] is None:
-                fut = engine.submit(evaluate_body, base, shared, names, values, target["H"], target["band"], timestep)
-                fut.add_done_callback(lambda f, key=key: journal.record_future(key, f))
-                futures[i] = fut
-        for i, fut in futures.items():
-            results[i] = fut.result()
-        journal.check()
-        return results
-
-    # pycma needs two dimensions or more: a single parameter gets a second, inert coordinate
-    start = list(x0) + ([0.5] if len(names) == 1 else [])
-    # pycma's seed 0 means "seed from the clock": seed + 1 keeps every --seed reproducible (as optimize does)
-    es = cma.CMAEvolutionStrategy(start, sigma0, {"bounds": [0.0, 1.0], "seed": seed + 1, "maxfevals": budget,
-                                                      "verbose": -9, "tolfun": 1e-9, "tolx": 1e-5})
-    history, evaluations, reused = [], 0, len(journal.entries)
-    while not es.stop():
-        xs = es.ask()
-        value_lists = [to_values(x[:len(names)]) for x in xs]
-        results = evaluate_all(value_lists, "candidate")
-        es.tell(xs, [r["objective"] for r in results])
-        evaluations += len(xs)
-        history += [{"values": dict(zip(names, v)), **r} for v, r in zip(value_lists, results)]
-        if progress is not None:
-            progress({"generation": es.countiter, "evaluations": evaluations, "budget": budget,
-                      "best": min(r["objective"] for r in history)})
+    journal = Journal.opened(out / "journal.jsonl", settings, resume)
+    reused = len(journal.entries)
+    evaluator = BatchEvaluator.on(engine, BodyObjective(names, target["H"], target["band"]), base, floor, timestep,
+                                  journal, broken_hint="; the fit can be continued with --resume")
+    method = BodyFit(names, x0, lo, hi, budget, seed, sigma0)
+    run_search(method, evaluator, progress=progress, folder=out)
+    history, evaluations = method.history, len(method.history)
     best = min(history, key=lambda r: r["objective"])
     best_values = [best["values"][n] for n in names]
     # profile of the objective around the optimum
@@ -192,7 +226,8 @@ def fit_body(base: Parameters, floor: Excitation, seat_acceleration: np.ndarray,
             v = list(best_values)
             v[j] *= math.exp(sign * PROFILE_STEP)
             moves.append(v)
-    profile_results = evaluate_all(moves, "profile")
+    profile_results = evaluate_candidates(evaluator, [Candidate(dict(zip(names, v)), journal_key("profile", None, v))
+                                                      for v in moves], out)
     profile = {}
     for j, n in enumerate(names):
         down, up = profile_results[2 * j]["objective"], profile_results[2 * j + 1]["objective"]
@@ -208,7 +243,7 @@ def fit_body(base: Parameters, floor: Excitation, seat_acceleration: np.ndarray,
     return {"names": names, "values": dict(zip(names, best_values)), "objective": best["objective"],
             "evaluations": evaluations, "reused_from_journal": reused, "profile": profile,
             "band_hz": [float(target["f"][0]), float(target["f"][-1])], "band_frequencies": int(target["f"].size),
-            "bounds": settings["bounds"], "stop": {k: str(v) for k, v in es.stop().items()},
+            "bounds": settings["bounds"], "stop": {k: str(v) for k, v in method.es.stop().items()},
             "failed_evaluations": sum(1 for r in history if r.get("failed"))}
 
 

@@ -22,10 +22,9 @@ exactly the answer of an uninterrupted run.
 """
 
 from ..evaluation import CASE_OBJECTIVES, CasesObjective, ExcitationRef, evaluate_design  # noqa: F401 (API)
-from .checkpoint import resumable
 from .cmaes import TOLFUN, TOLX, optimize
 from .interrupts import OptimisationInterrupted
-from .journal import Journal, journal_key
+from .journal import Journal, journal_key, resumable
 from .objective import FAILED_OBJECTIVE, best_feasible, from_unit, in_bounds, least_violating, penalised, to_unit
 from .outputs import EVALUATION_COLUMNS, PARETO_COLUMNS, write_evaluations, write_pareto_csv
 from .pareto import RANGE_LOW_MARGIN, corner_designs, non_dominated, pareto_study

@@ -1,8 +1,11 @@
 """Evaluating batches of designs on an engine (any `concurrent.futures` executor, see
 `seatrig.executors`), journaling each result as it completes and reusing journaled ones.
 
-`BatchEvaluator` is the one place that sets up the engine for a run: no executor means
-this process, and the excitation reaches the workers the way `executors.share` decides.
+`BatchEvaluator` is the one batch evaluation of seatrig: the searches (through
+`loop.run_search`), the sensitivities and tolerance studies (`seatrig.robustness`), the
+report's operator exposure table and the body fit all evaluate through it. It is the one
+place that sets up the engine for a run: no executor means this process, and the excitation
+reaches the workers the way `executors.share` decides.
 """
 
 from __future__ import annotations
@@ -20,26 +23,42 @@ from .journal import Journal
 
 @dataclasses.dataclass
 class BatchEvaluator:
-    """Evaluates designs of one run: `evaluate(parameters, excitation, design, timestep)` (the
+    """Evaluates designs of one run: `evaluation(parameters, excitation, design, timestep)` (the
     signature of `evaluation.evaluate_design`) on `engine`; `reused` counts the evaluations
     taken from `journal` instead of simulated; `broken_hint` ends the message of a broken pool."""
 
     engine: concurrent.futures.Executor
-    evaluate: Callable
+    evaluation: Callable
     parameters: Parameters
     excitation: object  # what the tasks receive: the excitation or its shared stand-in
     timestep: float
     journal: Journal | None = None
     broken_hint: str = ""
     reused: int = 0
+    #: called as each(done, total) after each result of a batch is in, in the batch's order
+    each: Callable[[int, int], None] | None = None
 
     @classmethod
     def on(cls, executor: concurrent.futures.Executor | None, evaluate: Callable, parameters: Parameters,
-           excitation: Excitation, timestep: float, journal: Journal | None, broken_hint: str) -> "BatchEvaluator":
+           excitation: Excitation, timestep: float, journal: Journal | None = None, broken_hint: str = "",
+           each: Callable[[int, int], None] | None = None) -> "BatchEvaluator":
         """On `executor` (None: this process, one design after the other)."""
         from ..executors import serial, share
         engine = executor if executor is not None else serial()
-        return cls(engine, evaluate, parameters, share(executor, excitation), timestep, journal, broken_hint)
+        return cls(engine, evaluate, parameters, share(executor, excitation), timestep, journal, broken_hint,
+                   each=each)
+
+    def evaluate(self, candidates: list) -> list[dict]:
+        """The records of `candidates` (`protocol.Candidate`s, all with the same `full`), in
+        their order: `__call__` with their designs, keys and parameters."""
+        if not candidates:
+            return []
+        full = {c.full for c in candidates}
+        if len(full) > 1:
+            raise ValueError("one batch asks for full records of all its candidates or of none")
+        parameters = [c.parameters if c.parameters is not None else self.parameters for c in candidates]
+        return self([c.design for c in candidates], [c.key for c in candidates], full=full.pop(),
+                    parameters=parameters)
 
     def __call__(self, designs: list[dict], keys: list[str] | None = None, full: bool = False,
                  parameters: list[Parameters] | None = None) -> list[dict]:
@@ -62,7 +81,7 @@ class BatchEvaluator:
         results: list[dict | None] = [None] * len(designs)
         reused = 0
         pending = []
-        options = {"full": True} if full and _takes_full(self.evaluate) else {}
+        options = {"full": True} if full and _takes_full(self.evaluation) else {}
         try:
             for i, (design, key, base) in enumerate(zip(designs, keys, parameters)):
                 found = journal.get(key) if journal is not None and key is not None else None
@@ -71,10 +90,13 @@ class BatchEvaluator:
                     reused += 1
                     continue
                 with children_shielded(engine):  # (a Ctrl-C held there is raised once the task is tracked)
-                    future = engine.submit(self.evaluate, base, self.excitation, design, self.timestep, **options)
+                    future = engine.submit(self.evaluation, base, self.excitation, design, self.timestep, **options)
                     pending.append((i, design, key, future))
                     if journal is not None and key is not None:
                         future.add_done_callback(lambda f, key=key: journal.record_future(key, f))
+            done = reused
+            if self.each is not None and reused:
+                self.each(done, len(designs))
             for i, design, key, future in pending:
                 try:
                     results[i] = future.result()
@@ -84,6 +106,9 @@ class BatchEvaluator:
                 except Exception as exc:  # noqa: BLE001 - a task that raised is an infeasible design
                     results[i] = {"design": dict(design), "tfe": None, "travel": None, "diverged": False,
                                   "error": f"{type(exc).__name__}: {exc}", "wall_time_s": None}
+                done += 1
+                if self.each is not None:
+                    self.each(done, len(designs))
         except BaseException:
             for *_, future in pending:
                 future.cancel()

@@ -1,33 +1,34 @@
-"""One optimisation: CMA-ES search of the design under one travel limit (MODEL.md §11).
+"""One optimisation: CMA-ES search of the design under one travel limit (docs/model.md, "The
+optimisation problem").
 
 `optimize` minimises TFE(x_d) (or, with `SearchSettings.criterion == "vdv"`, the VDV ratio
 seat/floor) over the four design variables x_d = (d_s, d_o, l_o, delta_f) subject to
 s_tx(x_d) <= travel_limit and the bounds:
 
-- pycma's ask/tell loop (`cma.CMAEvolutionStrategy`) on the variables scaled to [0, 1] by
-  their bounds (see `objective`), bounded by pycma's `bounds` option; start at the given
-  design (default: the parameters' own, clipped into the bounds), step sigma0 in those units
-  (default SIGMA0, a quarter of every range);
+- `CmaesSearch`: pycma's ask/tell (`cma.CMAEvolutionStrategy`) on the variables scaled to
+  [0, 1] by their bounds (see `objective`), bounded by pycma's `bounds` option, drawing from
+  its own generator; start at the given design (default: the parameters' own, clipped into the
+  bounds), step sigma0 in those units (default SIGMA0, a quarter of every range);
 - the objective is the penalised TFE of `objective.penalised`; the answer is the best
   feasible design evaluated (else the least-violating one, with `feasible: false`);
-- a whole generation is evaluated (through any `concurrent.futures` executor, see
-  `seatrig.executors` and `batch`) before it is told to pycma in ask order, and pycma's
-  random state is kept with the run, so a seeded run gives the same answer with any number
-  of workers and after any number of interruptions and resumes (`checkpoint`, `journal`);
+- every evaluation runs through the one loop (`loop.run_search`): a whole generation is
+  evaluated on the engine before it is told to pycma in ask order, so a seeded run gives the
+  same answer with any number of workers, and after any number of interruptions and resumes
+  (the journal is the run's only storage: a resume runs the search again, taking every
+  journaled evaluation back instead of simulating it);
 - stopping: the evaluation budget (at most that many evaluations, in whole generations) and
   pycma's own rules (tolfun TOLFUN on TFE, tolx TOLX in scaled units, stagnation, ...);
 - the answer is simulated once more at the end and those numbers are reported, with the
   operator's exposure (`seatrig.exposure.exposure_of`) of the answer and of the nominal
   design (only for those two: the candidates' records stay small).
 
-Files in `out_dir`: result.json and evaluations.csv (`outputs`), checkpoint.json and
-checkpoint.prev.json (`checkpoint`), journal.jsonl (`journal`).
+Files in `out_dir`: journal.jsonl (`journal`), and result.json, design.toml and
+evaluations.csv (`outputs`), which are derived from it.
 """
 
 from __future__ import annotations
 
 import concurrent.futures
-import dataclasses
 import math
 from pathlib import Path
 from typing import Callable
@@ -40,9 +41,10 @@ from ..evaluation import evaluate_design
 from ..excitation import Excitation
 from ..parameters import DESIGN_VARIABLES, Parameters
 from .batch import BatchEvaluator
-from .checkpoint import CHECKPOINT_NAME, random_state, read_checkpoint, replay, write_checkpoint
 from .interrupts import OptimisationInterrupted, interrupts_deferred
-from .journal import JOURNAL_NAME, Journal, journal_key
+from .journal import JOURNAL_NAME, Journal, journal_key, run_folder
+from .loop import evaluate_candidates, run_search
+from .protocol import Candidate, SearchMethod, own_generator, pycma_random_options
 from .objective import best_feasible, design_values, from_unit, in_bounds, least_violating, penalised, to_unit
 from .outputs import write_evaluations, write_optimisation_files
 from .results import OptimisationResult
@@ -57,41 +59,32 @@ TOLX = 1e-4
 def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float | None,
              search: SearchSettings | None = None, *, executor: concurrent.futures.Executor | None = None,
              out_dir=None, resume: bool = False, progress: Callable[[dict], None] | None = None,
-             x0: dict | None = None, evaluate: Callable = evaluate_design, nominal: dict | None = None,
-             point: int | None = None, stop_rule: Callable[[list[dict]], str | None] | None = None,
-             resimulate: bool = True, margin: float = 0.0, tolerance: ToleranceConstraint | None = None,
-             **search_options) -> OptimisationResult:
+             x0: dict | None = None, evaluate: Callable = evaluate_design, margin: float = 0.0,
+             tolerance: ToleranceConstraint | None = None, **search_options) -> OptimisationResult:
     """Minimise TFE (or the VDV ratio: `criterion="vdv"`) over the design variables subject
     to travel <= `travel_limit` - `margin` (m: the effective limit; `margin` 0 by default).
 
     `search`: the `SearchSettings` (bounds, budget, seed, penalty, popsize, sigma0, timestep,
-    criterion),
-    or give those as keywords instead (`bounds=..., budget=...`). `travel_limit=None` searches
-    without a limit (used to find the soft end of a Pareto range). `executor`: any
+    criterion), or give those as keywords instead (`bounds=..., budget=...`).
+    `travel_limit=None` searches without a limit. `executor`: any
     `concurrent.futures.Executor` (see `seatrig.executors`); None evaluates in this process.
-    `out_dir`: where checkpoint, journal, evaluations.csv and result.json go (None: nothing
-    is written, and nothing can be resumed). `resume`: continue from `out_dir`'s checkpoint
-    (same settings required); the answer equals an uninterrupted run. `progress(info)`:
-    called after each generation with generation, evaluations, budget, best_feasible_tfe.
-    `x0`: start design (SI; default the parameters' design clipped into the bounds).
-    `evaluate`: the function that evaluates a design (signature of `evaluate_design`;
-    injectable for tests). `nominal`: the nominal design's evaluation, if already known.
-    `point`: the Pareto point this run is (in journal keys and records). `stop_rule(records)`:
-    asked before each generation with the run's records so far; a reason (str) stops the run
-    (a Pareto study's HV rule; it must be a deterministic function of the records, and its
-    `settings` attribute, if any, is part of the run's settings). `resimulate=False` skips
-    the answer's final full re-simulation (a Pareto study re-simulates the designs it names
-    itself): the answer's numbers are then those of its evaluation, without exposure.
-    `tolerance`: a `ToleranceConstraint`; a design is then feasible only if its nominal
-    travel meets the effective limit and its seeded Monte Carlo over the tolerances gives
-    P(travel > effective limit) <= its max_exceedance (see `optimisation.tolerance`; the
-    samples run on `executor` and are journaled; `budget` counts the candidates, not them).
+    `out_dir`: where journal.jsonl, evaluations.csv, result.json and design.toml go (None:
+    nothing is written, and nothing can be resumed). `resume`: continue the run whose journal
+    is in `out_dir` (same settings required); the answer equals an uninterrupted run.
+    `progress(info)`: called after each generation with generation, evaluations, budget,
+    best_feasible_tfe. `x0`: start design (SI; default the parameters' design clipped into
+    the bounds). `evaluate`: the function that evaluates a design (signature of
+    `evaluate_design`; a `CasesObjective` for load cases). `tolerance`: a
+    `ToleranceConstraint`; a design is then feasible only if its nominal travel meets the
+    effective limit and its seeded Monte Carlo over the tolerances gives P(travel > effective
+    limit) <= its max_exceedance (see `optimisation.tolerance`; the samples run on
+    `executor` and are journaled; `budget` counts the candidates, not them).
 
     With `out_dir`, every finished evaluation is journaled as it completes (`Journal`,
-    out_dir/journal.jsonl) and a resume takes those results instead of simulating the same
-    samples again (`reused_evaluations` counts them); a damaged newest checkpoint falls back
-    to checkpoint.prev.json. Ctrl-C raises `OptimisationInterrupted` (a KeyboardInterrupt)
-    once the evaluations in flight have finished and been journaled.
+    out_dir/journal.jsonl), and the journal is all a resume needs: the run starts again and
+    takes every journaled result instead of simulating it (`reused_evaluations` counts them).
+    Ctrl-C raises `OptimisationInterrupted` (a KeyboardInterrupt) once the evaluations in
+    flight have finished and been journaled.
     """
     travel_limit = _checked_limit(travel_limit)
     margin = checked_margin(margin, travel_limit)
@@ -104,34 +97,33 @@ def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float
         if getattr(evaluate, "fingerprint", None) is not None:
             raise SeatrigError("tolerances and load cases do not go together (yet): give --tolerance or --cases")
         tolerance.check_within(parameters, search.bounds)
+    x_start = start_point(parameters, x0, search)
+    folder, new_outputs = run_folder(out_dir, resume, "run")
+    settings = run_settings(parameters, excitation, travel_limit, search, x_start, evaluate, margin, tolerance)
+    journal = Journal.opened(folder / JOURNAL_NAME, settings, resume) if folder is not None else None
+    evaluator = BatchEvaluator.on(executor, evaluate, parameters, excitation, search.timestep, journal,
+                                  broken_hint="; the run can be continued with --resume")
+    on_generation = None if folder is None else (lambda records: write_evaluations(folder / "evaluations.csv", records))
+    result = search_limit(parameters, excitation, evaluator, x_start, search, settings, travel_limit=travel_limit,
+                          margin=margin, progress=progress, tolerance=tolerance, folder=folder,
+                          on_generation=on_generation, new_outputs=new_outputs)
+    if folder is not None:
+        try:
+            with interrupts_deferred():
+                write_optimisation_files(folder, result.records, result.to_dict())
+        except KeyboardInterrupt:
+            raise OptimisationInterrupted(folder, result.generations) from None
+    return result
+
+
+def start_point(parameters: Parameters, x0: dict | None, search: SearchSettings) -> np.ndarray:
+    """The search's start in the unit box: `x0` (SI; default the parameters' design), clipped
+    into the bounds."""
     start = dict(parameters.design if x0 is None else x0)
     unknown = sorted(set(start) - set(DESIGN_VARIABLES))
     if unknown:
         raise SeatrigError(f"unknown design variable {unknown[0]!r} in x0: allowed are {', '.join(DESIGN_VARIABLES)}")
-    x_start = np.clip(to_unit({**parameters.design, **start}, search.bounds), 0.0, 1.0)
-    if resume and out_dir is None:
-        raise SeatrigError("--resume needs the output folder of the interrupted run (--out DIR)")
-    if resume and not Path(out_dir).is_dir():  # (checked before anything is made)
-        raise SeatrigError(f"--resume: no checkpoint in {out_dir}: the folder does not exist (start without --resume)")
-    new_outputs = files.NewOutputs(out_dir) if out_dir is not None and not resume else None
-    folder = files.ensure_writable_folder(out_dir) if out_dir is not None else None
-
-    settings = run_settings(parameters, excitation, travel_limit, search, x_start, evaluate, margin, tolerance)
-    if stop_rule is not None and getattr(stop_rule, "settings", None) is not None:
-        settings["stopping"] = stop_rule.settings
-    journal = Journal(folder / JOURNAL_NAME, settings) if folder is not None else None
-    held = None if travel_limit is None else travel_limit - margin
-    run = _CmaesRun(parameters, excitation, held, search, settings, folder, point, progress,
-                    BatchEvaluator.on(executor, evaluate, parameters, excitation, search.timestep, journal,
-                                      broken_hint="; the run can be continued with --resume"), stop_rule, resimulate,
-                    stated_limit=travel_limit, margin=margin, tolerance=tolerance,
-                    new_outputs=new_outputs if point is None else None)
-    run.start(x_start, resume, nominal)
-    try:
-        run.run_generations()
-    except KeyboardInterrupt:
-        raise OptimisationInterrupted(folder, run.state["generation"]) from None
-    return run.finish()
+    return np.clip(to_unit({**parameters.design, **start}, search.bounds), 0.0, 1.0)
 
 
 def _checked_limit(travel_limit) -> float | None:
@@ -161,7 +153,7 @@ def checked_margin(margin, travel_limit: float | None, name: str = "margin") -> 
 def run_settings(parameters: Parameters, excitation: Excitation, travel_limit: float | None,
                  search: SearchSettings, x_start, evaluate: Callable, margin: float = 0.0,
                  tolerance: ToleranceConstraint | None = None) -> dict:
-    """Everything that decides the run's answer, as its checkpoint and journal record it (a
+    """Everything that decides the run's answer, as its journal's header records it (a
     resume must match every entry)."""
     return {"travel_limit": travel_limit, "margin": margin,
             "tolerance": None if tolerance is None else tolerance.to_dict(),
@@ -173,131 +165,99 @@ def run_settings(parameters: Parameters, excitation: Excitation, travel_limit: f
             "kind": "optimize"}
 
 
-def _new_strategy(x_start, search: SearchSettings, state: dict):
-    """A fresh pycma instance on the unit box, drawing from the run's own random state."""
-    import cma
-    with random_state(state):
-        return cma.CMAEvolutionStrategy(
+class CmaesSearch(SearchMethod):
+    """The ε-constraint CMA-ES of one travel limit, as an ask/tell search (`protocol`): pycma
+    on the unit box, drawing from its own generator; the penalised objective of each
+    candidate (with its tolerance Monte Carlo, when there is a constraint) told in ask order.
+
+    `travel_limit` is the limit the search holds (the stated one minus the margin); `nominal`
+    the nominal design's evaluation (set before the first `ask`)."""
+
+    def __init__(self, parameters: Parameters, x_start, search: SearchSettings, travel_limit: float | None,
+                 point: int | None = None, tolerance: ToleranceConstraint | None = None):
+        import cma
+        self.parameters, self.search, self.travel_limit = parameters, search, travel_limit
+        self.point, self.tolerance = point, tolerance
+        self.es = cma.CMAEvolutionStrategy(
             list(x_start), search.sigma0,
-            {"bounds": [0.0, 1.0], "seed": search.seed + 1, "popsize": search.popsize, "maxfevals": search.budget,
+            {"bounds": [0.0, 1.0], **pycma_random_options(own_generator(search.seed + 1)),
+             "popsize": search.popsize, "maxfevals": search.budget,
              "tolfun": TOLFUN, "tolx": TOLX, "verbose": -9, "verb_log": 0, "verb_disp": 0})
+        self.records: list[dict] = []
+        self.nominal: dict | None = None
+        self.generation = 0
+        self._asked = None
 
+    def stop(self) -> str | None:
+        """pycma's own rules (their names), else "budget" when the next generation would exceed it."""
+        reasons = self.es.stop()
+        if reasons:
+            return ", ".join(f"{k}" for k in reasons)
+        if len(self.records) + self.search.popsize > self.search.budget:
+            return "budget"
+        return None
 
-@dataclasses.dataclass
-class _CmaesRun:
-    """One optimisation in progress: `state` holds pycma (`es`), its random state, the
-    evaluated records, the generation count and the nominal evaluation. `travel_limit` is
-    the limit the search holds (`stated_limit` - `margin`)."""
+    def ask(self) -> list[Candidate]:
+        self._asked = self.es.ask()
+        bounds = self.search.bounds
+        return [Candidate(from_unit(x, bounds), journal_key("candidate", self.point, x), tuple(float(v) for v in x))
+                for x in self._asked]
 
-    parameters: Parameters
-    excitation: Excitation
-    travel_limit: float | None
-    search: SearchSettings
-    settings: dict
-    folder: Path | None
-    point: int | None
-    progress: Callable[[dict], None] | None
-    evaluator: BatchEvaluator
-    stop_rule: Callable[[list[dict]], str | None] | None = None
-    resimulate: bool = True
-    stated_limit: float | None = None
-    margin: float = 0.0
-    tolerance: ToleranceConstraint | None = None
-    #: what a fresh standalone run creates in its folder, taken back when it has nothing to show
-    new_outputs: files.NewOutputs | None = None
-    state: dict = dataclasses.field(default_factory=dict)
+    def measure(self, candidates, evaluations, evaluate) -> list[dict]:
+        return self.with_tolerance(evaluations, "sample", [c.x for c in candidates], evaluate)
 
-    @property
-    def journal(self) -> Journal | None:
-        return self.evaluator.journal
+    def tell(self, candidates, evaluations) -> None:
+        evaluated = [self.penalised(r) for r in evaluations]
+        self.es.tell(self._asked, [r["objective"] for r in evaluated])
+        self.generation += 1
+        for i, (r, c) in enumerate(zip(evaluated, candidates)):
+            r.update(generation=self.generation, candidate=i, point=self.point, x=list(c.x))
+        self.records.extend(evaluated)
 
-    def start(self, x_start, resume: bool, nominal: dict | None) -> None:
-        """A new pycma, brought to the checkpoint's generation on a resume; the nominal
-        evaluated (unless given) and the first checkpoint written on a fresh start."""
-        state = self.state
-        state.update(np_random=np.random.RandomState(0).get_state(), records=[], generation=0)
-        state["es"] = _new_strategy(x_start, self.search, state)
-        saved = None
-        if resume:
-            journal_exists = (self.folder / JOURNAL_NAME).is_file()
-            saved = read_checkpoint(self.folder, self.settings, journal_exists)
-            self.journal.load()
-            if saved is not None:
-                replay(state["es"], state, saved["records"], self.folder / CHECKPOINT_NAME)
-                state.update(saved)
-        elif self.journal is not None:
-            self.journal.start()
-        if saved is None:
-            if nominal is None:
-                design = self.parameters.design
-                try:
-                    nominal = self.evaluator([design], [journal_key("nominal", self.point, design_values(design))],
-                                             full=True)[0]
-                    nominal = self.with_tolerance([nominal], "nominal-sample", [design_values(design)])[0]
-                except KeyboardInterrupt:
-                    raise OptimisationInterrupted(self.folder, 0) from None
-            state["nominal"] = nominal
-            if self.folder is not None:
-                write_checkpoint(self.folder, self.settings, state)
+    def progress(self) -> dict:
+        search = self.search
+        best = best_feasible(self.candidates_seen(), search.criterion_key)
+        info = {"generation": self.generation, "evaluations": len(self.records),
+                "budget": search.budget, "best_feasible_tfe": best["tfe"] if best else None,
+                "criterion": search.criterion,
+                "best_feasible_value": best[search.criterion_key] if best else None,
+                "point": self.point, "travel_limit": self.travel_limit}
+        if self.tolerance is not None:
+            info["tolerance_samples"] = _samples_simulated(self.records)
+        return info
+
+    def result(self) -> tuple[dict | None, bool]:
+        """(the answer's record, whether it is feasible): the best feasible candidate seen,
+        else the least-violating one (None when every evaluation failed)."""
+        seen, key = self.candidates_seen(), self.search.criterion_key
+        answer = best_feasible(seen, key)
+        if answer is not None:
+            return answer, True
+        return least_violating(seen, key), False
 
     def candidates_seen(self) -> list[dict]:
         """Every evaluated candidate, and the nominal design when it lies in the bounds."""
-        nominal = self.state["nominal"]
+        nominal = self.nominal
         in_box = in_bounds(nominal["design"], self.search.bounds) and nominal.get("tfe") is not None
-        return self.state["records"] + ([self.penalised(nominal)] if in_box else [])
+        return self.records + ([self.penalised(nominal)] if in_box else [])
 
     def penalised(self, record: dict) -> dict:
         """`record` with the objective of this run's criterion, travel limit and penalty."""
         return penalised(record, self.travel_limit, self.search.penalty, self.search.criterion_key)
 
-    def run_generations(self) -> None:
-        """Generations until pycma stops or the next one would exceed the budget; each one is
-        checkpointed (and evaluations.csv rewritten) before the next is asked for."""
-        state, search = self.state, self.search
-        es, records = state["es"], state["records"]
-        while not es.stop() and len(records) + search.popsize <= search.budget:
-            reason = self.stop_rule(records) if self.stop_rule is not None else None
-            if reason:
-                state["stop_reason"] = reason
-                break
-            with random_state(state):
-                X = es.ask()
-            designs = [from_unit(x, search.bounds) for x in X]
-            keys = [journal_key("candidate", self.point, x) for x in X]
-            evaluated = [self.penalised(r) for r in self.with_tolerance(self.evaluator(designs, keys), "sample", X)]
-            with random_state(state):
-                es.tell(X, [r["objective"] for r in evaluated])
-            state["generation"] += 1
-            for i, (r, x) in enumerate(zip(evaluated, X)):
-                r.update(generation=state["generation"], candidate=i, point=self.point, x=[float(v) for v in x])
-            records.extend(evaluated)
-            if self.folder is not None:
-                write_checkpoint(self.folder, self.settings, state)
-                write_evaluations(self.folder / "evaluations.csv", records)
-            if self.progress is not None:
-                best = best_feasible(self.candidates_seen(), search.criterion_key)
-                info = {"generation": state["generation"], "evaluations": len(records),
-                        "budget": search.budget, "best_feasible_tfe": best["tfe"] if best else None,
-                        "criterion": search.criterion,
-                        "best_feasible_value": best[search.criterion_key] if best else None,
-                        "point": self.point, "travel_limit": self.travel_limit}
-                if self.tolerance is not None:
-                    info["tolerance_samples"] = _samples_simulated(records)
-                self.progress(info)
-
-    def with_tolerance(self, records: list[dict], kind: str, key_values) -> list[dict]:
+    def with_tolerance(self, records: list[dict], kind: str, key_values, evaluate) -> list[dict]:
         """`records` with their `tolerance` block (optimisation.tolerance): each evaluated
         candidate that passes the screen gets its Monte Carlo, all samples of the batch at once
-        on the engine, each journaled under (kind, the candidate's key values, the sample's
-        index); the screened ones get their estimated quantile travel. Unchanged without a
-        constraint."""
+        on the engine (`evaluate(candidates)`), each journaled under (kind, the candidate's key
+        values, the sample's index); the screened ones get their estimated quantile travel.
+        Unchanged without a constraint."""
         constraint, limit, key = self.tolerance, self.travel_limit, self.search.criterion_key
         if constraint is None:
             return records
-        best = best_feasible(self.candidates_seen(), key) if "nominal" in self.state else None
+        best = best_feasible(self.candidates_seen(), key) if self.nominal is not None else None
         best = math.inf if best is None else best[key]
         out = [dict(r) for r in records]
-        designs, keys, sets, owners, why = [], [], [], [], {}
+        samples, owners, why = [], [], {}
         for i, r in enumerate(out):
             if r.get("tfe") is None or r.get(key) is None or r.get("travel") is None:
                 continue  # a failed evaluation: infeasible as it is
@@ -311,101 +271,125 @@ class _CmaesRun:
                                   "travel_limit": limit, "error": str(exc)}
                 continue
             for j, p in enumerate(drawn):
-                designs.append(p.design)
-                sets.append(p)
-                keys.append(journal_key(kind, self.point, [*key_values[i], j]))
+                samples.append(Candidate(p.design, journal_key(kind, self.point, [*key_values[i], j]), parameters=p))
                 owners.append(i)
         travels: dict[int, list] = {}
-        for i, r in zip(owners, self.evaluator(designs, keys, parameters=sets) if designs else []):
+        for i, r in zip(owners, evaluate(samples) if samples else []):
             travels.setdefault(i, []).append(r["travel"] if r.get("tfe") is not None else None)
         for i, values in travels.items():
             out[i]["tolerance"] = measured(values, constraint, limit)
-        nominal = self.state.get("nominal")
-        excess = largest_excess(self.state["records"] + ([nominal] if nominal else []) + out)
+        excess = largest_excess(self.records + ([self.nominal] if self.nominal else []) + out)
         for i, reason in why.items():
             if reason is not None:
                 out[i]["tolerance"] = screened(out[i], excess, limit, reason)
         return out
 
-    def finish(self) -> OptimisationResult:
-        """The answer re-simulated, as an OptimisationResult (and its files)."""
-        state, search, records = self.state, self.search, self.state["records"]
-        nominal = state["nominal"]
-        stop = state.get("stop_reason") or ", ".join(f"{k}" for k in state["es"].stop()) or "budget"
-        seen = self.candidates_seen()
-        answer = best_feasible(seen, search.criterion_key)
-        feasible = answer is not None
-        if answer is None:
-            answer = least_violating(seen, search.criterion_key)
-        if answer is None:
-            failed = records or [nominal]
-            first = " ".join(str(failed[0].get("error") or "no reason recorded").split())
-            if self.new_outputs is not None:  # nothing to resume or keep: the run leaves nothing behind
-                self.new_outputs.discard()
-            if all(r.get("diverged") for r in failed):
-                raise SimulationDiverged(f"every one of the {len(failed)} evaluations diverged (first: {first}); "
-                                         "check the parameters and excitation")
-            raise SeatrigError(f"every one of the {len(failed)} evaluations failed (first: {first}); "
-                               "check the parameters and excitation")
-        key = journal_key("final", self.point, design_values(answer["design"]))
-        try:
-            if self.resimulate:  # (the answer's Monte Carlo holds for its re-simulation: the same design)
-                final = self.evaluator([answer["design"]], [key], full=True)[0]
-                if "tolerance" in answer:
-                    final = {**final, "tolerance": answer["tolerance"]}
-                final = self.penalised(final)
-            else:
-                final = answer
-        except KeyboardInterrupt:
-            raise OptimisationInterrupted(self.folder, state["generation"]) from None
-        if final.get("tfe") is None:
-            raise SeatrigError(f"re-simulating the answer failed: {final['error']}")
-        travels = [r["travel"] for r in seen if r.get("travel") is not None]
-        result = OptimisationResult(
-            design=final["design"], tfe=final["tfe"], travel=final["travel"], travel_limit=self.stated_limit,
-            margin=self.margin, effective_travel_limit=self.travel_limit, tolerance=self.tolerance_summary(final),
-            feasible=bool(feasible and final["feasible"]), evaluations=len(records), seed=search.seed,
-            excitation=self.excitation.describe(), nominal=nominal_summary(nominal),
-            bounds=search.bounds.to_dict(), budget=search.budget, stop=stop, generations=state["generation"],
-            smallest_travel_seen=min(travels) if travels else None,
-            failed_evaluations=sum(1 for r in records if r.get("tfe") is None), settings=self.settings,
-            records=records, cases=final.get("cases"), reused_evaluations=self.evaluator.reused,
-            criterion=search.criterion, vdv_ratio=final.get("vdv_ratio"), exposure=final.get("exposure"),
-            max_deflection=final.get("max_deflection"), buffer_contact=final.get("buffer_contact"),
-            parameters=self.parameters.with_design(**final["design"]).to_dict())
-        if self.folder is not None:
-            try:
-                with interrupts_deferred():
-                    write_optimisation_files(self.folder, records, result.to_dict())
-            except KeyboardInterrupt:
-                raise OptimisationInterrupted(self.folder, state["generation"]) from None
-        return result
+
+def search_limit(parameters: Parameters, excitation: Excitation, evaluator: BatchEvaluator, x_start,
+                 search: SearchSettings, settings: dict, *, travel_limit: float | None, margin: float = 0.0,
+                 point: int | None = None, nominal: dict | None = None,
+                 progress: Callable[[dict], None] | None = None,
+                 stop_rule: Callable[[list[dict]], str | None] | None = None, resimulate: bool = True,
+                 tolerance: ToleranceConstraint | None = None, folder: Path | None = None,
+                 on_generation: Callable[[list[dict]], None] | None = None,
+                 new_outputs: files.NewOutputs | None = None) -> OptimisationResult:
+    """One ε-constraint search to its answer on `evaluator` (its engine and journal), every
+    evaluation through `loop.run_search`: the nominal design (unless `nominal` is given), the
+    CMA-ES generations, the answer's final re-simulation (unless `resimulate` is False).
+    `travel_limit` is the stated limit (None: no limit), held to `travel_limit - margin`;
+    `on_generation(records)` after each generation (optimize rewrites evaluations.csv);
+    `new_outputs`: what a fresh standalone run created, taken back when it has nothing to
+    show. Writes no result file: see `optimize`."""
+    held = None if travel_limit is None else travel_limit - margin
+    method = CmaesSearch(parameters, x_start, search, held, point, tolerance)
+    reused_before = evaluator.reused
+    if nominal is None:
+        design = parameters.design
+        values = design_values(design)
+        nominal = evaluate_candidates(evaluator, [Candidate(design, journal_key("nominal", point, values), full=True)],
+                                      folder, 0)[0]
+        nominal = evaluate_with(evaluator, lambda evaluate: method.with_tolerance(
+            [nominal], "nominal-sample", [values], evaluate), folder, 0)[0]
+    method.nominal = nominal
+
+    def step(info: dict) -> None:
+        if on_generation is not None:
+            on_generation(method.records)
+        if progress is not None:
+            progress(info)
+
+    rule = None if stop_rule is None else (lambda: stop_rule(method.records))
+    stop = run_search(method, evaluator, stop_rule=rule, progress=step, folder=folder)
+    records = method.records
+    answer, feasible = method.result()
+    if answer is None:
+        failed = records or [nominal]
+        first = " ".join(str(failed[0].get("error") or "no reason recorded").split())
+        if new_outputs is not None:  # nothing to resume or keep: the run leaves nothing behind
+            new_outputs.discard()
+        if all(r.get("diverged") for r in failed):
+            raise SimulationDiverged(f"every one of the {len(failed)} evaluations diverged (first: {first}); "
+                                     "check the parameters and excitation")
+        raise SeatrigError(f"every one of the {len(failed)} evaluations failed (first: {first}); "
+                           "check the parameters and excitation")
+    if resimulate:  # (the answer's Monte Carlo holds for its re-simulation: the same design)
+        key = journal_key("final", point, design_values(answer["design"]))
+        final = evaluate_candidates(evaluator, [Candidate(answer["design"], key, full=True)], folder,
+                                    method.generation)[0]
+        if "tolerance" in answer:
+            final = {**final, "tolerance": answer["tolerance"]}
+        final = method.penalised(final)
+    else:
+        final = answer
+    if final.get("tfe") is None:
+        raise SeatrigError(f"re-simulating the answer failed: {final['error']}")
+    travels = [r["travel"] for r in method.candidates_seen() if r.get("travel") is not None]
+    return OptimisationResult(
+        design=final["design"], tfe=final["tfe"], travel=final["travel"], travel_limit=travel_limit,
+        margin=margin, effective_travel_limit=held, tolerance=tolerance_summary(method, final, travel_limit, margin),
+        feasible=bool(feasible and final["feasible"]), evaluations=len(records), seed=search.seed,
+        excitation=excitation.describe(), nominal=nominal_summary(nominal),
+        bounds=search.bounds.to_dict(), budget=search.budget, stop=stop, generations=method.generation,
+        smallest_travel_seen=min(travels) if travels else None,
+        failed_evaluations=sum(1 for r in records if r.get("tfe") is None), settings=settings,
+        records=records, cases=final.get("cases"), reused_evaluations=evaluator.reused - reused_before,
+        criterion=search.criterion, vdv_ratio=final.get("vdv_ratio"), exposure=final.get("exposure"),
+        max_deflection=final.get("max_deflection"), buffer_contact=final.get("buffer_contact"),
+        parameters=parameters.with_design(**final["design"]).to_dict())
 
 
-    def tolerance_summary(self, final: dict) -> dict | None:
-        """result.json's `tolerance`: the constraint, the answer's P(travel > limit) with its
-        Wilson 95 % interval and its samples' travels, the nominal design's, and what the
-        Monte Carlo cost (samples simulated, candidates measured and screened)."""
-        if self.tolerance is None:
-            return None
-        from ..robustness import exceedance
-        mine = final.get("tolerance") or {}
-        nominal = self.state["nominal"].get("tolerance") or {}
-        records = self.state["records"]
-        out = {**self.tolerance.to_dict(), "travel_limit": self.travel_limit,
-               "p_exceed": mine.get("p_exceed"), "travel_quantile": mine.get("travel_quantile"),
-               "screened": mine.get("screened"), "why": mine.get("why"), "travels": mine.get("travels"),
-               "failed_samples": mine.get("failed_samples"),
-               "nominal": {"p_exceed": nominal.get("p_exceed"), "screened": nominal.get("screened"),
-                           "why": nominal.get("why")},
-               "samples_simulated": _samples_simulated(records + [self.state["nominal"]]),
-               "measured_candidates": sum(1 for r in records if (r.get("tolerance") or {}).get("screened") is False),
-               "screened_candidates": {why: sum(1 for r in records if (r.get("tolerance") or {}).get("why") == why)
-                                       for why in (OVER_THE_LIMIT, NOT_BETTER)}}
-        if self.margin and mine.get("travels"):  # also against the limit as stated
-            out["p_exceed_stated_limit"] = {**exceedance(mine["travels"], self.stated_limit),
-                                            "travel_limit": self.stated_limit}
-        return out
+def evaluate_with(evaluator: BatchEvaluator, stage: Callable, folder: Path | None, generation: int | None):
+    """`stage(evaluate)` (a method's second evaluation stage, such as the nominal design's
+    tolerance Monte Carlo) with Ctrl-C handled as the loop handles it."""
+    try:
+        return stage(evaluator.evaluate)
+    except KeyboardInterrupt:
+        raise OptimisationInterrupted(folder, generation) from None
+
+
+def tolerance_summary(method: CmaesSearch, final: dict, stated_limit: float | None, margin: float) -> dict | None:
+    """result.json's `tolerance`: the constraint, the answer's P(travel > limit) with its
+    Wilson 95 % interval and its samples' travels, the nominal design's, and what the Monte
+    Carlo cost (samples simulated, candidates measured and screened)."""
+    if method.tolerance is None:
+        return None
+    from ..robustness import exceedance
+    mine = final.get("tolerance") or {}
+    nominal = method.nominal.get("tolerance") or {}
+    records = method.records
+    out = {**method.tolerance.to_dict(), "travel_limit": method.travel_limit,
+           "p_exceed": mine.get("p_exceed"), "travel_quantile": mine.get("travel_quantile"),
+           "screened": mine.get("screened"), "why": mine.get("why"), "travels": mine.get("travels"),
+           "failed_samples": mine.get("failed_samples"),
+           "nominal": {"p_exceed": nominal.get("p_exceed"), "screened": nominal.get("screened"),
+                       "why": nominal.get("why")},
+           "samples_simulated": _samples_simulated(records + [method.nominal]),
+           "measured_candidates": sum(1 for r in records if (r.get("tolerance") or {}).get("screened") is False),
+           "screened_candidates": {why: sum(1 for r in records if (r.get("tolerance") or {}).get("why") == why)
+                                   for why in (OVER_THE_LIMIT, NOT_BETTER)}}
+    if margin and mine.get("travels"):  # also against the limit as stated
+        out["p_exceed_stated_limit"] = {**exceedance(mine["travels"], stated_limit), "travel_limit": stated_limit}
+    return out
 
 
 def _samples_simulated(records: list[dict]) -> int:

@@ -4,18 +4,17 @@ COMO-CMA-ES (Touré, Hansen et al., GECCO 2019) runs `KERNELS` CMA-ES instances 
 that together maximise the hypervolume of their incumbents: each kernel minimises the
 negative *uncrowded* hypervolume improvement of its candidates over the front of the other
 kernels, so the kernels spread along the front instead of converging on one point. This
-module drives `comocma.Sofomore`'s ask/tell loop on the design variables scaled to the unit
+module drives `comocma.Sofomore`'s ask/tell (`ComoSearch`) on the design variables scaled to the unit
 box, with the two criteria (travel, the study's criterion) scaled by the search box
 `search_box` (the front's stiff end must lie in it: see there).
 
 - Every evaluation goes through the study's `BatchEvaluator` (engine, journal) and into the
   study's `FrontArchive`; a candidate asked twice (kernels that start at the same point) is
   simulated once.
-- The loop is deterministic for a seed: pycma's and Sofomore's draws come from the run's
-  own numpy random state, and the candidates of an iteration are told in ask order whatever
-  the number of workers. A resume replays the loop from the start with every journaled
-  evaluation reused (no simulation), which restores the search exactly: the journal is the
-  checkpoint.
+- The search is deterministic for a seed: pycma's and Sofomore's draws come from the
+  search's own generator, and the candidates of an iteration are told in ask order whatever
+  the number of workers. A resume replays it from the start through the one loop with every
+  journaled evaluation reused (no simulation), which restores the search exactly.
 - Stopping: the study's HV rule (`stopping.HypervolumeStopping`) over the whole run, with
   its window widened to two rounds of every kernel, the evaluation budget, or all kernels
   stopped (pycma's rules).
@@ -27,13 +26,12 @@ from typing import Callable
 
 import dataclasses
 
-import numpy as np
-
 from .batch import BatchEvaluator
-from .checkpoint import random_state
 from .front import FrontArchive, is_feasible
 from .journal import journal_key
+from .loop import run_search
 from .objective import from_unit
+from .protocol import Candidate, SearchMethod, own_generator, pycma_random_options
 from .settings import SearchSettings
 from .stopping import HypervolumeStopping
 
@@ -58,61 +56,91 @@ def search_box(nominal: dict, corners: list[dict], key: str, travel_hi: float | 
     return float(travel), float(max(r[key] for r in simulated))
 
 
+class ComoSearch(SearchMethod):
+    """COMO-CMA-ES as an ask/tell search (`protocol`): one kernel asked per iteration; the
+    candidates a kernel asks again (kernels that start at the same point) are evaluated once;
+    every evaluation goes into the study's `archive`. Stops when every kernel has stopped
+    (pycma's rules) or the next iteration would exceed `search.budget`."""
+
+    def __init__(self, archive: FrontArchive, search: SearchSettings, x_start, box: tuple[float, float],
+                 kernels: int = KERNELS):
+        import comocma
+        self.archive, self.search, self.box, self.kernels = archive, search, box, kernels
+        generator = own_generator(search.seed + 1)
+        solvers = comocma.get_cmas(kernels * [list(map(float, x_start))], SIGMA0,
+                                   {"bounds": [0.0, 1.0], "popsize": search.popsize,
+                                    **pycma_random_options(generator),
+                                    "verbose": -9, "verb_log": 0, "verb_disp": 0, "tolx": 1e-4})
+        # (Sofomore's default update order draws from numpy's global generator: this one is the search's)
+        self.moes = comocma.Sofomore(solvers, [1.0, 1.0], {"verb_log": 0, "verb_disp": 0, "archive": False,
+                                                           "update_order": lambda i: generator.rand()})
+        self.since, self.seen, self.generation = len(archive), {}, 0
+        self._asked, self._out_of_budget = None, False
+
+    @property
+    def evaluations(self) -> int:
+        return len(self.archive) - self.since
+
+    def stop(self) -> str | None:
+        if self._out_of_budget:
+            return "budget"
+        if self.moes.stop():
+            return "every kernel stopped (pycma's rules)"
+        return None
+
+    def ask(self) -> list[Candidate]:
+        X = self.moes.ask(1)
+        keys = [journal_key("comocma", None, x) for x in X]
+        new = list(dict.fromkeys(k for k in keys if k not in self.seen))
+        if self.evaluations + len(new) > self.search.budget:
+            self._out_of_budget = True
+            return []
+        self._asked = (X, keys)
+        x_of = dict(zip(keys, X))
+        return [Candidate(from_unit(x_of[k], self.search.bounds), k, tuple(float(v) for v in x_of[k])) for k in new]
+
+    def tell(self, candidates, evaluations) -> None:
+        X, keys = self._asked
+        key = self.search.criterion_key
+        for c, record in zip(candidates, evaluations):
+            record.update(method="comocma", iteration=self.generation + 1, x=list(c.x))
+            self.seen[c.key] = record
+            self.archive.add(record)
+        travel_box, value_box = self.box
+        F = []
+        for k in keys:
+            r = self.seen[k]
+            F.append([r["travel"] / travel_box, r[key] / value_box] if is_feasible(r, key) else list(FAILED_POINT))
+        self.moes.tell(X, F)
+        self.generation += 1
+
+    def progress(self) -> dict:
+        key = self.search.criterion_key
+        best = min((r[key] for r in self.archive.front), default=None)
+        return {"generation": self.generation, "evaluations": self.evaluations, "budget": self.search.budget,
+                "best_feasible_tfe": best if key == "tfe" else None, "criterion": self.search.criterion,
+                "best_feasible_value": best, "point": None, "travel_limit": None}
+
+    def result(self) -> dict:
+        return {"evaluations": self.evaluations, "iterations": self.generation, "records": list(self.seen.values()),
+                "kernels": self.kernels}
+
+
 def comocma_search(evaluator: BatchEvaluator, archive: FrontArchive, search: SearchSettings, x_start,
                    box: tuple[float, float], stopping: HypervolumeStopping,
                    reference: Callable[[], tuple[float, float] | None],
-                   progress: Callable[[dict], None] | None = None, kernels: int = KERNELS) -> dict:
-    """Run COMO-CMA-ES until it stops; every evaluation goes into `archive`. `x_start`: the
-    kernels' start in the unit box; `box`: `search_box`; `reference()`: the study's present
-    HV reference point (for the stopping rule); `search.budget` caps the evaluations of this
-    search, `search.seed` seeds it. Returns {evaluations, iterations, stop}."""
-    import comocma
-    key = search.criterion_key
-    state = {"np_random": np.random.RandomState(search.seed).get_state()}
-    with random_state(state):
-        solvers = comocma.get_cmas(kernels * [list(map(float, x_start))], SIGMA0,
-                                   {"bounds": [0.0, 1.0], "popsize": search.popsize, "seed": search.seed + 1,
-                                    "verbose": -9, "verb_log": 0, "verb_disp": 0, "tolx": 1e-4})
-        moes = comocma.Sofomore(solvers, [1.0, 1.0], {"verb_log": 0, "verb_disp": 0, "archive": False})
+                   progress: Callable[[dict], None] | None = None, kernels: int = KERNELS,
+                   folder=None) -> dict:
+    """Run COMO-CMA-ES (`ComoSearch`) through the loop until it stops; every evaluation goes
+    into `archive`. `x_start`: the kernels' start in the unit box; `box`: `search_box`;
+    `reference()`: the study's present HV reference point (for the stopping rule);
+    `search.budget` caps the evaluations of this search, `search.seed` seeds it. Returns
+    {evaluations, iterations, stop, records, kernels, hv_window}."""
+    method = ComoSearch(archive, search, x_start, box, kernels)
     # COMO-CMA-ES moves one kernel per iteration: the front can rest for a few iterations while
     # the kernels spread (measured: a 24-evaluation window stopped it after 54-216 evaluations
     # at 87.5 % of the best-known HV), so the rule looks back over two rounds of every kernel.
     stopping = dataclasses.replace(stopping, window=max(stopping.window, 2 * kernels * (search.popsize + 1)))
-    since, seen, iterations, stop = len(archive), {}, 0, None
-    travel_box, value_box = box
-    while True:
-        if moes.stop():
-            stop = "every kernel stopped (pycma's rules)"
-            break
-        stop = stopping.reason(archive.sequence, reference(), since)
-        if stop:
-            break
-        with random_state(state):
-            X = moes.ask(1)
-        keys = [journal_key("comocma", None, x) for x in X]
-        new = list(dict.fromkeys(k for k in keys if k not in seen))
-        if len(archive) - since + len(new) > search.budget:
-            stop = "budget"
-            break
-        designs = {k: from_unit(x, search.bounds) for k, x in zip(keys, X)}
-        for k, record in zip(new, evaluator([designs[k] for k in new], new)):
-            x = np.asarray(X[keys.index(k)])
-            record.update(method="comocma", iteration=iterations + 1, x=[float(v) for v in x])
-            seen[k] = record
-            archive.add(record)
-        F = []
-        for k in keys:
-            r = seen[k]
-            F.append([r["travel"] / travel_box, r[key] / value_box] if is_feasible(r, key) else list(FAILED_POINT))
-        with random_state(state):
-            moes.tell(X, F)
-        iterations += 1
-        if progress is not None:
-            front = archive.front
-            best = min((r[key] for r in front), default=None)
-            progress({"generation": iterations, "evaluations": len(archive) - since, "budget": search.budget,
-                      "best_feasible_tfe": best if key == "tfe" else None, "criterion": search.criterion,
-                      "best_feasible_value": best, "point": None, "travel_limit": None})
-    return {"evaluations": len(archive) - since, "iterations": iterations, "stop": stop,
-            "records": list(seen.values()), "kernels": kernels, "hv_window": stopping.window}
-
+    stop = run_search(method, evaluator, progress=progress, folder=folder,
+                      stop_rule=lambda: stopping.reason(archive.sequence, reference(), method.since))
+    return {**method.result(), "stop": stop, "hv_window": stopping.window}

@@ -21,7 +21,9 @@ from typing import Callable
 from .batch import BatchEvaluator
 from .front import FrontArchive
 from .journal import journal_key
+from .loop import run_search
 from .objective import from_unit, to_unit
+from .protocol import Candidate, SearchMethod
 from .settings import SearchSettings
 from .stopping import HypervolumeStopping
 
@@ -45,45 +47,73 @@ def gaps(front: list[dict], key: str, reference: tuple[float, float] | None) -> 
     return sorted(found, key=lambda g: (-g[0], g[1]))
 
 
-def fill_gaps(evaluator: BatchEvaluator, archive: FrontArchive, search: SearchSettings, budget: int,
-              stopping: HypervolumeStopping, reference: Callable[[], tuple[float, float] | None],
-              progress: Callable[[dict], None] | None = None) -> dict:
-    """Spend up to `budget` evaluations on the midpoints of the front's largest gaps; returns
-    {evaluations, rounds, stop, records}."""
-    key, bounds = search.criterion_key, search.bounds
-    since, tried, records, rounds, stop = len(archive), set(), [], 0, "budget"
-    while True:
-        left = budget - (len(archive) - since)
-        if left <= 0:
-            break
-        stop = stopping.reason(archive.sequence, reference(), since)
-        if stop:
-            break
-        front = archive.front
+class GapFilling(SearchMethod):
+    """The gap filling as an ask/tell search (`protocol`): each round asks for the midpoints of
+    the `search.popsize` (at most) largest gaps not tried yet; stops when `budget` evaluations
+    are spent or no gap is left."""
+
+    def __init__(self, archive: FrontArchive, search: SearchSettings, budget: int,
+                 reference: Callable[[], tuple[float, float] | None]):
+        self.archive, self.search, self.budget, self.reference = archive, search, budget, reference
+        self.since, self.tried, self.records, self.generation = len(archive), set(), [], 0
+        self._no_gap = False
+
+    @property
+    def evaluations(self) -> int:
+        return len(self.archive) - self.since
+
+    def stop(self) -> str | None:
+        if self._no_gap:
+            return "no gap of the front is left to fill"
+        if self.budget - self.evaluations <= 0:
+            return "budget"
+        return None
+
+    def ask(self) -> list[Candidate]:
+        key, bounds, left = self.search.criterion_key, self.search.bounds, self.budget - self.evaluations
+        front = self.archive.front
         pairs = []
-        for _, i in gaps(front, key, reference()):
+        for _, i in gaps(front, key, self.reference()):
             pair = (tuple(front[i]["design"].values()), tuple(front[i + 1]["design"].values()))
-            if pair not in tried:
+            if pair not in self.tried:
                 pairs.append((i, pair))
-            if len(pairs) == min(search.popsize, left):
+            if len(pairs) == min(self.search.popsize, left):
                 break
         if not pairs:
-            stop = "no gap of the front is left to fill"
-            break
-        xs = []
+            self._no_gap = True
+            return []
+        candidates = []
         for i, pair in pairs:
-            tried.add(pair)
-            xs.append((to_unit(front[i]["design"], bounds) + to_unit(front[i + 1]["design"], bounds)) / 2)
-        rounds += 1
-        evaluated = evaluator([from_unit(x, bounds) for x in xs], [journal_key("fill", None, x) for x in xs])
-        for record, x in zip(evaluated, xs):
-            record.update(kind="fill", generation=rounds, x=[float(v) for v in x])
-            records.append(record)
-            archive.add(record)
-        if progress is not None:
-            best = min((r[key] for r in archive.front), default=None)
-            progress({"generation": rounds, "evaluations": len(archive) - since, "budget": budget,
-                      "best_feasible_tfe": best if key == "tfe" else None, "criterion": search.criterion,
-                      "best_feasible_value": best, "point": "fill", "travel_limit": None})
-        stop = "budget"
-    return {"evaluations": len(archive) - since, "rounds": rounds, "stop": stop, "records": records}
+            self.tried.add(pair)
+            x = (to_unit(front[i]["design"], bounds) + to_unit(front[i + 1]["design"], bounds)) / 2
+            candidates.append(Candidate(from_unit(x, bounds), journal_key("fill", None, x), tuple(float(v) for v in x)))
+        return candidates
+
+    def tell(self, candidates, evaluations) -> None:
+        self.generation += 1
+        for record, c in zip(evaluations, candidates):
+            record.update(kind="fill", generation=self.generation, x=list(c.x))
+            self.records.append(record)
+            self.archive.add(record)
+
+    def progress(self) -> dict:
+        key = self.search.criterion_key
+        best = min((r[key] for r in self.archive.front), default=None)
+        return {"generation": self.generation, "evaluations": self.evaluations, "budget": self.budget,
+                "best_feasible_tfe": best if key == "tfe" else None, "criterion": self.search.criterion,
+                "best_feasible_value": best, "point": "fill", "travel_limit": None}
+
+    def result(self) -> dict:
+        return {"evaluations": self.evaluations, "rounds": self.generation, "records": self.records}
+
+
+def fill_gaps(evaluator: BatchEvaluator, archive: FrontArchive, search: SearchSettings, budget: int,
+              stopping: HypervolumeStopping, reference: Callable[[], tuple[float, float] | None],
+              progress: Callable[[dict], None] | None = None, folder=None) -> dict:
+    """Spend up to `budget` evaluations on the midpoints of the front's largest gaps
+    (`GapFilling` through the loop, under the study's HV rule `stopping`); returns
+    {evaluations, rounds, stop, records}."""
+    method = GapFilling(archive, search, budget, reference)
+    stop = run_search(method, evaluator, progress=progress, folder=folder,
+                      stop_rule=lambda: stopping.reason(archive.sequence, reference(), method.since))
+    return {**method.result(), "stop": stop}

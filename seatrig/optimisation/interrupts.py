@@ -1,5 +1,5 @@
 """Ctrl-C (SIGINT) during a search: `OptimisationInterrupted`, holding a Ctrl-C until a file
-append or checkpoint pair is complete, and keeping it out of a process pool's start-up.
+append is complete, and keeping it out of a process pool's start-up.
 
 Ctrl-C stops a run after the evaluations in flight have finished and been journaled
 (`OptimisationInterrupted`); a kill (SIGKILL, power loss) loses at most the evaluations in
@@ -19,9 +19,9 @@ from ..sigint import sigint_held
 
 
 class OptimisationInterrupted(KeyboardInterrupt):
-    """Ctrl-C during a run: the last complete generation is checkpointed in `folder` and every
-    evaluation that finished is in its journal (`folder` None: nothing was saved).
-    `generation` is None when the run was between optimisations (a Pareto study)."""
+    """Ctrl-C during a run: every evaluation that finished is in the journal in `folder`
+    (`folder` None: nothing was saved), and a resume goes on from there. `generation`: the
+    generations the search had completed (None for a Pareto study: it runs several searches)."""
 
     def __init__(self, folder: Path | None, generation: int | None):
         self.folder, self.generation = folder, generation

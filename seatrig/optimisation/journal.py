@@ -51,6 +51,28 @@ def journal_key(kind: str, point: int | None, values) -> str:
     return json.dumps({"kind": kind, "point": point, "values": [float(v) for v in values]}, separators=(",", ":"))
 
 
+def resumable(folder) -> bool:
+    """Whether `folder` holds a run (an optimisation, a Pareto study, a body fit) that
+    `resume=True` can continue: its journal."""
+    return (Path(folder) / JOURNAL_NAME).is_file()
+
+
+def run_folder(out_dir, resume: bool, what: str = "run"):
+    """(the run's folder, what a fresh run creates there) for `out_dir` (None: (None, None),
+    nothing is written): a resume needs the folder of the interrupted `what` ("run", "study")
+    with its journal, checked before anything is made."""
+    from ..files import NewOutputs, ensure_writable_folder
+    if out_dir is None:
+        if resume:
+            raise SeatrigError(f"--resume needs the output folder of the interrupted {what} (--out DIR)")
+        return None, None
+    if resume and not (Path(out_dir) / JOURNAL_NAME).is_file():
+        why = "the folder does not exist" if not Path(out_dir).is_dir() else f"it holds no {JOURNAL_NAME}"
+        raise SeatrigError(f"--resume: nothing to resume in {out_dir}: {why} (start without --resume)")
+    new_outputs = None if resume else NewOutputs(out_dir)
+    return ensure_writable_folder(out_dir), new_outputs
+
+
 class Journal:
     """Every finished evaluation of a run, one self-checking JSON line each, in `path`.
 
@@ -93,6 +115,12 @@ class Journal:
             whose = "was made with other settings: resume it with the options that made it"
         raise SeatrigError(f"--resume: {self.path} {whose}, or start this run in another --out "
                            "(nothing in the folder was changed)")
+
+    @classmethod
+    def opened(cls, path: Path, settings: dict, resume: bool) -> "Journal":
+        """The journal of a run: the interrupted run's, loaded (`resume`), else a new one."""
+        journal = cls(path, settings)
+        return journal.load() if resume else journal.start()
 
     def start(self) -> "Journal":
         """A new, empty journal (replacing any old one), written atomically."""

@@ -106,10 +106,13 @@ def write_optimisation_files(folder: Path, records: list[dict], result: dict) ->
 PARETO_SCHEMA = "seatrig-pareto/2"
 
 
-def write_study_files(folder: Path, records: list[dict], points: list[dict], study: dict) -> None:
+def write_study_files(folder: Path, records: list[dict], points: list[dict], study: dict,
+                      searches: dict | None = None) -> None:
     """evaluations.csv (every search evaluation), pareto.json (the named points, each shaped
     like result.json, with the front's hypervolume and the archive's non-dominated front),
-    pareto_study.json (the study around it), pareto.csv (the points) and front.csv (the front)."""
+    pareto_study.json (the study around it), pareto.csv (the points), front.csv (the front),
+    and points/NN/: result.json and design.toml of each named point, search_result.json of
+    each ε-constraint search (`searches`: {point number: its result.json})."""
     write_evaluations(folder / "evaluations.csv", records)
     files.write_json(folder / "pareto.json", {"schema": PARETO_SCHEMA, "criterion": study.get("criterion"),
                                               "method": study.get("method"), "points": points,
@@ -117,15 +120,14 @@ def write_study_files(folder: Path, records: list[dict], points: list[dict], stu
     files.write_json(folder / "pareto_study.json", study)
     write_pareto_csv(folder / "pareto.csv", points)
     write_front_csv(folder / "front.csv", study.get("front") or [])
+    for i, result in sorted((searches or {}).items()):
+        # the limit's own ε search, which may have lost to a design another search found
+        files.write_json(files.ensure_writable_folder(folder / "points" / f"{i:02d}") / SEARCH_RESULT_FILE, result)
     for p in points:
-        # points/NN/ holds the named point: result.json and design.toml as pareto.json has it (the
-        # limit's own ε search, which may have lost to a design another search found, is kept as
-        # search_result.json), so that every file of a point tells of one seat
-        point_folder = folder / "points" / f"{p['point']:02d}"
-        own = point_folder / "result.json"
-        if own.is_file():
-            files.write_bytes(point_folder / SEARCH_RESULT_FILE, own.read_bytes())
-        files.write_json(own, p)
+        # points/NN/ holds the named point: result.json and design.toml as pareto.json has it, so
+        # that every file of a point tells of one seat
+        point_folder = files.ensure_writable_folder(folder / "points" / f"{p['point']:02d}")
+        files.write_json(point_folder / "result.json", p)
         if p.get("parameters"):
             write_design_file(point_folder / DESIGN_FILE, p, f"named point {p['point']} of the Pareto study in {folder}")
 

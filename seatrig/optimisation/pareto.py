@@ -10,10 +10,11 @@ Every evaluation goes into one non-dominated archive (`front.FrontArchive`); the
 filling (`gap_filling`) comes last; each search stops by the HV rule (`stopping`) or its budget. The named point of
 each limit is the archive's best design within it, simulated again in full.
 
-Files in `out_dir`: study.json (the study's checkpoint: settings, nominal and corner
-evaluations) and journal.jsonl (the nominal, corner, COMO-CMA-ES, gap-filling and final
-evaluations), one folder per ε point under points/ (each an optimisation's folder), and at
-the end pareto.json, pareto_study.json, pareto.csv, front.csv and evaluations.csv (`outputs`).
+Every evaluation runs through the one loop (`loop.run_search`) on one engine and journal.
+Files in `out_dir`: journal.jsonl (every evaluation of the study: the nominal, corner, ε
+point, COMO-CMA-ES, gap-filling and final ones), its only storage, which a resume replays;
+and at the end, derived from it, pareto.json, pareto_study.json, pareto.csv, front.csv,
+evaluations.csv and one folder per named point under points/ (`outputs`).
 """
 
 from __future__ import annotations
@@ -21,7 +22,6 @@ from __future__ import annotations
 import concurrent.futures
 import dataclasses
 import itertools
-import json
 import math
 from pathlib import Path
 from typing import Callable
@@ -34,10 +34,11 @@ from ..evaluation import evaluate_design
 from ..excitation import Excitation
 from ..parameters import DESIGN_VARIABLES, DesignBounds, Parameters
 from .batch import BatchEvaluator
-from .checkpoint import check_same_settings, resumable
-from .cmaes import nominal_summary, optimize
 from .interrupts import OptimisationInterrupted
-from .journal import JOURNAL_NAME, Journal, journal_key
+from .cmaes import nominal_summary, run_settings, search_limit, start_point
+from .journal import JOURNAL_NAME, Journal, run_folder
+from .loop import evaluate_candidates
+from .protocol import designs_as_candidates
 from .front import FrontArchive, is_feasible, reference_point
 from .gap_filling import DEFAULT_FILL_BUDGET, fill_gaps
 from .objective import design_values, in_bounds, to_unit
@@ -53,8 +54,6 @@ DEFAULT_METHOD = "epsilon"
 #: The default `budget` of each method: evaluations per travel limit (epsilon), in all (comocma).
 METHOD_BUDGETS = {"epsilon": 80, "comocma": 800}
 
-STUDY_SCHEMA = "seatrig-pareto-study/1"
-STUDY_NAME = "study.json"
 #: The stiffest useful limit of an automatic Pareto range: this much above the smallest
 #: travel of the bounds' corner designs (at that travel only the corner itself is feasible).
 RANGE_LOW_MARGIN = 1.05
@@ -138,31 +137,25 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
     if search is None and "budget" not in search_options:
         search_options = {**search_options, "budget": METHOD_BUDGETS[method]}
     search = SearchSettings.from_options(search, search_options)
-    if resume and out_dir is None:
-        raise SeatrigError("--resume needs the output folder of the interrupted study (--out DIR)")
-    if resume and not Path(out_dir).is_dir():  # (checked before anything is made)
-        raise SeatrigError(f"--resume: no Pareto study in {out_dir}: the folder does not exist "
-                           "(start without --resume)")
-    new_outputs = files.NewOutputs(out_dir) if out_dir is not None and not resume else None
-    folder = files.ensure_writable_folder(out_dir) if out_dir is not None else None
+    folder, new_outputs = run_folder(out_dir, resume, "study")
     settings = study_settings(parameters, excitation, points, travel_range, search, evaluate, method, stopping, fill)
-    journal = Journal(folder / JOURNAL_NAME, settings) if folder is not None else None
-    study = _Study(parameters, excitation, points, travel_range, search, settings, folder, resume, progress,
-                   executor, evaluate,
+    journal = Journal.opened(folder / JOURNAL_NAME, settings, resume) if folder is not None else None
+    study = _Study(parameters, excitation, points, travel_range, search, settings, folder, progress, evaluate,
                    BatchEvaluator.on(executor, evaluate, parameters, excitation, search.timestep, journal,
                                      broken_hint="; the study can be continued with --resume"), method, stopping, fill,
                    new_outputs=new_outputs)
     try:
         return study.run()
-    except KeyboardInterrupt:
-        # the study's folder is what --resume takes (an ε point's search saved in points/NN)
+    except OptimisationInterrupted:
+        # the study's folder is what --resume takes, whichever of its searches was cut off
         raise OptimisationInterrupted(folder, None) from None
 
 
 def study_settings(parameters: Parameters, excitation: Excitation, points: int, travel_range, search: SearchSettings,
                    evaluate: Callable, method: str = DEFAULT_METHOD, stopping: HypervolumeStopping | None = None,
                    fill: int = DEFAULT_FILL_BUDGET) -> dict:
-    """Everything that decides the study's answer, as study.json and its journal record it."""
+    """Everything that decides the study's answer, as its journal's header records it (a
+    resume must match every entry)."""
     stopping = stopping if stopping is not None else HypervolumeStopping()
     return {"method": method, "stopping": stopping.to_dict(), "fill": fill, "points": points,
             "travel_range": list(travel_range) if travel_range else None, "bounds": search.bounds.to_dict(),
@@ -175,7 +168,8 @@ def study_settings(parameters: Parameters, excitation: Excitation, points: int, 
 @dataclasses.dataclass
 class _Study:
     """A Pareto study with its arguments checked: the nominal and corner designs, the method's
-    search (one optimisation per limit, or COMO-CMA-ES), the gap filling, the named points."""
+    search (one optimisation per limit, or COMO-CMA-ES), the gap filling, the named points;
+    every evaluation on one `evaluator` (the study's engine and journal), through the loop."""
 
     parameters: Parameters
     excitation: Excitation
@@ -184,19 +178,14 @@ class _Study:
     search: SearchSettings
     settings: dict
     folder: Path | None
-    resume: bool
     progress: Callable[[dict], None] | None
-    executor: concurrent.futures.Executor | None
     evaluate: Callable
-    evaluator: BatchEvaluator  # of the nominal and corner designs and of COMO-CMA-ES (each ε point has its own)
+    evaluator: BatchEvaluator
     method: str = DEFAULT_METHOD
     stopping: HypervolumeStopping = HypervolumeStopping()
     fill: int = DEFAULT_FILL_BUDGET
     new_outputs: files.NewOutputs | None = None  # what a fresh study creates, taken back when it is refused
     nominal: dict | None = None  # its evaluation, once made
-
-    def point_folder(self, i: int) -> Path | None:
-        return (self.folder / "points" / f"{i:02d}") if self.folder is not None else None
 
     def point_progress(self, i: int | None) -> Callable[[dict], None] | None:
         """`progress` with the point's number and the study's point count added."""
@@ -206,42 +195,32 @@ class _Study:
 
     def optimise_point(self, i: int, limit: float | None, x0: dict, sigma0: float, nominal: dict,
                        archive: FrontArchive) -> OptimisationResult:
-        folder = self.point_folder(i)
-        return optimize(self.parameters, self.excitation, limit, self.search.with_sigma0(sigma0),
-                        executor=self.executor, out_dir=folder,
-                        resume=bool(self.resume and folder is not None and resumable(folder)),
-                        progress=self.point_progress(i), x0=x0, evaluate=self.evaluate, nominal=nominal, point=i,
-                        stop_rule=self.point_stop_rule(archive), resimulate=False)
+        """The ε-constraint search of point `i` (`cmaes.search_limit`) on the study's evaluator,
+        under the study's HV rule; its answer is not re-simulated (the named points are)."""
+        search = self.search.with_sigma0(sigma0)
+        x_start = start_point(self.parameters, x0, search)
+        rule = self.point_stop_rule(archive)
+        settings = run_settings(self.parameters, self.excitation, limit, search, x_start, self.evaluate)
+        if rule is not None:
+            settings["stopping"] = rule.settings
+        return search_limit(self.parameters, self.excitation, self.evaluator, x_start, search, settings,
+                            travel_limit=limit, point=i, nominal=nominal, progress=self.point_progress(i),
+                            stop_rule=rule, resimulate=False, folder=self.folder)
 
     @property
     def nominal_value(self) -> float | None:
         """The nominal design's criterion value (None when it failed)."""
         return self.nominal.get(self.search.criterion_key) if self.nominal else None
 
-    def nominal_and_corners(self) -> dict:
-        """study.json's content: the nominal and the 16 corner evaluations (read back on a resume)."""
-        journal = self.evaluator.journal
-        study = None
-        if self.resume:
-            if (self.folder / STUDY_NAME).is_file() or not (self.folder / JOURNAL_NAME).is_file():
-                study = read_study(self.folder, self.settings)
-            journal.load()
-        elif journal is not None:
-            journal.start()
-        if study is None:
-            corners = corner_designs(self.search.bounds)
-            design = self.parameters.design
-            try:  # the nominal in full (its exposure is written out), the corners cheaply
-                evaluated = self.evaluator([design], [journal_key("nominal", None, design_values(design))], full=True)
-                evaluated += self.evaluator(corners, [journal_key("corner", None, design_values(d)) for d in corners])
-            except KeyboardInterrupt:
-                raise OptimisationInterrupted(self.folder, 0) from None
-            study = {"schema": STUDY_SCHEMA, "settings": self.settings, "nominal": evaluated[0],
-                     "corners": evaluated[1:]}
-            self.check_corners(study["corners"])
-            if self.folder is not None:
-                files.write_json(self.folder / STUDY_NAME, study)
-        return study
+    def nominal_and_corners(self) -> tuple[dict, list[dict]]:
+        """The nominal design's evaluation (in full: its exposure is written out) and the 16
+        corners' (cheaply)."""
+        design = self.parameters.design
+        nominal, = evaluate_candidates(self.evaluator, designs_as_candidates("nominal", None, [design], design_values,
+                                                                             full=True), self.folder, 0)
+        corners = evaluate_candidates(self.evaluator, designs_as_candidates(
+            "corner", None, corner_designs(self.search.bounds), design_values), self.folder, 0)
+        return nominal, corners
 
     def refused(self, error: Exception) -> Exception:
         """`error`, after taking back what this fresh study created: a refused study leaves no
@@ -270,10 +249,9 @@ class _Study:
 
     def run(self) -> ParetoResult:
         key = self.search.criterion_key
-        study = self.nominal_and_corners()
-        nominal, corners = study["nominal"], study["corners"]
+        nominal, corners = self.nominal_and_corners()
         self.nominal = nominal
-        self.check_corners(corners)  # (also those of a resumed study)
+        self.check_corners(corners)
         archive = FrontArchive(key)
         # (a nominal design outside the bounds counts as an evaluation but is no design of the front)
         archive.add(nominal if in_bounds(nominal["design"], self.search.bounds) else {**nominal, key: None})
@@ -284,11 +262,9 @@ class _Study:
             search = self.comocma(archive, nominal, corners)
         lo, hi, limits = search["lo"], search["hi"], search["limits"]
         if self.fill > 0:
-            try:
-                filled = fill_gaps(self.evaluator, archive, self.search, self.fill, self.stopping,
-                                   lambda: self.reference(archive.sequence, hi), self.point_progress("fill"))
-            except KeyboardInterrupt:
-                raise OptimisationInterrupted(self.folder, None) from None
+            filled = fill_gaps(self.evaluator, archive, self.search, self.fill, self.stopping,
+                               lambda: self.reference(archive.sequence, hi), self.point_progress("fill"),
+                               folder=self.folder)
             search["records"] = search["records"] + filled["records"]
             search["summary"]["gap_filling"] = {k: filled[k] for k in ("evaluations", "rounds", "stop")}
         reference = self.reference(archive.sequence, hi)
@@ -306,13 +282,13 @@ class _Study:
                  for r in archive.front]
         out = ParetoResult(points=kept, dominated=removed, travel_range=(lo, hi), nominal=nominal_summary(nominal),
                            limits=limits, range_source=search["range_source"], excitation=self.excitation.describe(),
-                           settings=self.settings, corners=corners, reused_evaluations=self.reused(search),
+                           settings=self.settings, corners=corners, reused_evaluations=self.evaluator.reused,
                            method=self.method, hypervolume=hv, front=front, evaluations=len(archive),
                            search=search["summary"])
         if self.folder is not None:  # evaluations.csv: every evaluation, in the order of the attainment curve
             records = [{**nominal, "kind": "nominal"}] + [{**c, "kind": "corner"} for c in corners] + \
                 [{**r, "kind": r.get("kind", "candidate")} for r in search["records"]]
-            write_study_files(self.folder, records, kept, out.to_dict())
+            write_study_files(self.folder, records, kept, out.to_dict(), search.get("point_results", {}))
         return out
 
     def reference(self, sequence, travel_hi: float | None = None) -> tuple[float, float] | None:
@@ -326,9 +302,6 @@ class _Study:
             travel_hi = self.travel_range[1] if self.travel_range is not None else \
                 min((p for p in sequence if p is not None), key=lambda p: p[1])[0]
         return reference_point(travel_hi, nominal_value)
-
-    def reused(self, search: dict) -> int:
-        return self.evaluator.reused + search.get("reused", 0)
 
     def point_stop_rule(self, archive: FrontArchive):
         """The HV rule for one ε-constraint search: on the study archive so far plus the
@@ -365,11 +338,8 @@ class _Study:
             if hi <= lo:
                 raise SeatrigError(f"the unconstrained optimum's travel {hi * 1e3:.3f} mm is not above the stiffest "
                                    f"corner's {lo * 1e3:.3f} mm: give the range with --travel-range LO HI")
-            top.travel_limit = hi
-            top.feasible = True
-            if self.folder is not None:
-                files.write_json(self.point_folder(points) / "result.json", top.to_dict())
-            results[points] = top
+            # the soft end's search had no limit: its answer is the point of the limit hi it set
+            results[points] = dataclasses.replace(top, travel_limit=hi, effective_travel_limit=hi, feasible=True)
         else:
             lo, hi = self.travel_range
             range_source = "given by the user"
@@ -398,7 +368,7 @@ class _Study:
         order = list(range(points, 0, -1))  # the order the searches ran in (the soft end first)
         return {"lo": lo, "hi": hi, "limits": limits, "range_source": range_source, "per_point": per_point,
                 "records": [r for i in order for r in results[i].records],
-                "reused": sum(r.reused_evaluations for r in results.values()),
+                "point_results": {i: r.to_dict() for i, r in results.items()},
                 "summary": {"method": "epsilon", "points_searched": points,
                             "evaluations_per_point": {str(i): per_point[i]["evaluations"] for i in sorted(per_point)},
                             "stops": {str(i): per_point[i]["stop"] for i in sorted(per_point)}}}
@@ -413,11 +383,8 @@ class _Study:
         box = search_box(nominal, corners, key, given_hi)
         x0 = np.clip(to_unit(self.parameters.design, self.search.bounds), 0.0, 1.0)
         progress = self.point_progress(None)
-        try:
-            outcome = comocma_search(self.evaluator, archive, self.search, x0, box, self.stopping,
-                                     lambda: self.reference(archive.sequence), progress)
-        except KeyboardInterrupt:
-            raise OptimisationInterrupted(self.folder, None) from None
+        outcome = comocma_search(self.evaluator, archive, self.search, x0, box, self.stopping,
+                                 lambda: self.reference(archive.sequence), progress, folder=self.folder)
         if self.travel_range is None:
             lo = RANGE_LOW_MARGIN * min(corner_travels)
             hi = archive.best_within(None)["travel"]
@@ -447,11 +414,9 @@ class _Study:
                 best = min(archive.front, key=lambda r: r["travel"])
                 chosen[i] = (best, False)
         designs = list({tuple(design_values(r["design"])): r["design"] for r, _ in chosen.values()}.values())
-        keys = [journal_key("final", None, design_values(d)) for d in designs]
-        try:
-            finals = dict(zip((tuple(design_values(d)) for d in designs), self.evaluator(designs, keys, full=True)))
-        except KeyboardInterrupt:
-            raise OptimisationInterrupted(self.folder, None) from None
+        evaluated = evaluate_candidates(self.evaluator, designs_as_candidates("final", None, designs, design_values,
+                                                                             full=True), self.folder)
+        finals = dict(zip((tuple(design_values(d)) for d in designs), evaluated))
         summary = nominal_summary(nominal)
         points = []
         for i, limit in enumerate(limits, start=1):
@@ -490,20 +455,3 @@ def _found_by(record: dict) -> str:
     if record.get("point") is not None:
         return f"point {record['point']}'s search"
     return "the nominal or a corner design"
-
-
-def read_study(folder: Path, settings: dict) -> dict:
-    """study.json of the interrupted study in `folder`, after schema and settings checks."""
-    path = folder / STUDY_NAME
-    if not path.is_file():
-        raise SeatrigError(f"--resume: no Pareto study in {folder} (expected {path.name}; start without --resume)")
-    try:
-        study = json.loads(path.read_text("utf-8"))
-        if study.get("schema") != STUDY_SCHEMA:
-            raise ValueError(f"schema {study.get('schema')!r}, expected {STUDY_SCHEMA}")
-        saved = study["settings"]
-        _ = study["nominal"]["design"], [c["design"] for c in study["corners"]]
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise SeatrigError(f"--resume: the study file {path} is corrupt ({exc}); start again without --resume") from None
-    check_same_settings(saved, settings, f"the study in {folder}")
-    return study
