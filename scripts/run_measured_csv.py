@@ -1,4 +1,7 @@
-"""Run a measured floor record (CSV: t and any of x, v, a) through the nominal seat.
+"""A measured floor record
+========================
+
+Run a measured floor record (CSV: t and any of x, v, a) through the nominal seat::
 
     python scripts/run_measured_csv.py FLOOR.csv [--set NAME=VALUE ...]
 

@@ -1,4 +1,7 @@
-"""Sweep one design variable and print TFE and travel for each value: the trade-off by hand.
+"""Sweeping one design variable
+=============================
+
+Sweep one design variable and print TFE and travel for each value: the trade-off by hand::
 
     python scripts/sweep_design_variable.py [NAME] [N_VALUES] [DURATION_S]
     e.g. python scripts/sweep_design_variable.py d_s 5
@@ -14,7 +17,7 @@ name = sys.argv[1] if len(sys.argv) > 1 else "d_s"
 count = int(sys.argv[2]) if len(sys.argv) > 2 else 5
 duration = float(sys.argv[3]) if len(sys.argv) > 3 else 60.0
 
-bounds = seatrig.DesignBounds()  # MODEL.md §11 defaults
+bounds = seatrig.DesignBounds()  # docs/model.md §11 defaults
 excitation = seatrig.excitation.band_limited_noise(duration=duration)
 print(f"{name:>10s} {'TFE':>8s} {'travel mm':>10s}")
 for value in np.linspace(bounds.lower[name], bounds.upper[name], count):

@@ -241,7 +241,7 @@ CASE_OBJECTIVES = ("worst", "mean")
 
 
 class CasesObjective:
-    """Evaluates a design in every load case (`seatrig.cases.LoadCase`s): the design
+    """Evaluates a design in every load case (each a `seatrig.cases.LoadCase`): the design
     variables are applied to each case's own body and excitation.
 
     The record's `tfe` and `vdv_ratio` are each the worst case's (or, with `combine="mean"`,

@@ -758,6 +758,7 @@ def load_csv(path: str | Path, sample_rate: float | None = None, columns: dict |
       detrended, tapered over 1 s at each end (Tukey), integrated as V = A/(i w), X = -A/w^2
       above INTEGRATION_HIGHPASS_HZ (0.1 Hz) and zero below, which removes drift; x, v and a
       are then all taken from that same filtered spectrum so they stay consistent.
+
     Sampling must be uniform. With `sample_rate` given and different from the file's, the
     signals are resampled and the excitation's source says so. The source's "read" entry is
     the reader's one line on what it took.

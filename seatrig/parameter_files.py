@@ -114,6 +114,7 @@ def read_any(path: str | Path) -> LoadedParameters:
       parameter): those values (on the paper's seat for any it lacks);
     - a JSON with only `design` (`optimize`'s result.json, a Pareto point's
       points/NN/result.json): its design variables on the paper's seat.
+
     A file is read as JSON when its name ends in .json or its text starts with '{' or '['
     (which no parameters file does). Anything else is refused in one line naming the file.
     """
