@@ -1,13 +1,13 @@
-"""The numbers the README and docs/model.md state come from a run, and fail here when they drift.
+"""The numbers the documentation (docs/*.md, README.md) states come from a run, and fail here when they drift.
 
 - the paper's seat on the default excitation (TFE, travel) and the hands_reference = floor
   variant, simulated here;
-- the accuracy tables (README "Accuracy", docs/model.md §14) and the bounds their prose states,
+- the accuracy tables (docs/performance.md "Accuracy", docs/model.md §14) and the bounds their prose states,
   against a run of `scripts/accuracy.py`'s `rows()` here (the independent RK4 reference and
   seatrig at two steps; about 20 s). Travel under stick-slip moves with the last bits of the
   arithmetic, so table cells are held to a margin, not to their last digit; the stale table
   this replaced was 2.7 points off;
-- the default Pareto study and the optimum at the paper's seat's own travel (README), against
+- the default Pareto study and the optimum at the paper's seat's own travel (docs/optimisation.md), against
   docs/default_study.json, which `python scripts/doc_numbers.py` writes from the runs (minutes:
   not repeated here).
 """
@@ -24,6 +24,10 @@ from seatrig import excitation as ex
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
+#: The pages whose numbers are checked here: the accuracy (and the breakaway spikes), and the studies.
+PERFORMANCE = (ROOT / "docs" / "performance.md").read_text(encoding="utf-8")
+OPTIMISATION = (ROOT / "docs" / "optimisation.md").read_text(encoding="utf-8")
+PAGES = {path.name: path.read_text(encoding="utf-8") for path in sorted((ROOT / "docs").glob("*.md"))}
 MODEL = (ROOT / "docs" / "model.md").read_text(encoding="utf-8")
 STUDY = json.loads((ROOT / "docs" / "default_study.json").read_text())
 #: Margins of the accuracy cells against a fresh run: percentage points, and the reference's TFE.
@@ -49,7 +53,7 @@ def accuracy_rows():
 
 
 def test_the_paper_s_seat_numbers_are_what_simulate_gives(nominal):
-    # (README and docs/model.md said 14.49 mm where the code gives 14.88)
+    # (the docs once said 14.49 mm where the code gives 14.88)
     floor = seatrig.simulate(seatrig.Parameters.nominal().replace(hands_reference="floor"), ex.band_limited_noise())
     assert (f"on the default excitation TFE {nominal.tfe:.4f} → {floor.tfe:.4f} and s_tx "
             f"{nominal.travel * 1e3:.2f} → {floor.travel * 1e3:.2f} mm") in MODEL
@@ -57,7 +61,7 @@ def test_the_paper_s_seat_numbers_are_what_simulate_gives(nominal):
     assert STUDY["pareto"]["nominal"]["tfe"] == pytest.approx(nominal.tfe, rel=1e-12)
     assert STUDY["pareto"]["nominal"]["travel"] == pytest.approx(nominal.travel, rel=1e-9)
     spikes = f"±{abs(nominal.a1).max():.1f} m/s² for the nominal design"  # the breakaway spikes
-    assert f"short spikes (up to {spikes})" in README and f"short spikes (up to\n  {spikes})" in MODEL
+    assert f"short spikes (up to {spikes})" in PERFORMANCE and f"short spikes (up to\n  {spikes})" in MODEL
     assert STUDY["optimize"]["travel_limit"] == pytest.approx(nominal.travel, rel=1e-9)
 
 
@@ -72,7 +76,7 @@ def _percent(cell: str) -> float:
 
 
 def test_the_accuracy_tables_are_a_run_of_the_accuracy_script(accuracy_rows):
-    readme = _table(README, "| design | RK4 ref TFE |")
+    readme = _table(PERFORMANCE, "| design | RK4 ref TFE |")
     model = _table(MODEL, "| design | reference TFE |")
     assert len(readme) == len(model) == len(accuracy_rows)
     for r, a, b in zip(accuracy_rows, readme, model):
@@ -104,17 +108,17 @@ def test_the_accuracy_prose_states_bounds_the_run_meets_and_not_loosely(accuracy
         "nominal_travel_vs_step": abs(nominal["travel_1_vs_025"]),
     }
     stated = {
-        "tfe_vs_reference": [_stated(r"TFE: within ([\d.]+) % of the reference", README),
+        "tfe_vs_reference": [_stated(r"TFE: within ([\d.]+) % of the reference", PERFORMANCE),
                              _stated(r"\*\*TFE\*\* is within ([\d.]+) % of the reference", MODEL)],
-        "tfe_vs_step": [_stated(r"within ([\d.]+) % of the 4× smaller step", README),
+        "tfe_vs_step": [_stated(r"within ([\d.]+) % of the 4× smaller step", PERFORMANCE),
                         _stated(r"within ([\d.]+) % of the four-times-smaller step", MODEL)],
-        "travel_vs_reference": [_stated(r"s_tx: within ([\d.]+) % of the reference for δ_f ≤ 0.5", README),
+        "travel_vs_reference": [_stated(r"s_tx: within ([\d.]+) % of the reference for δ_f ≤ 0.5", PERFORMANCE),
                                 _stated(r"\*\*Travel\*\* is within ([\d.]+) % of the reference", MODEL)],
-        "travel_vs_step": [_stated(r"measured up to ([\d.]+) % there on this excitation", README),
+        "travel_vs_step": [_stated(r"measured up to ([\d.]+) % there on this excitation", PERFORMANCE),
                            _stated(r"travel\s+moved up to ([\d.]+) % where δ_f ≤ 0.5", MODEL)],
-        "nominal_travel_vs_reference": [_stated(r"and ([\d.]+) % at the nominal δ_f = 1 \(the test", README),
+        "nominal_travel_vs_reference": [_stated(r"and ([\d.]+) % at the nominal δ_f = 1 \(the test", PERFORMANCE),
                                         _stated(r"within ([\d.]+) % at the\s+nominal δ_f = 1", MODEL)],
-        "nominal_travel_vs_step": [_stated(r"\(([\d.]+) % at δ_f = 1;", README),
+        "nominal_travel_vs_step": [_stated(r"\(([\d.]+) % at δ_f = 1;", PERFORMANCE),
                                    _stated(r"and ([\d.]+) % at δ_f = 1, so the tests", MODEL)],
     }
     for key, bounds in stated.items():
@@ -127,12 +131,12 @@ def test_the_accuracy_prose_states_bounds_the_run_meets_and_not_loosely(accuracy
 def test_the_default_study_paragraph_and_table_are_docs_default_study_json():
     p = STUDY["pareto"]
     assert (f"**{p['evaluations']} evaluations** (the paper's seat, {p['corners']} corners, "
-            f"{sum(p['search'].values())} in the ten limits'\nsearches, {p['gap_filling']} in the gap filling") in README
-    assert f"{p['non_dominated']} non-dominated designs,\nHV {p['hypervolume']:.4g} m × TFE" in README
+            f"{sum(p['search'].values())} in the ten limits'\nsearches, {p['gap_filling']} in the gap filling") in OPTIMISATION
+    assert f"{p['non_dominated']} non-dominated designs,\nHV {p['hypervolume']:.4g} m × TFE" in OPTIMISATION
     assert (f"(reference: travel {p['reference_point']['travel'] * 1e3:.2f} mm, TFE "
-            f"{p['reference_point']['tfe']:.4f})") in README
+            f"{p['reference_point']['tfe']:.4f})") in OPTIMISATION
     assert p["evaluations"] == 1 + p["corners"] + sum(p["search"].values()) + p["gap_filling"]
-    rows = {r[0]: r for r in _table(README, "| point | limit (mm) | s_tx (mm) | TFE | d_s (mm) |")}
+    rows = {r[0]: r for r in _table(OPTIMISATION, "| point | limit (mm) | s_tx (mm) | TFE | d_s (mm) |")}
     for pt in p["points"]:
         g = pt["design"]
         assert rows[str(pt["point"])] == [
@@ -146,11 +150,19 @@ def test_the_default_study_paragraph_and_table_are_docs_default_study_json():
 def test_the_optimum_at_the_paper_s_travel_is_docs_default_study_json():
     o = STUDY["optimize"]
     g = o["design"]
-    assert f"`seatrig optimize --travel-limit {o['travel_limit']!r}`" in README
+    assert f"`seatrig optimize --travel-limit {o['travel_limit']!r}`" in OPTIMISATION
     assert (f"TFE **{o['nominal_tfe']:.3f} → {o['tfe']:.3f} ({100 * (o['tfe'] / o['nominal_tfe'] - 1):+.1f} %)** at "
-            f"s_tx {o['travel'] * 1e3:.2f} mm ({100 * (o['travel'] / o['nominal_travel'] - 1):+.1f} %)") in README
+            f"s_tx {o['travel'] * 1e3:.2f} mm ({100 * (o['travel'] / o['nominal_travel'] - 1):+.1f} %)") in OPTIMISATION
     assert (f"d_s {g['d_s'] * 1e3:.2f} mm (spring rate {o['nominal_spring_rate']:.0f} → {o['spring_rate']:.0f} N/m: "
-            f"softer), d_o {g['d_o'] * 1e3:.2f} mm and l_o {g['l_o'] * 1e3:.1f} mm") in README
+            f"softer), d_o {g['d_o'] * 1e3:.2f} mm and l_o {g['l_o'] * 1e3:.1f} mm") in OPTIMISATION
     assert o["nominal_spring_rate"] == seatrig.Parameters.nominal().spring_rate
     assert o["spring_rate"] == seatrig.Parameters.nominal().with_design(**g).spring_rate
-    assert "14.49" not in README and "0.014492" not in README
+    for name, text in {"README.md": README, **PAGES}.items():  # the stale travel, anywhere
+        assert "14.49" not in text and "0.014492" not in text, name
+
+
+def test_the_readme_is_short_and_gives_the_two_commands_ci_runs():
+    assert len(README.splitlines()) <= 150  # the rest is the site (docs/)
+    assert "\npip install . && seatrig pareto --out results\n" in README
+    assert '\npip install ".[test]" && pytest -q\n' in README
+    assert 'pip install ".[test]" && pytest -q\n' in (ROOT / ".ci" / "run").read_text(encoding="utf-8")
