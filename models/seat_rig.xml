@@ -1,7 +1,7 @@
 <!--
   seatrig: the mechanism of a horizontal (fore-aft, x) seat suspension with a seated body.
 
-  Coordinates are the paper's (MODEL.md §1): every slide joint measures an absolute
+  Coordinates are the paper's (docs/model.md §1): every slide joint measures an absolute
   displacement along x except `head_slide`, which is the head/upper trunk relative to the
   backrest body part (q3 - q2).
 

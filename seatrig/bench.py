@@ -121,7 +121,7 @@ def _timed(function: Callable[[], Any]) -> float:
 # --- step cost and real-time factor -----------------------------------------------------------
 
 def _rest_data(stepper_like: Stepper, model: mujoco.MjModel) -> mujoco.MjData:
-    """MjData in the initial state `simulate` starts from (MODEL.md §8)."""
+    """MjData in the initial state `simulate` starts from (docs/model.md §8)."""
     data = mujoco.MjData(model)
     r, x0, v0 = stepper_like.rig, stepper_like.excitation.x[0], stepper_like.excitation.v[0]
     data.qpos[r.seat_qpos] = data.qpos[r.backrest_qpos] = x0

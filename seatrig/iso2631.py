@@ -64,7 +64,7 @@ class Weighting:
 
 
 #: The weightings of ISO 2631-1 Table 3 / Annex A. W_d and W_k as docs/model.md §10; the others
-#: from the standard (see README, "ISO 2631-1 weightings", for the sources checked).
+#: from the standard (the sources checked: tests/data/iso2631_sources.md; docs/rig.md, "The files and the forces").
 WEIGHTINGS: dict[str, Weighting] = {w.name: w for w in (
     Weighting("Wd", "x, y seat surface (horizontal)", 0.4, 100.0, 2.0, 2.0, 0.63),
     Weighting("Wk", "z seat surface (vertical)", 0.4, 100.0, 12.5, 12.5, 0.63, 2.37, 0.91, 3.35, 0.91),

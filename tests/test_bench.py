@@ -1,11 +1,11 @@
-"""The benchmark (issue 6) measures what it says it measures.
+"""The benchmark measures what it says it measures.
 
 Speed itself is not asserted (timed verdicts are flaky on a loaded machine); what is checked
 is what each figure is the time *of*: the bare loops step the model `simulate` steps for as
 many steps as they divide by, the full runs are the real simulation, the duration runs
 simulate the excitation they name, the recorded-excitation tasks are small when shared and
 give the unshared answers, and the targets' verdicts follow from the numbers with the
-thresholds the README documents.
+thresholds docs/performance.md documents.
 """
 
 import hashlib
@@ -73,7 +73,7 @@ def _report(ratio=1.2, real_time=400.0, efficiency=0.95, pareto_s=None, longest_
                           {"duration_s": longest_s, "peak_rss_mb": peak_mb}]}
 
 
-# The thresholds as the README's Performance table documents them (not the module's constants).
+# The thresholds as docs/performance.md's table documents them (not the module's constants).
 @pytest.mark.parametrize("target, report, met", [
     ("step_ratio_le_1.6", _report(ratio=1.599), True),
     ("step_ratio_le_1.6", _report(ratio=1.601), False),

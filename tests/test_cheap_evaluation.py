@@ -1,4 +1,4 @@
-"""Cheaper evaluations (issue 14): a candidate's evaluation records only what its criteria
+"""Cheaper evaluations: a candidate's evaluation records only what its criteria
 need and computes the floor's side once per excitation, and gives the numbers of the full
 record bit for bit; evaluations in threads give the serial records; MuJoCo's one-per-process
 warning handler serves Steppers in several threads.

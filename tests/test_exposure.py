@@ -113,7 +113,7 @@ def test_one_large_shock_is_flagged_by_mtvv_and_vdv_but_equal_rms_noise_is_not()
 
 
 def test_caution_zone_bounds_are_the_cited_values():
-    """ISO 2631-1:1997 Annex B, Fig. B.1 as cited (README, "Exposure"): eq. (B.1) limits
+    """ISO 2631-1:1997 Annex B, Fig. B.1 as cited (docs/exposure.md, "The caution zone's bounds and their source"): eq. (B.1) limits
     0.43 and 0.86 m/s^2 at 8 h, 0.61 and 1.22 m/s^2 at 4 h (the a_w T^1/2 = const curve
     through the 8 h values, to the two decimals cited); the VDV form 8.5 and 17 m/s^1.75."""
     assert E.caution_zone_bounds(8.0)["a_w"] == pytest.approx((0.43, 0.86), abs=1e-12)

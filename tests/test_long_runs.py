@@ -22,7 +22,7 @@ def test_one_hour_at_1_khz_fits_well_under_2_gb():
     assert out.returncode == 0, out.stderr
     tfe, travel, peak_kb = out.stdout.split()
     assert 0.5 < float(tfe) < 1.5 and 0 < float(travel) < 0.05
-    assert int(peak_kb) / 1024 < 1200  # MB: interpreter + 17-channel record + excitation (README)
+    assert int(peak_kb) / 1024 < 1200  # MB: interpreter + 17-channel record + excitation (docs/performance.md)
 
 
 def test_repeated_evaluations_do_not_grow_the_process():

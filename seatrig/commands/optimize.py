@@ -144,7 +144,7 @@ def _add_search_options(p, default_budget: int, command: str) -> None:
     add_model_options(p)
     p.add_argument("--bounds", metavar="NAME=LO:HI", action="append", default=[],
                    help="bounds of a design variable in SI units, e.g. --bounds d_s=1.4e-3:2.2e-3; repeatable "
-                        f"(variables: {', '.join(DESIGN_VARIABLES)}; defaults MODEL.md §11)")
+                        f"(variables: {', '.join(DESIGN_VARIABLES)}; defaults docs/model.md §11)")
     if command == "pareto":
         from ..optimisation.pareto import METHOD_BUDGETS
         p.add_argument("--budget", type=positive_int, default=None, metavar="N",

@@ -1,4 +1,4 @@
-"""One optimisation: CMA-ES search of the design under one travel limit (MODEL.md §11).
+"""One optimisation: CMA-ES search of the design under one travel limit (docs/model.md §11).
 
 `optimize` minimises TFE(x_d) (or, with `SearchSettings.criterion == "vdv"`, the VDV ratio
 seat/floor) over the four design variables x_d = (d_s, d_o, l_o, delta_f) subject to

@@ -1,4 +1,4 @@
-"""The Pareto study (MODEL.md §11): the front of TFE (or, with `criterion="vdv"`, of the VDV
+"""The Pareto study (docs/model.md §11): the front of TFE (or, with `criterion="vdv"`, of the VDV
 ratio) against travel, measured by its hypervolume, and its best design at each travel limit.
 
 `pareto_study` evaluates the nominal design and the bounds' 16 corners, then runs one of

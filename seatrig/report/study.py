@@ -60,7 +60,7 @@ REPORT_TOLERANCE_SAMPLES = 40
 SELECTION_RULE = ("the lowest-TFE feasible Pareto point whose simulated deflection stays inside the free "
                   "travel (max |u| <= q_C: no buffer contact), as the paper chose point u")
 
-#: What each MODEL.md [choice] means for the run's value, as a clause (None: the run follows
+#: What each docs/model.md §15 [choice] means for the run's value, as a clause (None: the run follows
 #: the extracted text there). Keyed by the parameter that holds the choice.
 _CHOICE_CLAUSES: dict[str, Callable[[object], str | None]] = {
     "zeta_extra": lambda v: ("the damper's extra loss term, whose symbol the extraction lost, is left out "
@@ -75,7 +75,7 @@ _CHOICE_CLAUSES: dict[str, Callable[[object], str | None]] = {
                                  ("the hands (k2, c2) act against the floor, not the inertial frame of the paper's "
                                   "matrices"),
 }
-#: Parameters whose exponents the extraction lost (MODEL.md §7): restored by choice.
+#: Parameters whose exponents the extraction lost (docs/model.md §7): restored by choice.
 _RESTORED_EXPONENTS = ("v_s", "a_f", "b_f")
 
 
@@ -134,7 +134,7 @@ def table3(conventional, optimised) -> tuple[dict, dict]:
 
 
 def model_choices(parameters: Parameters) -> list[str]:
-    """The MODEL.md choices in effect in this run where the model departs from (or settles)
+    """The docs/model.md §15 choices in effect in this run where the model departs from (or settles)
     the paper's extracted text, one clause each, from the run's own values."""
     restored = ", ".join(f"{name} = {getattr(parameters, name):g} {Parameters.describe(name)['unit']}"
                          for name in _RESTORED_EXPONENTS)
@@ -147,7 +147,7 @@ def model_choices(parameters: Parameters) -> list[str]:
 
 
 def changed_parameters(parameters: Parameters) -> list[dict]:
-    """The parameters of the run that differ from the paper's nominal values (MODEL.md), in
+    """The parameters of the run that differ from the paper's nominal values (docs/model.md §2-§7), in
     the order of `Parameters.names()`: {name, value, nominal, unit, text ("F_fs = 100 N
     (paper 150 N)")}."""
     nominal = Parameters.nominal()
