@@ -4,6 +4,11 @@
     >>> p = seatrig.Parameters.nominal().with_design(d_s=1.6e-3, delta_f=0.5)
     >>> result = seatrig.simulate(p, seatrig.excitation.band_limited_noise())
     >>> result.tfe, result.travel
+    >>> best = seatrig.optimize(p, seatrig.excitation.band_limited_noise(), travel_limit=0.0145)
+    >>> front = seatrig.pareto(p, seatrig.excitation.band_limited_noise())
+
+The top level is what the command line does: `simulate`, `optimize`, `pareto`, `assess`,
+`compare`, `identify` (`seatrig.api`); the subpackages hold the rest.
 
 Data flows one way: parameters + excitation -> rig model (MuJoCo) -> simulation -> time
 histories -> criteria (TFE, travel, spectra) -> optimisation, figures, videos, reports.
@@ -26,5 +31,8 @@ from .simulation import SimulationResult, Stepper, simulate  # noqa: E402
 
 __version__ = "0.3.0"
 
-__all__ = ["Parameters", "DesignBounds", "DESIGN_VARIABLES", "Excitation", "SimulationResult", "Stepper",
-           "simulate", "excitation", "iso2631", "SeatrigError", "SimulationDiverged", "__version__"]
+from .api import Assessment, assess, compare, identify, optimize, pareto  # noqa: E402
+
+__all__ = ["simulate", "optimize", "pareto", "assess", "compare", "identify",
+           "Parameters", "DesignBounds", "DESIGN_VARIABLES", "Excitation", "SimulationResult", "Assessment",
+           "Stepper", "excitation", "iso2631", "SeatrigError", "SimulationDiverged", "__version__"]

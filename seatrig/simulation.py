@@ -206,6 +206,17 @@ CHANNELS = ("q1", "q2", "q3", "v1", "v2", "v3", "a1", "a2", "a3", "u", "w",
             "F_k", "F_b", "F_c", "F_f", "F_fk", "F_fa")
 (C_Q1, C_Q2, C_Q3, C_V1, C_V2, C_V3, C_A1, C_A2, C_A3, C_U, C_W,
  C_FK, C_FB, C_FC, C_FF, C_FFK, C_FFA) = range(len(CHANNELS))
+#: What each channel of a SimulationResult is (its attribute's docstring).
+CHANNEL_DOCS = {
+    "q1": "seat frame position q1 (m, absolute)", "q2": "body mass m2 position q2 (m, absolute)",
+    "q3": "body mass m3 position q3 (m, absolute)", "v1": "seat frame velocity (m/s)",
+    "v2": "mass m2 velocity (m/s)", "v3": "mass m3 velocity (m/s)",
+    "a1": "seat frame acceleration (m/s^2): the seat's vibration", "a2": "mass m2 acceleration (m/s^2)",
+    "a3": "mass m3 acceleration (m/s^2)", "u": "suspension deflection u = q1 - floor x (m)",
+    "w": "suspension relative velocity w = du/dt (m/s)", "F_k": "spring force (N, positive resisting +u)",
+    "F_b": "end-stop buffer force (N, positive resisting +u)", "F_c": "damper force (N, positive resisting +w)",
+    "F_f": "friction force (N, positive resisting +w)", "F_fk": "Bouc-Wen friction state (N)",
+    "F_fa": "active force (N)"}
 #: What a criteria-only run (`Stepper(..., record="criteria")`) records per sample: the seat
 #: frame's acceleration for TFE and the VDV ratio; the travel comes from the running min/max of u.
 CRITERIA_CHANNELS = ("a1",)
@@ -436,11 +447,6 @@ class SimulationResult:
     timestep: float
     record: np.ndarray
 
-    def __getattr__(self, name):
-        if name in CHANNELS:
-            return self.record[CHANNELS.index(name)]
-        raise AttributeError(name)
-
     @property
     def sample_rate(self) -> float:
         return 1.0 / self.timestep
@@ -556,3 +562,14 @@ def simulate_criteria(parameters: Parameters, excitation: Excitation,
     """`simulate`, recording only what TFE, the VDV ratio and the travel need (a1 and the
     range of u): what the optimiser's candidates run. Raises SimulationDiverged as `simulate`."""
     return Stepper(parameters, excitation, timestep, scene=False, record="criteria").run()
+
+
+def _channel(index: int, doc: str) -> property:
+    return property(lambda self: self.record[index], doc=doc)
+
+
+# The channels as real attributes (so that dir(), help() and tab completion show them): each a
+# read-only view of one row of `record`.
+for _index, _name in enumerate(CHANNELS):
+    setattr(SimulationResult, _name, _channel(_index, CHANNEL_DOCS[_name]))
+del _index, _name

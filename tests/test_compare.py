@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from seatrig import compare
+from seatrig import comparison as compare
 from seatrig import excitation as ex
 from seatrig.cli import main
 from seatrig.parameters import Parameters

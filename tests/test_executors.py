@@ -401,10 +401,12 @@ def test_workers_do_not_outlive_a_killed_run(tmp_path):
                              "--budget", "2000", "--workers", "2", "--out", str(out)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
+        journal = out / "journal.jsonl"
+        evaluated = lambda: journal.is_file() and journal.read_bytes().count(b"\n") >= 2  # noqa: E731 (the nominal's)
         deadline = time.time() + 120
-        while not (out / "checkpoint.json").exists() and time.time() < deadline:
+        while not evaluated() and time.time() < deadline:
             time.sleep(0.2)
-        assert (out / "checkpoint.json").exists()
+        assert evaluated()
         marker = str(out)
 
         def ours():

@@ -243,23 +243,18 @@ def finished_runs(short_floor, tmp_path_factory):
     return root
 
 
-@pytest.mark.parametrize("case", ["pareto into optimize", "pareto into optimize, journal only",
-                                  "optimize into pareto", "optimize, other limit, journal only",
-                                  "optimize, other seed, journal only"])
+@pytest.mark.parametrize("case", ["pareto into optimize", "optimize into pareto", "optimize, other limit",
+                                  "optimize, other seed"])
 def test_a_resume_of_another_run_is_refused_and_changes_nothing(short_floor, finished_runs, tmp_path, case, capsys):
     import shutil
     source, command, extra, why = {
         "pareto into optimize": ("opt", "pareto", [], "is the journal of a 'seatrig optimize' run"),
-        "pareto into optimize, journal only": ("opt", "pareto", [], "is the journal of a 'seatrig optimize' run"),
         "optimize into pareto": ("front", "optimize", [], "is the journal of a 'seatrig pareto' run"),
-        "optimize, other limit, journal only": ("opt", "optimize", ["--travel-limit", "0.011"], "other settings"),
-        "optimize, other seed, journal only": ("opt", "optimize", ["--seed", "5"], "other settings"),
+        "optimize, other limit": ("opt", "optimize", ["--travel-limit", "0.011"], "other settings"),
+        "optimize, other seed": ("opt", "optimize", ["--seed", "5"], "other settings"),
     }[case]
     folder = tmp_path / source
     shutil.copytree(finished_runs / source, folder)
-    if "journal only" in case:  # stopped before its first checkpoint (or the checkpoints removed)
-        for name in ("checkpoint.json", "checkpoint.prev.json"):
-            (folder / name).unlink()
     with open(folder / "journal.jsonl", "ab") as fh:  # a torn last line: a resume would repair it
         fh.write(b'{"key": "torn')
     before = tree(folder)

@@ -1,4 +1,4 @@
-"""`seatrig compare`: two or more seats side by side on one floor (seatrig.compare)."""
+"""`seatrig compare`: two or more seats side by side on one floor (seatrig.comparison)."""
 
 from __future__ import annotations
 
@@ -38,25 +38,25 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from .. import compare, plots
+    from .. import comparison, plots
     check_timestep(args)
-    loaded = compare.read_designs(args.files)  # every file is read and checked before anything runs
+    loaded = comparison.read_designs(args.files)  # every file is read and checked before anything runs
     excitation = excitation_from(args)
     if args.plots:
         plots.check_format(args.format)  # the folder is made only once every design has run
-    designs = compare.run_designs(args.files, loaded, excitation, args.timestep, args.hours)
+    designs = comparison.run_designs(args.files, loaded, excitation, args.timestep, args.hours)
     if "read" in excitation.source:
         print(excitation.source["read"])
     for note in excitation.source.get("notes", []):
         print(f"note: {note}")
     print(f"excitation    {excitation.source.get('kind')}, {excitation.duration:g} s at {excitation.sample_rate:g} Hz")
-    for line in compare.table_lines(designs, args.hours):
+    for line in comparison.table_lines(designs, args.hours):
         print(line)
     if args.plots:
         written = plots.design_comparison_figures([d.result for d in designs], [d.label for d in designs],
                                                   args.plots, fmt=args.format)
         print(f"figures       {len(written)} written to {args.plots}")
     if args.json:
-        files.write_json(args.json, compare.to_dict(designs, excitation, args.timestep, args.hours))
+        files.write_json(args.json, comparison.to_dict(designs, excitation, args.timestep, args.hours))
         print(f"written       {args.json}")
     return 0

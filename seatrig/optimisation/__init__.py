@@ -1,19 +1,23 @@
-"""CMA-ES design search under a travel limit, and the Pareto study (MODEL.md §11).
+"""CMA-ES design search under a travel limit, and the Pareto study (docs/model.md §11).
 
 The package, one concern per module:
 
 - `settings`: `SearchSettings` (bounds, budget, seed, penalty, popsize, sigma0, timestep),
   checked once, and the defaults;
 - `objective`: the penalised objective, the choice of the answer, the unit-box scaling;
-- `cmaes`: one optimisation (`optimize`), pycma's ask/tell loop under one travel limit;
+- `protocol`: the ask/tell protocol every search implements (`SearchMethod`, `Candidate`);
+- `loop`: the one loop that runs a search (`run_search`): evaluation on the engine with the
+  journal, the stopping rule, progress, Ctrl-C;
+- `batch`: the one batch evaluation (`BatchEvaluator`), journaling each result as it completes;
+- `journal`: the evaluation journal (journal.jsonl), a run's only storage;
+- `cmaes`: the ε-constraint CMA-ES of one travel limit (`CmaesSearch`) and `optimize`;
 - `tolerance`: that limit under manufacturing tolerances (`ToleranceConstraint`: a seeded
   Monte Carlo per candidate, common random numbers, the screen by the nominal travel);
 - `pareto`: the Pareto study (`pareto_study`), corners, the non-dominated filter;
-- `batch`: evaluating a generation on an engine, journaling each result as it completes;
-- `journal`: the evaluation journal (journal.jsonl), which makes an interruption lose nothing;
-- `checkpoint`: checkpoints, their replay into a fresh pycma and the run's random state;
+  `comocma_front` (COMO-CMA-ES), `gap_filling`, `front` (the archive and its hypervolume),
+  `stopping` (the hypervolume rule);
 - `interrupts`: Ctrl-C handling (`OptimisationInterrupted`);
-- `results`: `OptimisationResult` and `ParetoResult`; `outputs`: the CSV and JSON files.
+- `results`: `OptimisationResult` and `ParetoResult`; `outputs`: the CSV, JSON and TOML files.
 
 Interruptions: Ctrl-C (SIGINT) stops after the evaluations in flight have finished and been
 journaled (`OptimisationInterrupted`); a kill (SIGKILL, power loss) loses at most the
@@ -33,10 +37,10 @@ from .tolerance import DEFAULT_SAMPLES, ToleranceConstraint
 from .settings import (CRITERIA, DEFAULT_BUDGET, DEFAULT_POINTS, PENALTY_WEIGHT, SIGMA0, WARM_SIGMA0,
                        SearchSettings, check_timestep)
 
-__all__ = ["optimize", "pareto_study", "SearchSettings", "OptimisationInterrupted", "OptimisationResult",
-           "ParetoResult", "to_unit", "from_unit", "in_bounds", "penalised", "best_feasible", "least_violating",
-           "resumable", "Journal", "journal_key", "non_dominated", "corner_designs", "write_evaluations",
-           "write_pareto_csv", "DEFAULT_BUDGET", "DEFAULT_POINTS", "SIGMA0", "WARM_SIGMA0", "PENALTY_WEIGHT",
-           "FAILED_OBJECTIVE", "TOLFUN", "TOLX", "RANGE_LOW_MARGIN", "EVALUATION_COLUMNS", "PARETO_COLUMNS",
-           "evaluate_design", "CasesObjective", "CASE_OBJECTIVES", "ExcitationRef", "check_timestep", "CRITERIA",
-           "ToleranceConstraint", "DEFAULT_SAMPLES"]
+from .loop import run_search
+from .protocol import Candidate, SearchMethod
+
+#: The package's public names; the others it imports are its modules' own, for those modules.
+__all__ = ["optimize", "pareto_study", "SearchSettings", "OptimisationResult", "ParetoResult",
+           "OptimisationInterrupted", "ToleranceConstraint", "CasesObjective", "resumable",
+           "SearchMethod", "Candidate", "run_search", "DEFAULT_BUDGET", "DEFAULT_POINTS"]
