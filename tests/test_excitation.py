@@ -119,3 +119,43 @@ def test_missing_file_and_bad_generator_arguments(tmp_path):
         ex.band_limited_noise(duration=1.0)
     with pytest.raises(SeatrigError, match="noise band"):
         ex.band_limited_noise(f_low=5, f_high=2)
+
+
+@pytest.mark.parametrize("make", [
+    lambda: ex.band_limited_noise(duration=6.0, rms_acceleration=1.0),
+    lambda: ex.band_limited_noise(duration=6.0, sample_rate=2000.0),
+    lambda: ex.shock_noise(duration=12.0, pulse_rate=0.5, seed=3),
+    lambda: ex.sine(1.3, 0.01, 6.0, fade=1.0),
+    lambda: ex.triangle(0.5, 0.015, 8.0),
+    lambda: ex.swept_sine(0.5, 10.0, 1.0, 20.0),
+    lambda: ex.band_limited_noise(duration=10.0).segment(2.0, 4.0),
+    lambda: ex.band_limited_noise(duration=6.0).resampled(500.0),
+])
+def test_a_description_rebuilds_its_own_signal(make):
+    e = make()
+    description = e.describe()
+    rebuilt = ex.from_description(description)
+    assert rebuilt.fingerprint == e.fingerprint
+    for c in "xva":
+        np.testing.assert_array_equal(getattr(rebuilt, c), getattr(e, c))
+
+
+def test_a_description_keeps_the_recipe_and_the_measurement_apart():
+    # the noise is scaled to its RMS over the continuous signal: the samples' RMS differs in the 5th digit
+    e = ex.band_limited_noise(duration=6.0, rms_acceleration=1.5)
+    d = e.describe()
+    assert d["rms_acceleration"] == 1.5  # as asked for
+    assert d["measured"]["rms_acceleration"] == float(np.sqrt(np.mean(e.a ** 2))) != 1.5
+    # a shock floor's recipe RMS is the noise's alone; the measurement includes the pulses
+    s = ex.shock_noise(duration=12.0, pulse_rate=0.5).describe()
+    assert s["rms_acceleration"] == 1.0 and s["measured"]["rms_acceleration"] > 1.1
+
+
+def test_a_description_that_is_no_generated_signal_or_another_one_is_refused(tmp_path):
+    path = tmp_path / "floor.csv"
+    ex.band_limited_noise(duration=4.0).to_csv(path)
+    with pytest.raises(SeatrigError, match="'csv' is not a generated signal"):
+        ex.from_description(ex.load_csv(path).describe())
+    d = ex.band_limited_noise(duration=4.0).describe()
+    with pytest.raises(SeatrigError, match="fingerprint"):
+        ex.from_description({**d, "seed": d["seed"] + 1})

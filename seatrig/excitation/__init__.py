@@ -8,7 +8,8 @@ end at rest and agree with each other.
 
 - `seatrig.excitation.motion`: the `Excitation` itself (describe, resample, segment, CSV out);
 - `seatrig.excitation.signals`: the generators (`band_limited_noise`, `sine`, `triangle`,
-  `swept_sine`, `shock_noise`) and the fade window;
+  `swept_sine`, `shock_noise`), the fade window, and `from_description`, which generates a
+  described signal again;
 - `seatrig.excitation.csv_records`: the CSV reader floor and laboratory records share;
 - `seatrig.excitation.floor_csv`: a floor motion from a CSV file (`load_csv`).
 """
@@ -17,13 +18,13 @@ from .csv_records import (FLOOR_RECORD, LAB_RECORD, MAX_PREAMBLE_ROWS, STANDARD_
                           CsvRecord, Quantities, check_finite, check_magnitudes, check_uniform_time,
                           parse_column_choice, parse_unit_choice, read_record)
 from .floor_csv import INTEGRATION_HIGHPASS_HZ, integrate_acceleration, load_csv
-from .motion import MAX_SAMPLE_RATE_HZ, MIN_DURATION_S, Excitation
-from .signals import (GENERATORS, band_limited_noise, default_excitation, fade_window, shock_noise, sine,
-                      swept_sine, triangle)
+from .motion import DESCRIBED_KEYS, MAX_SAMPLE_RATE_HZ, MIN_DURATION_S, Excitation
+from .signals import (GENERATORS, band_limited_noise, default_excitation, fade_window, from_description,
+                      shock_noise, sine, swept_sine, triangle)
 
-__all__ = ["CsvRecord", "Excitation", "FLOOR_RECORD", "GENERATORS", "INTEGRATION_HIGHPASS_HZ",
+__all__ = ["CsvRecord", "DESCRIBED_KEYS", "Excitation", "FLOOR_RECORD", "GENERATORS", "INTEGRATION_HIGHPASS_HZ",
            "LAB_RECORD", "MAX_PREAMBLE_ROWS", "MAX_SAMPLE_RATE_HZ", "MIN_DURATION_S", "Quantities",
            "STANDARD_GRAVITY", "UNIFORM_TOLERANCE", "band_limited_noise", "check_finite", "check_magnitudes",
-           "check_uniform_time", "default_excitation", "fade_window", "integrate_acceleration",
+           "check_uniform_time", "default_excitation", "fade_window", "from_description", "integrate_acceleration",
            "load_csv", "parse_column_choice", "parse_unit_choice", "read_record", "shock_noise", "sine",
            "swept_sine", "triangle"]

@@ -18,6 +18,8 @@ MIN_DURATION_S = 2.0
 #: Highest sample rate of a generated excitation, and so of a simulation (Hz): a 60 s run at
 #: 100 kHz already holds 6 million samples per channel.
 MAX_SAMPLE_RATE_HZ = 100_000
+#: The keys `Excitation.describe` adds to the source (the rest is the source as asked for).
+DESCRIBED_KEYS = ("sample_rate_hz", "duration_s", "fingerprint", "measured")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -71,9 +73,16 @@ class Excitation:
         return h.hexdigest()[:16]
 
     def describe(self) -> dict:
-        """What a result file records about the excitation."""
+        """What a result file records about the excitation: the source as it was asked for (a
+        generator's arguments, or the file read), the sample rate (Hz), the duration (s), the
+        fingerprint, and under `measured` what the samples hold (`rms_acceleration`, m/s^2,
+        over the whole record).
+
+        The recipe's values are never replaced by measured ones, so the description of a
+        generated signal rebuilds it exactly (`seatrig.excitation.from_description`).
+        """
         return {**self.source, "sample_rate_hz": self.sample_rate, "duration_s": self.duration,
-                "rms_acceleration": float(np.sqrt(np.mean(self.a ** 2))), "fingerprint": self.fingerprint}
+                "fingerprint": self.fingerprint, "measured": {"rms_acceleration": float(np.sqrt(np.mean(self.a ** 2)))}}
 
     def resampled(self, sample_rate: float) -> "Excitation":
         """The same motion at another rate; the source notes it.

@@ -1,6 +1,6 @@
 """Generated floor signals, defined analytically (a Fourier series, a sine, a sweep), windowed
 by a C^2-smooth fade (docs/model.md §8) and differentiated exactly, so x, v and a start and end
-at rest and agree with each other."""
+at rest and agree with each other; and the description of one generated again."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from ..errors import SeatrigError, finite, shown
-from .motion import MAX_SAMPLE_RATE_HZ, MIN_DURATION_S, Excitation
+from .motion import DESCRIBED_KEYS, MAX_SAMPLE_RATE_HZ, MIN_DURATION_S, Excitation
 
 
 # --- windowing ------------------------------------------------------------------------------
@@ -240,3 +240,26 @@ def default_excitation(sample_rate: float = 1000.0) -> Excitation:
 
 GENERATORS = {"band_limited_noise": band_limited_noise, "sine": sine, "triangle": triangle,
               "swept_sine": swept_sine, "shock_noise": shock_noise}
+
+
+def from_description(description: dict) -> Excitation:
+    """The generated excitation that `description` (`Excitation.describe()`, as a result file
+    records it) describes, generated again: the same samples, the same fingerprint.
+
+    SeatrigError when it is not a generated signal (a record read from a file: read the file),
+    or when the signal generated again is not the one described (another fingerprint).
+    """
+    kind = description.get("kind")
+    if kind not in GENERATORS:
+        raise SeatrigError(f"excitation kind {kind!r} is not a generated signal ({', '.join(GENERATORS)}): "
+                           "it cannot be generated again from its description")
+    args = {k: v for k, v in description.items() if k not in ("kind", "notes", "segment_s") + DESCRIBED_KEYS}
+    rate = description.get("sample_rate_hz")
+    excitation = GENERATORS[kind](**args, **({} if rate is None else {"sample_rate": rate}))
+    if description.get("segment_s"):
+        excitation = excitation.segment(*description["segment_s"])
+    wanted = description.get("fingerprint")
+    if wanted is not None and excitation.fingerprint != wanted:
+        raise SeatrigError(f"the {kind} excitation generated again from its description has fingerprint "
+                           f"{excitation.fingerprint}, not the described {wanted}")
+    return excitation

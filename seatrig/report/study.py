@@ -194,7 +194,7 @@ def comparison_with_paper(table: dict, excitation: Excitation, parameters: Param
     kind = excitation.source.get("kind", "recorded")
     reasons = [f"The paper measured a real seat with a person on a vibration rig under its own excitation, whose "
                f"level it does not give; these are simulations of the 3-DOF model on a {excitation.duration:g} s "
-               f"'{kind}' excitation ({excitation.describe()['rms_acceleration']:.2f} m/s² RMS).",
+               f"'{kind}' excitation ({excitation.describe()['measured']['rms_acceleration']:.2f} m/s² RMS).",
                "In the model, " + "; ".join(model_choices(parameters)) + "."]
     changed = changed_parameters(parameters)
     if changed:
