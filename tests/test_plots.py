@@ -119,7 +119,7 @@ def test_the_front_is_drawn_in_the_criterion_the_study_minimised(tmp_path, monke
               "points": [{"design": design, "tfe": 0.85, "vdv_ratio": 0.91, "travel": 10e-3, "feasible": True},
                          {"design": design, "tfe": 0.80, "vdv_ratio": 0.88, "travel": 14e-3, "feasible": True}]}
     drawn = []
-    monkeypatch.setattr(plots, "save", lambda fig, path: drawn.append(fig) or path)
+    monkeypatch.setattr(plots.pareto, "save", lambda fig, path: drawn.append(fig) or path)
     plots.pareto_figures(pareto, Parameters.nominal(), noise, tmp_path)
     front = drawn[0].axes[0]
     assert list(front.lines[0].get_ydata()) == [0.91, 0.88]  # the VDV ratios, not the TFEs

@@ -1,0 +1,219 @@
+"""Force characteristics: every curve of a force law is drawn by the very functions of
+`seatrig.forces` that the simulation kernel calls, so a figure shows the force the rig applies;
+and the paper's Fig. 2, the design variables swept over their bounds."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .. import forces
+from ..errors import SeatrigError
+from ..parameters import DesignBounds, Parameters
+from .canvas import LINE_STYLES, WIDE_SIZE, _figure, _styled, _target, check_output, save
+
+#: Deflection range of the spring and buffer characteristics (m).
+DEFLECTION_RANGE_M = 15e-3
+#: Velocity range of the damper characteristics (m/s).
+VELOCITY_RANGE_M_S = 0.3
+#: Friction loops: amplitude (m) and frequency (Hz) of the prescribed sine, as in the lab test.
+FRICTION_LOOP_AMPLITUDE_M = 2e-3
+#: Values per design variable in the design-variable sweep (paper Fig. 2).
+SWEEP_VALUES = 5
+#: Active force standing for a displacement-driven (held) frame in the friction loops: the
+#: drive imposes the motion whatever the friction, so the stick window always breaks away.
+DRIVEN_ACTIVE_FORCE_SCALE = 1e12
+
+
+def spring_curve(p: Parameters, u=None):
+    """(u in m, F_k in N) of the helical spring."""
+    u = np.linspace(-DEFLECTION_RANGE_M, DEFLECTION_RANGE_M, 301) if u is None else np.asarray(u, float)
+    return u, forces.evaluate(forces.spring_force, u, p.spring_rate)
+
+
+def buffer_curve(p: Parameters, u=None):
+    """(u in m, F_b in N) of the end-stop buffer."""
+    u = np.linspace(-DEFLECTION_RANGE_M, DEFLECTION_RANGE_M, 601) if u is None else np.asarray(u, float)
+    return u, forces.evaluate(forces.buffer_force, u, p.k_b1, p.k_b3, p.q_C, p.q_T)
+
+
+def _damper_args(p: Parameters) -> tuple:
+    return (p.d_o, p.l_o, p.A_A, p.A_B, p.alpha_o, p.nu, p.rho, p.zeta_turbulent, p.zeta_extra)
+
+
+def damper_curve(p: Parameters, w=None):
+    """(w in m/s, F_c in N) of the throttle damper, both flow directions."""
+    w = np.linspace(-VELOCITY_RANGE_M_S, VELOCITY_RANGE_M_S, 1201) if w is None else np.asarray(w, float)
+    return w, forces.evaluate(forces.damper_force, w, *_damper_args(p))
+
+
+def damper_transition(p: Parameters) -> tuple[float, float]:
+    """Velocities (m/s) of the laminar-turbulent transition, side B (w > 0) and side A (w < 0):
+    where the laminar c_lam |w| (+ extra) meets the turbulent loss (zeta = zeta_turbulent)."""
+    out = []
+    for sign in (1.0, -1.0):
+        c_lam, k_extra, k_turb = forces.damper_coefficients(sign, *_damper_args(p))
+        out.append(sign * (c_lam / (k_turb - k_extra) if k_turb > k_extra else math.inf))
+    return out[0], out[1]
+
+
+def friction_loop(p: Parameters, amplitude: float = FRICTION_LOOP_AMPLITUDE_M, cycles: int = 2,
+                  samples_per_cycle: int = 20000):
+    """(u in m, F_f in N) of the friction for a prescribed sine of deflection (a held frame,
+    as in the lab test), by the simulation's own laws: the exact Bouc-Wen step for F_fk and
+    the Karnopp window; the last cycle is returned (the first one starts from F_fk = 0)."""
+    n = cycles * samples_per_cycle
+    phase = 2 * np.pi * np.arange(n + 1) / samples_per_cycle
+    u = amplitude * np.sin(phase)
+    w = amplitude * np.cos(phase)  # per unit angular frequency: only its sign and window matter
+    om = 2 * np.pi  # 1 Hz
+    w = w * om
+    wdot = -amplitude * om * om * np.sin(phase)
+    k_f = p.friction_stiffness
+    F_fk = 0.0
+    out = np.empty(n)
+    by_velocity = p.breakaway_sign == "velocity"
+    for i in range(n):
+        out[i] = forces.friction_force(float(w[i]), float(DRIVEN_ACTIVE_FORCE_SCALE * wdot[i]), F_fk, p.delta_f,
+                                       p.F_fs, p.v_s, by_velocity, p.delta_f_scales_static)
+        F_fk = forces.bouc_wen_step(F_fk, float(u[i + 1] - u[i]), k_f, p.beta_f, p.gamma_f)
+    last = slice(n - samples_per_cycle, n)
+    return u[:-1][last], out[last]
+
+
+def _draw_spring(ax, p, label, style):
+    u, F = spring_curve(p)
+    ax.plot(u * 1e3, F, style, label=label)
+
+
+def _draw_damper(ax, p, label, style, color=None, mark_transition=True):
+    w, F = damper_curve(p)
+    line, = ax.plot(w, F, style, label=label, color=color)
+    if mark_transition:
+        for wt in damper_transition(p):
+            if abs(wt) <= VELOCITY_RANGE_M_S:
+                ax.plot([wt], [forces.damper_force(wt, *_damper_args(p))], "o", color=line.get_color(), ms=5)
+
+
+def _draw_friction(ax, p, label, style, color=None):
+    u, F = friction_loop(p)
+    ax.plot(u * 1e3, F, style, label=label, color=color)
+
+
+def _label_axes(ax, kind: str):
+    if kind == "spring":
+        ax.set(xlabel="deflection u (mm)", ylabel="spring force F_k (N)", title="helical spring")
+    elif kind == "damper":
+        ax.set(xlabel="relative velocity w (m/s)", ylabel="damper force F_c (N)",
+               title="throttle damper (o: laminar-turbulent transition)")
+    elif kind == "friction":
+        ax.set(xlabel="deflection u (mm)", ylabel="friction force F_f (N)",
+               title=f"friction, sine {FRICTION_LOOP_AMPLITUDE_M * 1e3:g} mm, 1 Hz")
+    elif kind == "buffer":
+        ax.set(xlabel="deflection u (mm)", ylabel="force (N)", title="end-stop buffer")
+
+
+def _draw_buffer(ax, p):
+    u, F_b = buffer_curve(p)
+    _, F_k = spring_curve(p, u)
+    ax.plot(u * 1e3, F_b, "-", label="buffer F_b")
+    ax.plot(u * 1e3, F_b + F_k, "--", label="spring + buffer")
+    for x, name, height in ((p.q_C, "q_C", 0.9), (p.q_T, "q_T", 0.8)):
+        for s in (-1, 1):
+            ax.axvline(s * x * 1e3, color="grey", lw=0.8, ls=":")
+        ax.text(x * 1e3, height, f" {name}", transform=ax.get_xaxis_transform(), fontsize=9, color="grey")
+    ax.legend()
+
+
+def _design_label(p: Parameters) -> str:
+    d = p.design
+    return (f"d_s={d['d_s'] * 1e3:.2f} mm, d_o={d['d_o'] * 1e3:.2f} mm, "
+            f"l_o={d['l_o'] * 1e3:.1f} mm, δ_f={d['delta_f']:.2f}")
+
+
+def configuration_axes(axes, parameters_list: Sequence[Parameters], labels: Sequence[str]) -> None:
+    """Draw spring, damper and friction characteristics of several configurations on 3 axes."""
+    for i, (p, label) in enumerate(zip(parameters_list, labels)):
+        style = LINE_STYLES[i % len(LINE_STYLES)]
+        color = f"C{i}"
+        ax_s, ax_d, ax_f = axes
+        u, F = spring_curve(p)
+        ax_s.plot(u * 1e3, F, style, color=color, label=label)
+        _draw_damper(ax_d, p, label, style, color=color)
+        _draw_friction(ax_f, p, label, style, color=color)
+    for ax, kind in zip(axes, ("spring", "damper", "friction")):
+        _label_axes(ax, kind)
+        ax.legend(loc="best", fontsize="small")
+
+
+@_styled
+def force_characteristics(parameters_list, folder, fmt: str = "png", labels: Sequence[str] | None = None,
+                          sweep: bool = True, bounds: DesignBounds | None = None) -> list[Path]:
+    """Force-characteristic figures, all drawn by the laws of `seatrig.forces`.
+
+    - `force_characteristics.<fmt>`: the configurations of `parameters_list` (a Parameters
+      or a list of them) overlaid: spring force vs deflection, damper force vs velocity (both
+      flow directions, the laminar-turbulent transition marked), friction loop, buffer.
+    - with `sweep`, `design_variables.<fmt>` (the paper's Fig. 2): around the first
+      configuration, the spring for several d_s, the damper for several d_o and for several
+      l_o, the friction loop for several delta_f (values spread over `bounds`), and the buffer.
+    Returns the paths written.
+    """
+    if isinstance(parameters_list, Parameters):
+        parameters_list = [parameters_list]
+    parameters_list = list(parameters_list)
+    if not parameters_list:
+        raise SeatrigError("force_characteristics needs at least one parameter set")
+    labels = list(labels) if labels is not None else [_design_label(p) for p in parameters_list]
+    if len(labels) != len(parameters_list):
+        raise SeatrigError(f"{len(labels)} labels given for {len(parameters_list)} configurations")
+    check_output(folder, fmt)
+    written = []
+    fig, axes = _figure(WIDE_SIZE, 2, 2)
+    configuration_axes([axes[0, 0], axes[0, 1], axes[1, 0]], parameters_list, labels)
+    _label_axes(axes[1, 1], "buffer")
+    _draw_buffer(axes[1, 1], parameters_list[0])
+    written.append(save(fig, _target(folder, "force_characteristics", fmt)))
+    if sweep:
+        written.append(design_variable_figure(parameters_list[0], _target(folder, "design_variables", fmt),
+                                              bounds or DesignBounds()))
+    return written
+
+
+@_styled
+def design_variable_figure(base: Parameters, path, bounds: DesignBounds = DesignBounds()) -> Path:
+    """The paper's Fig. 2: each design variable swept over its bounds around `base`."""
+    fig, axes = _figure((15.0, 8.0), 2, 3)
+    panels = (("d_s", axes[0, 0], "spring", 1e3, "mm"), ("d_o", axes[0, 1], "damper", 1e3, "mm"),
+              ("l_o", axes[0, 2], "damper", 1e3, "mm"), ("delta_f", axes[1, 0], "friction", 1.0, ""))
+    for name, ax, kind, scale, unit in panels:
+        values = np.linspace(bounds.lower[name], bounds.upper[name], SWEEP_VALUES)
+        for i, value in enumerate(values):
+            p = base.with_design(**{name: float(value)})
+            label = f"{name} = {value * scale:.3g} {unit}".strip()
+            style = LINE_STYLES[i % len(LINE_STYLES)]
+            if kind == "spring":
+                _draw_spring(ax, p, label, style)
+            elif kind == "damper":
+                _draw_damper(ax, p, label, style, color=f"C{i}")
+            else:
+                _draw_friction(ax, p, label, style, color=f"C{i}")
+        _label_axes(ax, kind)
+        ax.set_title(f"{ax.get_title()}: {name} varied")
+        ax.legend()
+    _label_axes(axes[1, 1], "buffer")
+    _draw_buffer(axes[1, 1], base)
+    ax = axes[1, 2]  # Reynolds number vs velocity: where the transition sits
+    w = np.geomspace(1e-3, VELOCITY_RANGE_M_S, 300)
+    for i, value in enumerate(np.linspace(bounds.lower["l_o"], bounds.upper["l_o"], SWEEP_VALUES)):
+        p = base.with_design(l_o=float(value))
+        zeta_lam = 64 * p.l_o / (np.maximum(forces.evaluate(forces.reynolds_number, w, p.d_o, p.A_A, p.A_B, p.nu),
+                                            1e-12) * p.d_o)
+        ax.plot(w, np.maximum(zeta_lam, p.zeta_turbulent), LINE_STYLES[i % 4], label=f"l_o = {value * 1e3:.3g} mm")
+    ax.set(xlabel="relative velocity w (m/s)", ylabel="loss coefficient ζ (-)", xscale="log", yscale="log",
+           title="loss coefficient, side B (laminar → turbulent)")
+    ax.legend()
+    return save(fig, path)

@@ -1,0 +1,166 @@
+"""The Pareto study's figures (the paper's Fig. 4): the front, the characteristics and responses
+of its first, middle and last named points beside the conventional seat, and the front's
+hypervolume after n evaluations."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import SeatrigError
+from ..parameters import Parameters
+from .canvas import _figure, _styled, _target, check_output, save
+from .characteristics import configuration_axes
+from .responses import _spectrum_axes, _transmissibility_axes
+
+#: The fraction of the front panel's height kept free of data at its bottom, for the legend.
+FRONT_LEGEND_BAND = 0.28
+
+
+def selected_indices(count: int) -> list[int]:
+    """0-based indices of the points 1, u/2 and u of u points (the paper shows 1, 5, 10)."""
+    if count < 1:
+        return []
+    return sorted({0, max(0, math.ceil(count / 2) - 1), count - 1})
+
+
+def pareto_points(pareto: dict) -> list[dict]:
+    """The feasible points of a Pareto result dict, ordered stiff to soft (by travel limit)."""
+    points = [pt for pt in pareto.get("points", []) if pt.get("feasible", True)]
+    return sorted(points, key=lambda pt: (pt.get("travel_limit") or pt["travel"], pt["travel"]))
+
+
+def _nominal(pareto: dict) -> dict | None:
+    nominal = pareto.get("nominal")
+    if nominal is None:
+        for pt in pareto.get("points", []):
+            if pt.get("nominal"):
+                return pt["nominal"]
+    return nominal
+
+
+@_styled
+def pareto_figures(pareto: dict, parameters: Parameters, excitation, folder, fmt: str = "png",
+                   timestep: float | None = None) -> list[Path]:
+    """The paper's Fig. 4 from a Pareto result dict (`ParetoResult.to_dict()`).
+
+    (a) the front, TFE (or the VDV ratio for a `criterion` "vdv" study) vs travel, the nominal design marked and the first, middle and last kept
+    points labelled with the study's numbers (`point`, as in pareto.csv);
+    (b-d) spring, damper and friction characteristics of those three points and of the
+    conventional seat (`parameters`, unless its evaluation failed); (e-f) their
+    seat-acceleration PSDs and transmissibilities, simulated here on `excitation` (with
+    `timestep`, else the study's recorded `timestep`, else the default step).
+    Writes `pareto_front.<fmt>` and `pareto.<fmt>`, and `pareto_hypervolume.<fmt>` (the front's
+    HV after n evaluations) when the study has one; returns the paths.
+    """
+    from ..simulation import DEFAULT_TIMESTEP_S, simulate
+
+    check_output(folder, fmt)
+    points = pareto_points(pareto)
+    if not points:
+        raise SeatrigError("the Pareto result has no feasible point to draw")
+    chosen = [(i, points[i]) for i in selected_indices(len(points))]
+    configs = [parameters.with_design(**pt["design"]) for _, pt in chosen]
+    labels = [f"point {pt.get('point', i + 1)}" for i, pt in chosen]  # the study's numbering, as in pareto.csv
+    nominal = _nominal(pareto)
+    written = []
+
+    # the front is drawn in the criterion the study minimised (--criterion tfe|vdv)
+    key, name = ("vdv_ratio", "VDV ratio seat/floor") if pareto.get("criterion") == "vdv" else ("tfe", "TFE")
+
+    def front(ax):
+        archive = [r for r in pareto.get("front") or [] if r.get(key) is not None]
+        if archive:  # every non-dominated evaluation of the study, as a staircase
+            ax.step([r["travel"] * 1e3 for r in archive], [r[key] for r in archive], where="post", color="0.6",
+                    lw=1.0, label=f"front ({len(archive)} non-dominated)")
+        travel = np.array([pt["travel"] for pt in points]) * 1e3
+        value = np.array([pt[key] for pt in points])
+        ax.plot(travel, value, "o-", color="C0", label="named points (one per limit)")
+        for i, pt in chosen:
+            ax.annotate(str(pt.get("point", i + 1)), (pt["travel"] * 1e3, pt[key]), textcoords="offset points",
+                        xytext=(6, 4))
+        if nominal and nominal.get(key) is not None:  # a failed nominal evaluation has nothing to draw
+            ax.plot([nominal["travel"] * 1e3], [nominal[key]], "s", color="C3", ms=8,
+                    label=f"conventional: {parameters.seat_name}")
+        ax.set(xlabel="suspension travel s_tx (mm)", ylabel=f"{name} (-)", title="(a) Pareto front")
+        # A band kept empty below the data holds the legend: in any fixed corner, or where
+        # matplotlib found room, it covered a point or the conventional seat on some fronts.
+        lo, hi = ax.get_ylim()
+        ax.set_ylim(lo - FRONT_LEGEND_BAND * (hi - lo) / (1 - FRONT_LEGEND_BAND), hi)
+        ax.legend(loc="lower left", fontsize="small")
+
+    fig, ax = _figure()
+    front(ax)
+    written.append(save(fig, _target(folder, "pareto_front", fmt)))
+
+    step = timestep or pareto.get("timestep") or DEFAULT_TIMESTEP_S  # the study's own step by default
+    if nominal and nominal.get(key) is not None:  # the conventional seat beside the points, in (a)'s colour C3
+        configs.append(parameters)
+        labels.append(f"conventional ({parameters.seat_name})")
+    results = [simulate(p, excitation, timestep=step) for p in configs]
+    fig, axes = _figure((15.0, 9.0), 2, 3)
+    front(axes[0, 0])
+    configuration_axes([axes[0, 1], axes[0, 2], axes[1, 0]], configs, labels)
+    for ax, letter in zip((axes[0, 1], axes[0, 2], axes[1, 0]), "bcd"):
+        ax.set_title(f"({letter}) {ax.get_title()}")
+    _spectrum_axes(axes[1, 1], results, labels)
+    axes[1, 1].set_title("(e) power spectral density")
+    _transmissibility_axes(axes[1, 2], results, labels)
+    axes[1, 2].set_title("(f) transmissibility")
+    written.append(save(fig, _target(folder, "pareto", fmt)))
+    if (pareto.get("hypervolume") or {}).get("attainment"):
+        written.append(attainment_figure(pareto, _target(folder, "pareto_hypervolume", fmt)))
+    return written
+
+
+@_styled
+def attainment_figure(pareto: dict, path) -> Path:
+    """HV of the study's front after n evaluations (`hypervolume.attainment` of a Pareto
+    result dict), with the final value marked: how quickly the search reached its front."""
+    hv = pareto.get("hypervolume")
+    if not hv or not hv.get("attainment"):
+        raise SeatrigError("the Pareto result has no hypervolume (the nominal design failed: no reference point)")
+    n = [a[0] for a in hv["attainment"]]
+    value = [a[1] for a in hv["attainment"]]
+    fig, ax = _figure()
+    ax.plot(n, value, color="C0")
+    ax.axhline(hv["value"], color="0.5", lw=0.8, ls="--", label=f"final HV {hv['value']:.4g} {hv['units']}")
+    ref = hv["reference_point"]
+    name = "VDV ratio" if pareto.get("criterion") == "vdv" else "TFE"
+    ax.set(xlabel="evaluations", ylabel=f"hypervolume ({hv['units']})",
+           title=f"front's HV after n evaluations (reference: travel {ref['travel'] * 1e3:.2f} mm, "
+                 f"{name} {ref.get('vdv_ratio' if name != 'TFE' else 'tfe'):.4f})")
+    ax.legend(loc="lower right")
+    return save(fig, path)
+
+
+@_styled
+def front_quality_figure(report: dict, path) -> Path:
+    """scripts/front_quality.py's curves: for each excitation, HV (as a fraction of the
+    best-known front's) against evaluations and against wall time, one line per run, one
+    colour per configuration; the 99.5 % target line and 800 evaluations / 60 s marked. A run
+    that was resumed has no wall-time curve (its clock covers only its last part)."""
+    names = list(report["excitations"])
+    fig, axes = _figure((13.0, 4.6 * len(names)), len(names), 2, squeeze=False)
+    for row, name in zip(axes, names):
+        data = report["excitations"][name]
+        configs = list(data["summary"])
+        for run in data["runs"]:
+            colour = f"C{configs.index(run['name']) % 10}"
+            first = run["seed"] == min(r["seed"] for r in data["runs"] if r["name"] == run["name"])
+            # a resumed run's clock covers only its last part: no wall-time curve for it
+            panels = [(row[0], run["curve_evaluations"])] + ([] if run.get("resumed") else [(row[1], run["curve_wall_s"])])
+            for ax, curve in panels:
+                x = [c[0] for c in curve]
+                y = [100 * c[1] for c in curve]
+                ax.plot(x, y, color=colour, lw=1.2, alpha=0.85, label=run["name"] if first else None)
+                ax.plot(x[-1:], y[-1:], "o", color=colour, ms=4)
+        for ax, xlabel, mark in ((row[0], "evaluations", 800), (row[1], "wall time (s)", 60)):
+            ax.axhline(99.5, color="k", lw=0.8, ls="--")
+            ax.axvline(mark, color="k", lw=0.8, ls=":")
+            ax.set(xlabel=xlabel, ylabel="HV / best-known HV (%)", ylim=(90, 100.2),
+                   title=f"{name} excitation: HV against {xlabel}")
+        row[0].legend(fontsize=8, loc="lower right")
+    return save(fig, path)
