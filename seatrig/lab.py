@@ -211,6 +211,24 @@ def run_test(p: Parameters, test: LabTest, timestep: float = DEFAULT_TIMESTEP_S)
             "held_frame_drift": float(np.max(np.abs(result.q1)))}
 
 
+#: The friction loop of the force characteristics (`friction_loop`): a sine of deflection of the
+#: friction test's amplitude and frequency, the friction alone mounted, two cycles.
+FRICTION_LOOP_CYCLES = 2
+
+
+def friction_loop(p: Parameters, amplitude: float = FRICTION_TEST_AMPLITUDE_M,
+                  frequency: float = FRICTION_TEST_FREQUENCY_HZ, timestep: float = DEFAULT_TIMESTEP_S):
+    """(u in m, F_f in N) of the friction for a sine of deflection of `amplitude` (m) at
+    `frequency` (Hz), run on the rig as a test machine with the friction alone mounted: F_f is
+    the simulation's own friction channel, the force the kernel applied at each step (Karnopp
+    window, exact Bouc-Wen step), over the last of FRICTION_LOOP_CYCLES cycles (the first starts
+    from F_fk = 0). SimulationDiverged as `run_test`."""
+    test = LabTest("friction_loop", "sine", frequency, amplitude, FRICTION_LOOP_CYCLES, ("friction",))
+    _, result = _run_bench(p, test, timestep)
+    period_samples = int(round(1.0 / (frequency * timestep)))
+    return result.u[-period_samples:], result.F_f[-period_samples:]
+
+
 def _strokes(w: np.ndarray):
     """Index arrays of the loading (w > 0) and unloading (w < 0) strokes."""
     return np.flatnonzero(w > 0), np.flatnonzero(w < 0)

@@ -93,6 +93,19 @@ def test_friction_loop_reaches_the_bouc_wen_asymptote_and_breaks_away():
         assert np.max(np.abs(F[mid])) == pytest.approx(p.delta_f * (p.a_f * (p.m1 + p.m2 + p.m3) + p.b_f) / (p.beta_f + p.gamma_f), rel=0.01)
 
 
+def test_friction_loop_is_the_force_the_rig_applies():
+    # the load cell of the virtual lab (the force MuJoCo applied to the held frame, friction alone
+    # mounted) measures the loop's force: it is the rig's friction, not a law driven on its own
+    from seatrig import lab
+    p = Parameters.nominal()
+    u, F = plots.friction_loop(p)
+    measured = lab.run_test(p, lab.LabTest("friction", "sine", plots.FRICTION_LOOP_FREQUENCY_HZ,
+                                           plots.FRICTION_LOOP_AMPLITUDE_M, 2, ("friction",)))
+    assert u.size == measured["u"].size == round(1e3 / plots.FRICTION_LOOP_FREQUENCY_HZ)
+    assert np.max(np.abs(measured["u"] - u)) < 1e-2 * plots.FRICTION_LOOP_AMPLITUDE_M  # (mid-step against step)
+    assert np.median(np.abs(measured["force"] - F)) < 0.01
+
+
 def test_pareto_figures_from_a_hand_made_dict(tmp_path):
     noise = ex.band_limited_noise(duration=4.0)
     pareto = {"points": [

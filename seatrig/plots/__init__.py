@@ -16,8 +16,8 @@ atomically as PNG, SVG or PDF (`seatrig.plots.canvas`). By subject:
 
 from .assessment import assessment_figures
 from .canvas import FIGURE_DPI, FORMATS, LINE_STYLES, PANEL_SIZE, STYLE, WIDE_SIZE, check_format, check_output, save
-from .characteristics import (DEFLECTION_RANGE_M, FRICTION_LOOP_AMPLITUDE_M, SWEEP_VALUES, VELOCITY_RANGE_M_S,
-                              buffer_curve, configuration_axes, damper_curve, damper_transition,
+from .characteristics import (DEFLECTION_RANGE_M, FRICTION_LOOP_AMPLITUDE_M, FRICTION_LOOP_FREQUENCY_HZ, SWEEP_VALUES,
+                              VELOCITY_RANGE_M_S, buffer_curve, configuration_axes, damper_curve, damper_transition,
                               design_variable_figure, force_characteristics, friction_loop, spring_curve)
 from .laboratory import LAW_STYLES, identification_figure, lab_figure
 from .pareto import (FRONT_LEGEND_BAND, attainment_figure, front_quality_figure, pareto_figures, pareto_points,

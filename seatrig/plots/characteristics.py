@@ -1,6 +1,7 @@
-"""Force characteristics: every curve of a force law is drawn by the very functions of
-`seatrig.forces` that the simulation kernel calls, so a figure shows the force the rig applies;
-and the paper's Fig. 2, the design variables swept over their bounds."""
+"""Force characteristics, each the force the rig applies: the spring, buffer and damper curves
+by the very functions of `seatrig.forces` that the simulation kernel calls, the friction loop
+(path-dependent) from the rig itself, run as the virtual lab's test machine; and the paper's
+Fig. 2, the design variables swept over their bounds."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .. import forces
+from .. import forces, lab
 from ..errors import SeatrigError
 from ..parameters import DesignBounds, Parameters
 from .canvas import LINE_STYLES, WIDE_SIZE, _figure, _styled, _target, check_output, save
@@ -19,13 +20,11 @@ from .canvas import LINE_STYLES, WIDE_SIZE, _figure, _styled, _target, check_out
 DEFLECTION_RANGE_M = 15e-3
 #: Velocity range of the damper characteristics (m/s).
 VELOCITY_RANGE_M_S = 0.3
-#: Friction loops: amplitude (m) and frequency (Hz) of the prescribed sine, as in the lab test.
-FRICTION_LOOP_AMPLITUDE_M = 2e-3
+#: Friction loops: amplitude (m) and frequency (Hz) of the sine of deflection, the lab's friction test's.
+FRICTION_LOOP_AMPLITUDE_M = lab.FRICTION_TEST_AMPLITUDE_M
+FRICTION_LOOP_FREQUENCY_HZ = lab.FRICTION_TEST_FREQUENCY_HZ
 #: Values per design variable in the design-variable sweep (paper Fig. 2).
 SWEEP_VALUES = 5
-#: Active force standing for a displacement-driven (held) frame in the friction loops: the
-#: drive imposes the motion whatever the friction, so the stick window always breaks away.
-DRIVEN_ACTIVE_FORCE_SCALE = 1e12
 
 
 def spring_curve(p: Parameters, u=None):
@@ -60,28 +59,11 @@ def damper_transition(p: Parameters) -> tuple[float, float]:
     return out[0], out[1]
 
 
-def friction_loop(p: Parameters, amplitude: float = FRICTION_LOOP_AMPLITUDE_M, cycles: int = 2,
-                  samples_per_cycle: int = 20000):
-    """(u in m, F_f in N) of the friction for a prescribed sine of deflection (a held frame,
-    as in the lab test), by the simulation's own laws: the exact Bouc-Wen step for F_fk and
-    the Karnopp window; the last cycle is returned (the first one starts from F_fk = 0)."""
-    n = cycles * samples_per_cycle
-    phase = 2 * np.pi * np.arange(n + 1) / samples_per_cycle
-    u = amplitude * np.sin(phase)
-    w = amplitude * np.cos(phase)  # per unit angular frequency: only its sign and window matter
-    om = 2 * np.pi  # 1 Hz
-    w = w * om
-    wdot = -amplitude * om * om * np.sin(phase)
-    k_f = p.friction_stiffness
-    F_fk = 0.0
-    out = np.empty(n)
-    by_velocity = p.breakaway_sign == "velocity"
-    for i in range(n):
-        out[i] = forces.friction_force(float(w[i]), float(DRIVEN_ACTIVE_FORCE_SCALE * wdot[i]), F_fk, p.delta_f,
-                                       p.F_fs, p.v_s, by_velocity, p.delta_f_scales_static)
-        F_fk = forces.bouc_wen_step(F_fk, float(u[i + 1] - u[i]), k_f, p.beta_f, p.gamma_f)
-    last = slice(n - samples_per_cycle, n)
-    return u[:-1][last], out[last]
+def friction_loop(p: Parameters):
+    """(u in m, F_f in N) of the friction over a cycle of the sine of FRICTION_LOOP_AMPLITUDE_M at
+    FRICTION_LOOP_FREQUENCY_HZ: the friction force the simulation applies, from the virtual lab's rig
+    (`seatrig.lab.friction_loop`)."""
+    return lab.friction_loop(p, FRICTION_LOOP_AMPLITUDE_M, FRICTION_LOOP_FREQUENCY_HZ)
 
 
 def _draw_spring(ax, p, label, style):
@@ -111,7 +93,7 @@ def _label_axes(ax, kind: str):
                title="throttle damper (o: laminar-turbulent transition)")
     elif kind == "friction":
         ax.set(xlabel="deflection u (mm)", ylabel="friction force F_f (N)",
-               title=f"friction, sine {FRICTION_LOOP_AMPLITUDE_M * 1e3:g} mm, 1 Hz")
+               title=f"friction on the rig, sine {FRICTION_LOOP_AMPLITUDE_M * 1e3:g} mm, {FRICTION_LOOP_FREQUENCY_HZ:g} Hz")
     elif kind == "buffer":
         ax.set(xlabel="deflection u (mm)", ylabel="force (N)", title="end-stop buffer")
 
