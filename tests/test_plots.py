@@ -11,6 +11,11 @@ from seatrig import excitation as ex
 from seatrig.cli import main
 
 
+def simulated(pareto, parameters, excitation):
+    """The simulations of the designs the Pareto figure shows (the caller's part: figures never simulate)."""
+    return [simulate(p, excitation) for _, p in plots.pareto_figure_designs(pareto, parameters)]
+
+
 def png_size(path):
     """(width, height) in pixels from a PNG's IHDR chunk."""
     data = open(path, "rb").read(32)
@@ -116,13 +121,34 @@ def test_pareto_figures_from_a_hand_made_dict(tmp_path):
         {"design": {"d_s": 1.4e-3, "d_o": 1.2e-3, "l_o": 25e-3, "delta_f": 0.3}, "tfe": 0.80, "travel": 14e-3,
          "travel_limit": 14e-3, "feasible": True, "evaluations": 8}],
         "nominal": {"tfe": 0.93, "travel": 10.4e-3}}
-    paths = plots.pareto_figures(pareto, Parameters.nominal(), noise, tmp_path)
+    paths = plots.pareto_figures(pareto, Parameters.nominal(), simulated(pareto, Parameters.nominal(), noise), tmp_path)
     assert [p.name for p in paths] == ["pareto_front.png", "pareto.png"]
     assert png_size(paths[1]) == expected_pixels((15.0, 9.0))
     for p in paths:
         assert_not_blank(p)
     assert plots.selected_indices(10) == [0, 4, 9]
     assert plots.selected_indices(3) == [0, 1, 2]
+
+
+def test_pareto_figures_draw_the_results_they_are_given_and_refuse_others(tmp_path):
+    noise = ex.band_limited_noise(duration=4.0)
+    design = {"d_s": 1.6e-3, "d_o": 1.0e-3, "l_o": 20e-3, "delta_f": 0.5}
+    pareto = {"nominal": {"tfe": 0.93, "travel": 10.4e-3},
+              "points": [{"point": 1, "design": design, "tfe": 0.85, "travel": 10e-3, "feasible": True}]}
+    designs = plots.pareto_figure_designs(pareto, Parameters.nominal())
+    assert [label for label, _ in designs] == ["point 1", "conventional (the paper's seat)"]
+    results = [simulate(p, noise) for _, p in designs]
+    drawn = []
+    import unittest.mock
+    with unittest.mock.patch.object(plots.pareto, "save", lambda fig, path: drawn.append(fig) or path):
+        plots.pareto_figures(pareto, Parameters.nominal(), results, tmp_path)
+    psd = drawn[1].axes[4]  # (e): the floor, then each result's seat PSD as given
+    for line, r in zip(psd.lines[1:], results):
+        np.testing.assert_array_equal(line.get_ydata(), r.psd_seat[1])
+    with pytest.raises(SeatrigError, match="simulations of the 2 designs"):
+        plots.pareto_figures(pareto, Parameters.nominal(), results[::-1], tmp_path)
+    with pytest.raises(SeatrigError, match="simulations of the 2 designs"):
+        plots.pareto_figures(pareto, Parameters.nominal(), results[:1], tmp_path)
 
 
 def test_the_front_is_drawn_in_the_criterion_the_study_minimised(tmp_path, monkeypatch):
@@ -133,12 +159,13 @@ def test_the_front_is_drawn_in_the_criterion_the_study_minimised(tmp_path, monke
                          {"design": design, "tfe": 0.80, "vdv_ratio": 0.88, "travel": 14e-3, "feasible": True}]}
     drawn = []
     monkeypatch.setattr(plots.pareto, "save", lambda fig, path: drawn.append(fig) or path)
-    plots.pareto_figures(pareto, Parameters.nominal(), noise, tmp_path)
+    plots.pareto_figures(pareto, Parameters.nominal(), simulated(pareto, Parameters.nominal(), noise), tmp_path)
     front = drawn[0].axes[0]
     assert list(front.lines[0].get_ydata()) == [0.91, 0.88]  # the VDV ratios, not the TFEs
     assert list(front.lines[1].get_ydata()) == [0.97] and "VDV" in front.get_ylabel()
     drawn.clear()
-    plots.pareto_figures({**pareto, "criterion": "tfe"}, Parameters.nominal(), noise, tmp_path)
+    tfe = {**pareto, "criterion": "tfe"}
+    plots.pareto_figures(tfe, Parameters.nominal(), simulated(tfe, Parameters.nominal(), noise), tmp_path)
     assert list(drawn[0].axes[0].lines[0].get_ydata()) == [0.85, 0.80]
 
 
@@ -178,7 +205,8 @@ def test_the_pareto_figure_shows_the_conventional_seat_in_every_panel_and_its_le
               "front": [{"travel": p["travel"], "tfe": p["tfe"]} for p in points], "timestep": 1e-3}
     import unittest.mock
     with unittest.mock.patch.object(Figure, "savefig", keep):
-        plots.pareto_figures(pareto, Parameters.nominal(), ex.band_limited_noise(duration=4.0), tmp_path)
+        plots.pareto_figures(pareto, Parameters.nominal(),
+                             simulated(pareto, Parameters.nominal(), ex.band_limited_noise(duration=4.0)), tmp_path)
     fig = next(f for name, f in drawn.items() if "/.pareto.png.tmp" in name)  # (written to a temporary name)
     axes = fig.axes
     for ax in axes[1:]:

@@ -455,4 +455,13 @@ def _figure_writer():
         from .. import plots
     except ImportError:
         return None
-    return getattr(plots, "pareto_figures", None)
+    if not hasattr(plots, "pareto_figures"):
+        return None
+
+    def write(pareto: dict, parameters: Parameters, excitation, folder, fmt: str = "png"):
+        """The Pareto figures, after simulating the designs they show at the study's own step."""
+        from ..simulation import DEFAULT_TIMESTEP_S, simulate
+        step = pareto.get("timestep") or DEFAULT_TIMESTEP_S
+        results = [simulate(p, excitation, timestep=step) for _, p in plots.pareto_figure_designs(pareto, parameters)]
+        return plots.pareto_figures(pareto, parameters, results, folder, fmt=fmt)
+    return write

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 
@@ -41,34 +42,56 @@ def _nominal(pareto: dict) -> dict | None:
     return nominal
 
 
-@_styled
-def pareto_figures(pareto: dict, parameters: Parameters, excitation, folder, fmt: str = "png",
-                   timestep: float | None = None) -> list[Path]:
-    """The paper's Fig. 4 from a Pareto result dict (`ParetoResult.to_dict()`).
-
-    (a) the front, TFE (or the VDV ratio for a `criterion` "vdv" study) vs travel, the nominal design marked and the first, middle and last kept
-    points labelled with the study's numbers (`point`, as in pareto.csv);
-    (b-d) spring, damper and friction characteristics of those three points and of the
-    conventional seat (`parameters`, unless its evaluation failed); (e-f) their
-    seat-acceleration PSDs and transmissibilities, simulated here on `excitation` (with
-    `timestep`, else the study's recorded `timestep`, else the default step).
-    Writes `pareto_front.<fmt>` and `pareto.<fmt>`, and `pareto_hypervolume.<fmt>` (the front's
-    HV after n evaluations) when the study has one; returns the paths.
-    """
-    from ..simulation import DEFAULT_TIMESTEP_S, simulate
-
-    check_output(folder, fmt)
+def pareto_figure_designs(pareto: dict, parameters: Parameters) -> list[tuple[str, Parameters]]:
+    """(label, parameters) of the designs panels (b-f) of `pareto_figures` show, in this order:
+    the first, middle and last named points of a Pareto result dict (labelled with the study's
+    numbers, `point`, as in pareto.csv), and the conventional seat `parameters` unless its
+    evaluation failed. The caller simulates each and passes the results to `pareto_figures`."""
     points = pareto_points(pareto)
     if not points:
         raise SeatrigError("the Pareto result has no feasible point to draw")
+    designs = [(f"point {points[i].get('point', i + 1)}", parameters.with_design(**points[i]["design"]))
+               for i in selected_indices(len(points))]
+    nominal = _nominal(pareto)
+    if nominal and nominal.get(_criterion(pareto)[0]) is not None:  # the conventional seat, in (a)'s colour C3
+        designs.append((f"conventional ({parameters.seat_name})", parameters))
+    return designs
+
+
+def _criterion(pareto: dict) -> tuple[str, str]:
+    """(record key, name) of the criterion the study minimised (--criterion tfe|vdv)."""
+    return ("vdv_ratio", "VDV ratio seat/floor") if pareto.get("criterion") == "vdv" else ("tfe", "TFE")
+
+
+@_styled
+def pareto_figures(pareto: dict, parameters: Parameters, results: Sequence, folder, fmt: str = "png") -> list[Path]:
+    """The paper's Fig. 4 from a Pareto result dict (`ParetoResult.to_dict()`) and the
+    simulations of its designs (`results`: the `SimulationResult`s of the designs of
+    `pareto_figure_designs(pareto, parameters)`, in its order; a figure never simulates).
+
+    (a) the front, TFE (or the VDV ratio for a `criterion` "vdv" study) vs travel, the nominal
+    design marked and the first, middle and last kept points labelled with the study's numbers
+    (`point`, as in pareto.csv); (b-d) spring, damper and friction characteristics of those
+    three points and of the conventional seat (`parameters`, unless its evaluation failed);
+    (e-f) their seat-acceleration PSDs and transmissibilities.
+    Writes `pareto_front.<fmt>` and `pareto.<fmt>`, and `pareto_hypervolume.<fmt>` (the front's
+    HV after n evaluations) when the study has one; returns the paths.
+    """
+    check_output(folder, fmt)
+    designs = pareto_figure_designs(pareto, parameters)
+    results = list(results)
+    if len(results) != len(designs) or any(r.parameters != p for r, (_, p) in zip(results, designs)):
+        raise SeatrigError(f"pareto_figures needs the simulations of the {len(designs)} designs of "
+                           f"pareto_figure_designs ({', '.join(label for label, _ in designs)}), in that order")
+    configs = [p for _, p in designs]
+    labels = [label for label, _ in designs]
+    points = pareto_points(pareto)
     chosen = [(i, points[i]) for i in selected_indices(len(points))]
-    configs = [parameters.with_design(**pt["design"]) for _, pt in chosen]
-    labels = [f"point {pt.get('point', i + 1)}" for i, pt in chosen]  # the study's numbering, as in pareto.csv
     nominal = _nominal(pareto)
     written = []
 
     # the front is drawn in the criterion the study minimised (--criterion tfe|vdv)
-    key, name = ("vdv_ratio", "VDV ratio seat/floor") if pareto.get("criterion") == "vdv" else ("tfe", "TFE")
+    key, name = _criterion(pareto)
 
     def front(ax):
         archive = [r for r in pareto.get("front") or [] if r.get(key) is not None]
@@ -95,11 +118,6 @@ def pareto_figures(pareto: dict, parameters: Parameters, excitation, folder, fmt
     front(ax)
     written.append(save(fig, _target(folder, "pareto_front", fmt)))
 
-    step = timestep or pareto.get("timestep") or DEFAULT_TIMESTEP_S  # the study's own step by default
-    if nominal and nominal.get(key) is not None:  # the conventional seat beside the points, in (a)'s colour C3
-        configs.append(parameters)
-        labels.append(f"conventional ({parameters.seat_name})")
-    results = [simulate(p, excitation, timestep=step) for p in configs]
     fig, axes = _figure((15.0, 9.0), 2, 3)
     front(axes[0, 0])
     configuration_axes([axes[0, 1], axes[0, 2], axes[1, 0]], configs, labels)

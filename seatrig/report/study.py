@@ -281,8 +281,11 @@ def run_study(parameters: Parameters, excitation: Excitation, out_dir, points: i
     figures = {}
     fc = plots.force_characteristics([parameters, best], figdir, labels=["conventional", "optimised"], bounds=bounds)
     figures["force_characteristics"], figures["design_variables"] = fc
-    figures["pareto_front"], figures["pareto"], *hv_figure = plots.pareto_figures(pareto, parameters, excitation,
-                                                                                figdir, timestep=timestep)
+    # the designs the Pareto figure shows, simulated here unless they are the two already simulated
+    simulated = (conventional, optimised)
+    shown = [next((r for r in simulated if r.parameters == p), None) or simulate(p, excitation, timestep=timestep)
+             for _, p in plots.pareto_figure_designs(pareto, parameters)]
+    figures["pareto_front"], figures["pareto"], *hv_figure = plots.pareto_figures(pareto, parameters, shown, figdir)
     if hv_figure:
         figures["pareto_hypervolume"] = hv_figure[0]
     figures["comparison"] = plots.comparison_figure(conventional, optimised, figdir / "comparison.png")
