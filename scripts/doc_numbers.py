@@ -2,7 +2,7 @@
 and `seatrig optimize` at the paper's seat's own travel (budget 240). Writes their deterministic
 numbers (evaluations, front, hypervolume, named points, the optimum) to docs/default_study.json,
 which tests/test_doc_numbers.py holds the README to. Wall times are not recorded here: they
-depend on the machine (`seatrig bench` measures them).
+depend on the machine (`python benchmarks/bench.py` measures them).
 
     python scripts/doc_numbers.py [--pareto DIR] [--optimize DIR] [--out docs/default_study.json]
 

@@ -23,7 +23,7 @@ from .errors import SeatrigError, SimulationDiverged
 #: (module, ...) of the sub-commands; each module has `register(subparsers)` that adds its
 #: parser with `set_defaults(func=...)`; func(args) returns the exit status.
 COMMANDS = ("seatrig.commands.simulate", "seatrig.commands.optimize", "seatrig.commands.lab",
-            "seatrig.commands.report", "seatrig.commands.render", "seatrig.commands.bench",
+            "seatrig.commands.report", "seatrig.commands.render",
             "seatrig.commands.robustness", "seatrig.commands.assess", "seatrig.commands.identify",
             "seatrig.commands.compare")
 

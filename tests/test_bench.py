@@ -1,4 +1,4 @@
-"""The benchmark (issue 6) measures what it says it measures.
+"""The benchmark (benchmarks/bench.py) measures what it says it measures.
 
 Speed itself is not asserted (timed verdicts are flaky on a loaded machine); what is checked
 is what each figure is the time *of*: the bare loops step the model `simulate` steps for as
@@ -19,13 +19,15 @@ import mujoco
 import numpy as np
 import pytest
 
-from seatrig import bench, cli
 from seatrig.evaluation import evaluate_design
 from seatrig.excitation import band_limited_noise
 from seatrig.parameters import Parameters
 from seatrig.simulation import Stepper, simulate
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+import bench  # noqa: E402  (a development tool beside the package, not in it)
+
 NOMINAL = Parameters.nominal()
 TIMESTEP = 1e-3
 
@@ -45,7 +47,7 @@ def _finite_positive(value) -> bool:
 def quick_run(tmp_path_factory):
     """One quick benchmark through the CLI, its stdout and its JSON."""
     out = tmp_path_factory.mktemp("bench") / "bench.json"
-    done = subprocess.run([sys.executable, "-m", "seatrig.cli", "bench", "--quick", "--repeats", "2",
+    done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench.py"), "--quick", "--repeats", "2",
                            "--json", str(out)], capture_output=True, text=True, cwd=ROOT, timeout=600)
     assert done.returncode == 0, done.stderr
     return done.stdout, json.loads(out.read_text())
@@ -159,16 +161,16 @@ def test_quick_benchmark_shared_recorded_excitation_is_small_and_gives_the_same_
     assert _finite_positive(sharing["unshared_per_s"]) and _finite_positive(sharing["shared_per_s"])
 
 
-def test_quick_benchmark_evaluation_cost_times_the_three_evaluations_of_the_same_numbers(quick_run):
+def test_quick_benchmark_evaluation_cost_times_the_two_evaluations_of_the_same_numbers(quick_run):
     _, report = quick_run
     cost = report["evaluation_cost"]
     excitation = band_limited_noise(duration=10.0)
     full = simulate(NOMINAL, excitation, TIMESTEP)  # the nominal design, computed here from the full record
     assert cost["tfe_vdv_ratio_travel"] == [full.tfe, full.vdv_ratio, full.travel] and cost["identical"] is True
     assert cost["excitation_s"] == excitation.duration and cost["repeats"] == 2
-    for key in ("criteria_only_s", "full_record_s", "before_s"):
+    for key in ("criteria_only_s", "full_record_s"):
         assert 1e-4 < cost[key] < 60, key
-    assert cost["saving_vs_before"] == pytest.approx(1 - cost["criteria_only_s"] / cost["before_s"])
+    assert cost["saving_vs_full"] == pytest.approx(1 - cost["criteria_only_s"] / cost["full_record_s"])
     assert cost["full_record_mb"] == pytest.approx(17 * cost["criteria_only_record_mb"])
 
 
@@ -201,17 +203,17 @@ def test_quick_benchmark_table_shows_the_measured_numbers(quick_run):
     assert f"{pools['processes_startup_s']:.2f} / {pools['threads_startup_s']:.2f} s" in stdout
 
 
-def test_script_launches_the_bench_command_and_bad_repeats_are_refused(tmp_path):
-    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench.py"), "--repeats", "0"],
+def test_bad_repeats_are_refused(tmp_path):
+    done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench.py"), "--repeats", "0"],
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and "--repeats" in done.stderr and "Traceback" not in done.stderr
     with pytest.raises(SystemExit) as exc:
-        cli.main(["bench", "--repeats", "0"])
+        bench.main(["--repeats", "0"])
     assert exc.value.code == 2
 
 
 def test_unwritable_json_is_refused_before_measuring(tmp_path, capsys):
     blocker = tmp_path / "file"
     blocker.write_text("")
-    assert cli.main(["bench", "--quick", "--json", str(blocker / "sub" / "bench.json")]) == 2
+    assert bench.main(["--quick", "--json", str(blocker / "sub" / "bench.json")]) == 2
     assert "cannot be written" in capsys.readouterr().err

@@ -23,7 +23,7 @@ def short_csv(tmp_path_factory):
 
 def test_help_is_complete():
     out = run("--help").stdout
-    for command in ("simulate", "parameters", "optimize", "pareto", "lab", "report", "render", "bench"):
+    for command in ("simulate", "parameters", "optimize", "pareto", "lab", "report", "render"):
         assert command in out
     assert "--excitation" in run("simulate", "--help").stdout
 

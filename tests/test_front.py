@@ -1,6 +1,6 @@
 """The front of a Pareto study (issue 14): its hypervolume, the archive of every feasible
 evaluation, the HV stopping rule, the two search methods (reproducible with 1 or 2 workers,
-resumable after an interruption) and scripts/front_quality.py."""
+resumable after an interruption) and benchmarks/front_quality.py."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ from seatrig.optimisation.gap_filling import gaps
 from seatrig.optimisation.stopping import HypervolumeStopping
 
 PARAMS = Parameters.nominal()
-SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
 
 @pytest.fixture(scope="module")
@@ -229,7 +229,7 @@ def test_cli_pareto_method_and_hv_options(short, tmp_path, capsys):
 
 
 def test_front_quality_script_quick(tmp_path):
-    r = subprocess.run([sys.executable, str(SCRIPTS / "front_quality.py"), "--quick", "--workers", "2", "--out",
+    r = subprocess.run([sys.executable, str(BENCHMARKS / "front_quality.py"), "--quick", "--workers", "2", "--out",
                         str(tmp_path / "q")], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     report = json.loads((tmp_path / "q" / "front_quality.json").read_text())

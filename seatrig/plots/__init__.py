@@ -20,8 +20,8 @@ from .characteristics import (DEFLECTION_RANGE_M, FRICTION_LOOP_AMPLITUDE_M, FRI
                               VELOCITY_RANGE_M_S, buffer_curve, configuration_axes, damper_curve, damper_transition,
                               design_variable_figure, force_characteristics, friction_loop, spring_curve)
 from .laboratory import LAW_STYLES, identification_figure, lab_figure
-from .pareto import (FRONT_LEGEND_BAND, attainment_figure, front_quality_figure, pareto_figure_designs, pareto_figures,
-                     pareto_points, selected_indices)
+from .pareto import (FRONT_LEGEND_BAND, attainment_figure, pareto_figure_designs, pareto_figures, pareto_points,
+                     selected_indices)
 from .responses import (DETAIL_WINDOW_S, EXCITED_FRACTION, PSD_DYNAMIC_RANGE, SPECTRUM_MAX_HZ,
                         TRANSMISSIBILITY_LEGEND_BAND, comparison_figure, design_comparison_figures, detail_window,
                         response_figures)

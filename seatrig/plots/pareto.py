@@ -152,33 +152,3 @@ def attainment_figure(pareto: dict, path) -> Path:
                  f"{name} {ref.get('vdv_ratio' if name != 'TFE' else 'tfe'):.4f})")
     ax.legend(loc="lower right")
     return save(fig, path)
-
-
-@_styled
-def front_quality_figure(report: dict, path) -> Path:
-    """scripts/front_quality.py's curves: for each excitation, HV (as a fraction of the
-    best-known front's) against evaluations and against wall time, one line per run, one
-    colour per configuration; the 99.5 % target line and 800 evaluations / 60 s marked. A run
-    that was resumed has no wall-time curve (its clock covers only its last part)."""
-    names = list(report["excitations"])
-    fig, axes = _figure((13.0, 4.6 * len(names)), len(names), 2, squeeze=False)
-    for row, name in zip(axes, names):
-        data = report["excitations"][name]
-        configs = list(data["summary"])
-        for run in data["runs"]:
-            colour = f"C{configs.index(run['name']) % 10}"
-            first = run["seed"] == min(r["seed"] for r in data["runs"] if r["name"] == run["name"])
-            # a resumed run's clock covers only its last part: no wall-time curve for it
-            panels = [(row[0], run["curve_evaluations"])] + ([] if run.get("resumed") else [(row[1], run["curve_wall_s"])])
-            for ax, curve in panels:
-                x = [c[0] for c in curve]
-                y = [100 * c[1] for c in curve]
-                ax.plot(x, y, color=colour, lw=1.2, alpha=0.85, label=run["name"] if first else None)
-                ax.plot(x[-1:], y[-1:], "o", color=colour, ms=4)
-        for ax, xlabel, mark in ((row[0], "evaluations", 800), (row[1], "wall time (s)", 60)):
-            ax.axhline(99.5, color="k", lw=0.8, ls="--")
-            ax.axvline(mark, color="k", lw=0.8, ls=":")
-            ax.set(xlabel=xlabel, ylabel="HV / best-known HV (%)", ylim=(90, 100.2),
-                   title=f"{name} excitation: HV against {xlabel}")
-        row[0].legend(fontsize=8, loc="lower right")
-    return save(fig, path)

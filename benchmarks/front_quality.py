@@ -1,5 +1,8 @@
-"""How good a Pareto front each search method finds for its evaluations and its wall time
-(issue 14): `scripts/front_quality.py` runs this.
+"""How good a Pareto front each search method finds for its evaluations and its wall time.
+
+    python benchmarks/front_quality.py [--out DIR] [--workers N] [--quick]
+
+Runs are kept in DIR (one folder each); running it again resumes where it stopped.
 
 For each excitation (the default one and a second, different one: the report's shock floor,
 30 s), each method at several budgets and seeds runs a whole `pareto_study` (resumable: one
@@ -16,7 +19,7 @@ against today's (the first reference run's) at today's own limits (the archive's
 
 Written: `out/front_quality.json` (every curve and the medians over seeds) and
 `out/front_quality.png`. The figures depend on the machine and its load: the JSON records
-both (`seatrig.bench.machine`).
+both (`bench.machine`).
 """
 
 from __future__ import annotations
@@ -25,19 +28,21 @@ import csv
 import dataclasses
 import json
 import statistics
+import sys
 import time
 from pathlib import Path
 
 
-from . import files
-from .bench import machine
-from .excitation import Excitation, band_limited_noise, shock_noise
-from .optimisation import pareto_study
-from .optimisation.front import FrontArchive, hypervolume, reference_point
-from .optimisation.gap_filling import DEFAULT_FILL_BUDGET
-from .optimisation.stopping import HypervolumeStopping
-from .parameters import Parameters
-from .report.criterion_comparison import SHOCK_PULSES
+from bench import machine
+from seatrig import files
+from seatrig.excitation import Excitation, band_limited_noise, shock_noise
+from seatrig.optimisation import pareto_study
+from seatrig.optimisation.front import FrontArchive, hypervolume, reference_point
+from seatrig.optimisation.gap_filling import DEFAULT_FILL_BUDGET
+from seatrig.optimisation.stopping import HypervolumeStopping
+from seatrig.parameters import Parameters
+from seatrig.plots.canvas import _figure, _styled, save
+from seatrig.report.criterion_comparison import SHOCK_PULSES
 
 
 @dataclasses.dataclass(frozen=True)
@@ -195,9 +200,38 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
                 f"(at 800 evaluations {100 * v['median_hv_fraction_at_800']:6.2f} %)"
                 f"  worst limit +{v['median_worst_limit_excess_percent'] or 0:.2f} % TFE")
     files.write_json(out / "front_quality.json", report)
-    from . import plots
-    plots.front_quality_figure(report, out / "front_quality.png")
+    front_quality_figure(report, out / "front_quality.png")
     return report
+
+
+@_styled
+def front_quality_figure(report: dict, path) -> Path:
+    """The curves of `measure`: for each excitation, HV (as a fraction of the
+    best-known front's) against evaluations and against wall time, one line per run, one
+    colour per configuration; the 99.5 % target line and 800 evaluations / 60 s marked. A run
+    that was resumed has no wall-time curve (its clock covers only its last part)."""
+    names = list(report["excitations"])
+    fig, axes = _figure((13.0, 4.6 * len(names)), len(names), 2, squeeze=False)
+    for row, name in zip(axes, names):
+        data = report["excitations"][name]
+        configs = list(data["summary"])
+        for run in data["runs"]:
+            colour = f"C{configs.index(run['name']) % 10}"
+            first = run["seed"] == min(r["seed"] for r in data["runs"] if r["name"] == run["name"])
+            # a resumed run's clock covers only its last part: no wall-time curve for it
+            panels = [(row[0], run["curve_evaluations"])] + ([] if run.get("resumed") else [(row[1], run["curve_wall_s"])])
+            for ax, curve in panels:
+                x = [c[0] for c in curve]
+                y = [100 * c[1] for c in curve]
+                ax.plot(x, y, color=colour, lw=1.2, alpha=0.85, label=run["name"] if first else None)
+                ax.plot(x[-1:], y[-1:], "o", color=colour, ms=4)
+        for ax, xlabel, mark in ((row[0], "evaluations", 800), (row[1], "wall time (s)", 60)):
+            ax.axhline(99.5, color="k", lw=0.8, ls="--")
+            ax.axvline(mark, color="k", lw=0.8, ls=":")
+            ax.set(xlabel=xlabel, ylabel="HV / best-known HV (%)", ylim=(90, 100.2),
+                   title=f"{name} excitation: HV against {xlabel}")
+        row[0].legend(fontsize=8, loc="lower right")
+    return save(fig, path)
 
 
 def _front_size(pairs) -> int:
@@ -223,7 +257,7 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="short excitations, small budgets, one seed (tests)")
     parser.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core)")
     args = parser.parse_args(argv)
-    from . import executors
+    from seatrig import executors
     engine = executors.local(args.workers)
     try:
         if args.quick:
@@ -240,3 +274,7 @@ def main(argv=None) -> int:
 
 if __name__ == "__main__":
     raise SystemExit(main())
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,9 +1,9 @@
-"""The performance benchmark (issue 6): how close a seatrig simulation is to MuJoCo's own
+"""The performance benchmark: how close a seatrig simulation is to MuJoCo's own
 stepping, how fast it runs, how it scales over worker processes, and what long excitations
 cost in time and memory.
 
-Measured in one run (`run_benchmark`; the command line is `seatrig bench`, in
-`seatrig.commands.bench`, which `scripts/bench.py` launches); each figure is
+Measured in one run (`run_benchmark`; the command line is this script,
+`python benchmarks/bench.py [--quick] [--json FILE] [--repeats N]`); each figure is
 the median of several repetitions; times are wall-clock seconds (`time.perf_counter`):
 
 - step cost: a bare `mj_step` loop on the very same compiled rig model `simulate` uses
@@ -18,11 +18,10 @@ the median of several repetitions; times are wall-clock seconds (`time.perf_coun
   evaluations per second on N workers, with the arrays in every task (`ExcitationRef`, as
   before `executors.share`) and with the excitation sent to each worker once
   (`executors.share`), and the TFEs of both (they must be identical);
-- evaluation cost (issue 14): one `evaluate_design` as a candidate runs it (criteria-only
-  record, the floor's side cached) against `full=True` (full record, plus the exposure) and
-  against the evaluation as it was before, `simulate` + TFE + VDV ratio + travel from the
-  full record; the numbers of the three must be identical;
-- processes against threads (issue 14): evaluations per second of `executors.local(N)`
+- evaluation cost: one `evaluate_design` as a candidate runs it (criteria-only record, the
+  floor's side cached) against `full=True` (full record, plus the exposure); the numbers of
+  the two must be identical;
+- processes against threads: evaluations per second of `executors.local(N)`
   with `pool="processes"` and `pool="threads"` on the same designs in warmed-up pools, and
   each pool's start-up, the time from creating the engine to the first result, in a fresh
   process that has imported seatrig but run nothing (as a command creates its engine):
@@ -57,19 +56,22 @@ from typing import Any, Callable
 import mujoco
 import numpy as np
 
-from . import executors
-from .errors import SeatrigError
-from .evaluation import ExcitationRef, evaluate_design, resolve_excitation
-from .excitation import Excitation, band_limited_noise, default_excitation, load_csv
-from .parameters import DESIGN_VARIABLES, DesignBounds, Parameters
-from .simulation import CHANNELS, DEFAULT_TIMESTEP_S, Stepper, simulate
+from seatrig import executors
+from seatrig.errors import SeatrigError
+from seatrig.evaluation import ExcitationRef, evaluate_design, resolve_excitation
+from seatrig.excitation import Excitation, band_limited_noise, default_excitation, load_csv
+from seatrig.parameters import DESIGN_VARIABLES, DesignBounds, Parameters
+from seatrig.simulation import CHANNELS, DEFAULT_TIMESTEP_S, Stepper, simulate
 
-#: Targets of issue 6 on the 2-core reference machine.
+#: This folder: the benchmark's child processes import it from here.
+HERE = Path(__file__).resolve().parent
+
+#: Targets on the 2-core reference machine.
 TARGET_STEP_RATIO = 1.6          # full simulation / bare mj_step loop, per step (never > 2)
 TARGET_REAL_TIME_FACTOR = 300.0  # simulated s per wall s on one core at the default step
 TARGET_SCALING = 0.9             # N workers >= 0.9 N x one worker
-TARGET_PARETO_S = 60.0           # the default `seatrig pareto`, whole command (issue 14), median of 3 seeds
-TARGET_PARETO_EVALUATIONS = 800  # ... with at most a third of the 2400 evaluations before issue 14
+TARGET_PARETO_S = 60.0           # the default `seatrig pareto`, whole command, median of 3 seeds
+TARGET_PARETO_EVALUATIONS = 800  # ... with at most 800 evaluations
 PARETO_SEEDS = (0, 1, 2)
 TARGET_MEMORY_1H_MB = 2048.0     # a 1 h record at 1 kHz: "well under 2 GB"
 
@@ -101,7 +103,7 @@ def machine() -> dict:
         pass
     import numba
     import scipy
-    from . import __version__
+    from seatrig import __version__
     return {"cores_usable": executors.cpu_count(), "load_average_1_5_15min": list(_load_average()), "cores_total": os.cpu_count(), "cpu": cpu,
             "platform": platform.platform(), "python": platform.python_version(),
             "seatrig": __version__, "mujoco": mujoco.__version__, "numpy": np.__version__,
@@ -351,23 +353,15 @@ def measure_sharing(excitation: Excitation, timestep: float, repeats: int, worke
             "tfe_unshared": tfes_unshared, "tfe_shared": tfes_shared}
 
 
-# --- evaluation cost: criteria-only record against the full one (issue 14) ----------------------
-
-def _before_issue_14(parameters: Parameters, excitation: Excitation, design: dict, timestep: float) -> tuple:
-    """An evaluation's numbers as it computed them before issue 14: the full record, the
-    floor's W_d RMS and VDV computed again for every design."""
-    result = simulate(parameters.with_design(**design), excitation, timestep)
-    return float(result.tfe), float(result.vdv_ratio), float(result.travel)
-
+# --- evaluation cost: criteria-only record against the full one ------------------------------
 
 def measure_evaluation_cost(parameters: Parameters, excitation: Excitation, timestep: float, repeats: int) -> dict:
     """Wall seconds of one evaluation of the nominal design: `evaluate_design` as candidates
-    run it (criteria-only), with `full=True`, and the evaluation before issue 14
-    (`_before_issue_14`); repetitions interleaved. `identical`: the three gave the same TFE,
-    VDV ratio and travel, bit for bit."""
+    run it (criteria-only) and with `full=True`; repetitions interleaved. `identical`: the two
+    gave the same TFE, VDV ratio and travel, bit for bit."""
     design: dict = {}
     evaluate_design(parameters, excitation, design, timestep)  # numba load, rig, floor criteria cached
-    cheap, full, before = [], [], []
+    cheap, full = [], []
     numbers = {}
     for _ in range(repeats):
         start = time.perf_counter()
@@ -378,20 +372,16 @@ def measure_evaluation_cost(parameters: Parameters, excitation: Excitation, time
         record = evaluate_design(parameters, excitation, design, timestep, full=True)
         full.append(time.perf_counter() - start)
         numbers["full"] = (record["tfe"], record["vdv_ratio"], record["travel"])
-        start = time.perf_counter()
-        numbers["before"] = _before_issue_14(parameters, excitation, design, timestep)
-        before.append(time.perf_counter() - start)
-    c, f, b = map(_median, (cheap, full, before))
+    c, f = map(_median, (cheap, full))
     return {"excitation_s": excitation.duration, "repeats": repeats,
-            "criteria_only_s": c, "full_record_s": f, "before_s": b,
-            "saving_vs_before": 1.0 - c / b, "saving_vs_full": 1.0 - c / f,
+            "criteria_only_s": c, "full_record_s": f, "saving_vs_full": 1.0 - c / f,
             "criteria_only_record_mb": excitation.n * 8 / 2 ** 20,
             "full_record_mb": excitation.n * 8 * len(CHANNELS) / 2 ** 20,
             "tfe_vdv_ratio_travel": numbers["criteria_only"],
-            "identical": numbers["criteria_only"] == numbers["full"] == numbers["before"]}
+            "identical": numbers["criteria_only"] == numbers["full"]}
 
 
-# --- processes against threads (issue 14) -------------------------------------------------------
+# --- processes against threads ----------------------------------------------------------------
 
 POOL_EVALUATIONS_PER_WORKER = 32
 
@@ -454,7 +444,7 @@ def pool_start_child(pool: str, workers: int, quick: bool, timestep: float) -> d
 
 
 def _run_pool_start_child(pool: str, workers: int, quick: bool, timestep: float) -> dict:
-    code = ("import json; from seatrig.bench import pool_start_child; "
+    code = (f"import json, sys; sys.path.insert(0, {str(HERE)!r}); from bench import pool_start_child; "
             f"print(json.dumps(pool_start_child({pool!r}, {workers!r}, {quick!r}, {timestep!r})))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     if done.returncode != 0:
@@ -466,7 +456,7 @@ def _run_pool_start_child(pool: str, workers: int, quick: bool, timestep: float)
 # --- the default Pareto study -----------------------------------------------------------------
 
 def measure_pareto(quick: bool, seeds=PARETO_SEEDS) -> dict:
-    """The default `seatrig pareto` (issue 14): the whole command, start-up and figures
+    """The default `seatrig pareto`: the whole command, start-up and figures
     included, in a fresh process per seed (`seatrig pareto --seed S --out TMP`), with its
     evaluations and front's HV read from pareto_study.json; the median over `seeds`. Not run
     in quick mode (each run is about a minute)."""
@@ -531,7 +521,7 @@ def duration_child(duration_s: float, timestep: float) -> dict:
 
 
 def _run_duration_child(duration_s: float, timestep: float) -> dict:
-    code = ("import json, sys; from seatrig.bench import duration_child; "
+    code = (f"import json, sys; sys.path.insert(0, {str(HERE)!r}); from bench import duration_child; "
             f"print(json.dumps(duration_child({duration_s!r}, {timestep!r})))")
     for attempt in range(2):  # a second try: a numba cache being rewritten can fail one load
         done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
@@ -599,7 +589,7 @@ def run_benchmark(quick: bool = False, repeats: int | None = None, timestep: flo
 
 
 def check_targets(report: dict) -> dict:
-    """Each issue-6 target with the measured value and whether it is met (None: not measured)."""
+    """Each target with the measured value and whether it is met (None: not measured)."""
     step, through, pareto = report["step_cost"], report["throughput"], report["pareto"]
     longest = max(report["durations"], key=lambda row: row["duration_s"])
     one_hour = longest["peak_rss_mb"] if longest["duration_s"] >= 3600.0 else None
@@ -666,8 +656,7 @@ def format_table(report: dict) -> str:
              f"{'one evaluation, criteria-only record (what candidates run)':58s} "
              f"{cost['criteria_only_s'] * 1e3:>13.1f} ms",
              f"{'one evaluation, full record (evaluate_design full=True)':58s} {cost['full_record_s'] * 1e3:>13.1f} ms",
-             f"{'one evaluation before issue 14 (full record, floor again)':58s} {cost['before_s'] * 1e3:>13.1f} ms",
-             f"{'  saving of criteria-only vs before':58s} {cost['saving_vs_before'] * 100:>14.1f} %   "
+             f"{'  saving of criteria-only vs full':58s} {cost['saving_vs_full'] * 100:>14.1f} %   "
              f"numbers {'identical' if cost['identical'] else 'DIFFER'}",
              f"{'evaluations/s, ' + str(pools['workers']) + ' local processes / ' + str(pools['workers']) + ' threads':58s} "
              f"{pools['processes_per_s']:>7.2f} / {pools['threads_per_s']:.2f}   "
@@ -695,3 +684,35 @@ def format_table(report: dict) -> str:
         lines.append(f"peak memory for 1 h at {1 / step['timestep_s']:g} Hz: {memory['value']:.0f} MB "
                      f"(target < {TARGET_MEMORY_1H_MB:g} MB)  {_verdict(memory['met'])}")
     return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    """The command line: the table on stdout, every figure as JSON with --json (atomically)."""
+    import argparse
+
+    from seatrig import files
+    from seatrig.commands.common import positive_int
+    parser = argparse.ArgumentParser(prog="benchmarks/bench.py", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true",
+                        help="few repetitions, 10 s and 60 s excitations, no Pareto study (for tests)")
+    parser.add_argument("--json", metavar="FILE", help="also write every figure as JSON (atomically)")
+    parser.add_argument("--repeats", type=positive_int, default=None, metavar="N",
+                        help=f"repetitions per figure, the median is reported (default {DEFAULT_REPEATS}, "
+                             f"quick {QUICK_REPEATS}; duration runs use at most 3)")
+    args = parser.parse_args(argv)
+    try:
+        if args.json:  # refused before minutes of measuring, not after (and nothing made for it)
+            files.check_output_file(args.json)
+        report = run_benchmark(quick=args.quick, repeats=args.repeats,
+                               progress=lambda text: print(f"... {text}", file=sys.stderr, flush=True))
+    except SeatrigError as exc:
+        print(f"bench.py: error: {exc}", file=sys.stderr)
+        return 2
+    print(format_table(report))
+    if args.json:
+        files.write_json(args.json, report)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
