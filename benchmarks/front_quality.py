@@ -19,7 +19,7 @@ against today's (the first reference run's) at today's own limits (the archive's
 
 Written: `out/front_quality.json` (every curve and the medians over seeds) and
 `out/front_quality.png`. The figures depend on the machine and its load: the JSON records
-both (`bench.machine`).
+both (`machine.machine`).
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ import time
 from pathlib import Path
 
 
-from bench import machine
+from machine import machine
 from seatrig import files
 from seatrig.excitation import Excitation, band_limited_noise, shock_noise
 from seatrig.optimisation import pareto_study
