@@ -98,7 +98,7 @@ def run_one(parameters: Parameters, excitation: Excitation, config: Config, seed
         study = json.loads(done.read_text("utf-8"))
         timing = json.loads((folder / "timing.json").read_text("utf-8"))
     else:
-        from .optimisation import resumable
+        from seatrig.optimisation import resumable
         resume = (folder / "study.json").is_file() or resumable(folder)
         result = pareto_study(parameters, excitation, config.points, None, budget=config.budget, seed=seed,
                               executor=executor, out_dir=folder, resume=resume, progress=progress,
