@@ -194,7 +194,7 @@ def comparison_with_paper(table: dict, excitation: Excitation, parameters: Param
     kind = excitation.source.get("kind", "recorded")
     reasons = [f"The paper measured a real seat with a person on a vibration rig under its own excitation, whose "
                f"level it does not give; these are simulations of the 3-DOF model on a {excitation.duration:g} s "
-               f"'{kind}' excitation ({excitation.describe()['rms_acceleration']:.2f} m/s² RMS).",
+               f"'{kind}' excitation ({excitation.describe()['measured']['rms_acceleration']:.2f} m/s² RMS).",
                "In the model, " + "; ".join(model_choices(parameters)) + "."]
     changed = changed_parameters(parameters)
     if changed:
@@ -281,8 +281,11 @@ def run_study(parameters: Parameters, excitation: Excitation, out_dir, points: i
     figures = {}
     fc = plots.force_characteristics([parameters, best], figdir, labels=["conventional", "optimised"], bounds=bounds)
     figures["force_characteristics"], figures["design_variables"] = fc
-    figures["pareto_front"], figures["pareto"], *hv_figure = plots.pareto_figures(pareto, parameters, excitation,
-                                                                                figdir, timestep=timestep)
+    # the designs the Pareto figure shows, simulated here unless they are the two already simulated
+    simulated = (conventional, optimised)
+    shown = [next((r for r in simulated if r.parameters == p), None) or simulate(p, excitation, timestep=timestep)
+             for _, p in plots.pareto_figure_designs(pareto, parameters)]
+    figures["pareto_front"], figures["pareto"], *hv_figure = plots.pareto_figures(pareto, parameters, shown, figdir)
     if hv_figure:
         figures["pareto_hypervolume"] = hv_figure[0]
     figures["comparison"] = plots.comparison_figure(conventional, optimised, figdir / "comparison.png")
