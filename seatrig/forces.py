@@ -12,10 +12,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
-jit = numba.njit(cache=True, nogil=True)
+from .compiled import jit
 
 
 def spring_rate(G: float, d_s: float, D_s: float, n: float) -> float:

@@ -39,6 +39,7 @@ import numpy as np
 from numba import types
 
 from . import criteria, forces, iso2631
+from .compiled import jit
 from .errors import SeatrigError, SimulationDiverged, one_line
 from .excitation import Excitation
 from .parameters import Parameters
@@ -231,7 +232,7 @@ def kernel_parameters(p: Parameters, timestep: float) -> np.ndarray:
     return vec
 
 
-@numba.njit(cache=True, nogil=True)
+@jit
 def suspension_forces(u, w, F_fk, body_force, floor_acc, p):
     """(F_k, F_b, F_c, F_f, F_fa) at one instant: the laws of `forces` with parameters `p`."""
     F_k = forces.spring_force(u, p[P_RATE])
@@ -244,7 +245,7 @@ def suspension_forces(u, w, F_fk, body_force, floor_acc, p):
     return F_k, F_b, F_c, F_f, F_fa
 
 
-@numba.njit(cache=True, nogil=True)
+@jit
 def _discrete_friction(w, F_law, F_fa, floor_acc, floor_dv, m_eff, p):
     """The friction force to apply over one step, given the law's value F_law at its start.
 
@@ -275,7 +276,7 @@ def _discrete_friction(w, F_law, F_fa, floor_acc, floor_dv, m_eff, p):
     return min(max(F, -threshold), threshold)  # friction never exceeds its static threshold
 
 
-@numba.njit(cache=True, nogil=True)
+@jit
 def _run(model_ptr, data_ptr, qpos, qvel, qacc, qfrc, mocap_pos, damping, idx, xs, vs, acc_s, p, state,
          start, stop, out, full):
     """Step samples [start, stop). `state[0]` carries F_fk between calls.

@@ -31,11 +31,11 @@ import dataclasses
 import math
 from typing import Sequence
 
-import numba
 import numpy as np
 from scipy import optimize
 
 from .. import forces
+from ..compiled import jit
 from ..errors import SeatrigError
 from ..parameters import Parameters
 from .records import Record
@@ -64,7 +64,7 @@ class IdentificationError(SeatrigError):
 _RATE, _KB1, _KB3, _QC, _QT, _DO, _LO, _AA, _AB, _AL, _NU, _RHO, _ZT, _ZX, _THR, _KF, _BETA, _GAMMA, _VS, _BYVEL = range(20)
 
 
-@numba.njit(cache=True, nogil=True)
+@jit
 def replay(u, w, acc_sign, mounted, p):
     """The model's force (N) over a record's motion: mounted = [spring, buffer, damper, friction] flags."""
     n = u.size
