@@ -4,8 +4,9 @@ Per step, one compiled (numba) kernel reads the state, evaluates the spring, buf
 and Karnopp/Bouc-Wen friction laws of `seatrig.forces` at the start of the step, writes the
 total suspension force into MuJoCo's `qfrc_applied` of the seat slide, moves the table
 (mocap) to the prescribed floor displacement, calls MuJoCo's own `mj_step` (through its C
-entry point, so no Python runs per step), records into preallocated arrays, and advances
-the Bouc-Wen state exactly over the step's change of deflection. The criteria are computed
+entry point, so no Python runs per step; or through the public bindings where that fast
+path is not available, `seatrig.mujoco_step`), records into preallocated arrays, and
+advances the Bouc-Wen state exactly over the step's change of deflection. The criteria are computed
 afterwards, vectorised (`seatrig.criteria`).
 
 What a fixed 1 ms Euler step needs to stay accurate (chosen by measurement against an
@@ -24,23 +25,18 @@ from __future__ import annotations
 
 import contextlib
 import copy
-import ctypes
 import dataclasses
-import glob
 import logging
-import os
 import threading
 from functools import cached_property
 
-import llvmlite.binding
 import mujoco
-import numba
 import numpy as np
 from numba import types
 
-from . import criteria, forces, iso2631
+from . import criteria, forces, iso2631, mujoco_step
 from .compiled import jit
-from .errors import SeatrigError, SimulationDiverged, one_line
+from .errors import SeatrigError, SimulationDiverged
 from .excitation import Excitation
 from .parameters import Parameters
 from .rig import Rig, build_rig
@@ -52,71 +48,6 @@ DEFLECTION_LIMIT_M = 0.2
 DEFAULT_TIMESTEP_S = 1e-3
 #: Implicitness of the damper over a step: 1/2 is the trapezoidal rule (second order).
 DAMPER_THETA = 0.5
-
-
-def _load_mujoco_symbols() -> None:
-    """Make libmujoco's symbols visible to numba-compiled code (mj_step by name)."""
-    folder = os.path.dirname(mujoco.__file__)
-    for pattern in ("libmujoco.so*", "libmujoco*.dylib", "mujoco.dll"):
-        found = sorted(glob.glob(os.path.join(folder, pattern)))
-        if found:
-            llvmlite.binding.load_library_permanently(found[0])
-            return
-    raise ImportError(f"cannot find the MuJoCo shared library in {folder}")
-
-
-#: The MuJoCo versions this kernel was tested with (pyproject.toml declares the same range);
-#: whatever the version, `_binding_problem` checks at import what the kernel relies on.
-MUJOCO_SUPPORTED = ">=3.3, <5"
-
-# A one-dof slide with a mocap body, as the rig has: what the import-time probe steps.
-_PROBE_XML = """<mujoco>
-  <option timestep="0.001" gravity="0 0 0" integrator="Euler"/>
-  <worldbody>
-    <body name="table" mocap="true"/>
-    <body name="mass"><joint type="slide" axis="1 0 0"/><geom type="sphere" size="0.1" mass="2"/></body>
-  </worldbody>
-</mujoco>"""
-
-
-def _binding_problem() -> str | None:
-    """What the kernel needs from MuJoCo's Python bindings and they do not offer, or None.
-
-    The kernel calls libmujoco's `mj_step` by symbol with the integer addresses
-    `MjModel._address` and `MjData._address` (private attributes of the bindings), and works
-    on the bindings' numpy arrays in between: it relies on qpos, qvel, qfrc_applied,
-    mocap_pos (mjData) and dof_damping (mjModel) being writable float64 views of the very
-    structs those addresses point to, and on Euler's implicit joint damping. One step of a
-    small model through the same symbol checks all of it against the hand-computed answer.
-    """
-    try:
-        address = llvmlite.binding.address_of_symbol("mj_step")
-        if not address:
-            return "export no mj_step symbol"
-        model = mujoco.MjModel.from_xml_string(_PROBE_XML)
-        data = mujoco.MjData(model)
-        pointers = (getattr(model, "_address", None), getattr(data, "_address", None))
-        if not all(isinstance(p, int) and p for p in pointers):
-            return "offer no integer MjModel._address / MjData._address"
-        views = {"qpos": data.qpos, "qvel": data.qvel, "qfrc_applied": data.qfrc_applied,
-                 "mocap_pos": data.mocap_pos, "dof_damping": model.dof_damping}
-        for name, view in views.items():
-            if not (isinstance(view, np.ndarray) and view.dtype == np.float64 and view.flags.c_contiguous
-                    and view.flags.writeable):
-                return f"give {name} as something other than a writable contiguous float64 array"
-        mass, h, v0, force, damping, table_x = 2.0, 1e-3, 0.5, 4.0, 10.0, 0.3
-        data.qvel[0], data.qfrc_applied[0], model.dof_damping[0], data.mocap_pos[0, 0] = v0, force, damping, table_x
-        ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)(address)(*pointers)
-        # Euler with implicit damping: (m + h D) a = F - D v0, v1 = v0 + h a, x1 = h v1
-        v1 = v0 + h * (force - damping * v0) / (mass + h * damping)
-        if not (np.isclose(data.qvel[0], v1, rtol=1e-9, atol=0) and np.isclose(data.qpos[0], h * v1, rtol=1e-9, atol=0)):
-            return ("step differently from what the kernel assumes (forces, damping or state written through "
-                    "the numpy arrays do not reach mj_step, or Euler's implicit damping changed)")
-        if data.xpos[1, 0] != table_x:
-            return "do not move a mocap body to the mocap_pos written through the numpy array"
-    except Exception as exc:  # noqa: BLE001 - whatever breaks, the kernel cannot run on these bindings
-        return f"fail the kernel's probe ({one_line(exc)})"
-    return None
 
 
 class _WarningRouter:
@@ -184,17 +115,8 @@ def _mujoco_warnings_logged():
     return _WARNINGS.collecting()
 
 
-def _check_bindings() -> None:
-    """Refuse, in one line, MuJoCo bindings the compiled kernel cannot safely call."""
-    problem = _binding_problem()
-    if problem:
-        raise ImportError(f"seatrig needs mujoco {MUJOCO_SUPPORTED} (tested); the installed mujoco "
-                          f"{getattr(mujoco, '__version__', '?')} bindings {problem}")
-
-
-_load_mujoco_symbols()
-_check_bindings()
-# mj_step(const mjModel*, mjData*): pointers passed as integers (same calling convention).
+# mj_step(const mjModel*, mjData*) by symbol, pointers passed as integers (same calling
+# convention): the fast path's one call (`seatrig.mujoco_step`)
 _mj_step = types.ExternalFunction("mj_step", types.void(types.intp, types.intp))
 
 # Layout of the kernel's parameter vector.
@@ -277,76 +199,127 @@ def _discrete_friction(w, F_law, F_fa, floor_acc, floor_dv, m_eff, p):
 
 
 @jit
-def _run(model_ptr, data_ptr, qpos, qvel, qacc, qfrc, mocap_pos, damping, idx, xs, vs, acc_s, p, state,
-         start, stop, out, full):
-    """Step samples [start, stop). `state[0]` carries F_fk between calls.
+def _before_step(i, qpos, qvel, qfrc, mocap_pos, damping, idx, xs, vs, acc_s, p, F_fk, a1_prev, a2_prev, ar3_prev):
+    """Sample i up to MuJoCo's step: read the state, evaluate the laws, write the forces, the
+    seat slide's damping and the table position into MuJoCo's arrays.
 
-    `full`: record every channel of CHANNELS into `out` (one row each); otherwise record
-    only a1 (out's one row, CRITERIA_CHANNELS) and keep the running min and max of u in
-    state[5], state[6]: what TFE, the VDV ratio and the travel need. The stepping is the
-    same either way, so both give the same a1 and u bit for bit.
-    Returns -1 when all steps ran, else the index of the first bad sample; state[1] says why
-    (1: non-finite state, 2: deflection beyond the limit).
+    Returns (status, q1, q2, q3, v1, v2, v3, u, w, F_k, F_b, F_c, F_f, F_fa): status 0 to
+    step on, 1 for a non-finite state, 2 for a deflection beyond the limit (nothing written).
     """
     sq, sd, bq, bd, hq, hd, mocap = idx[0], idx[1], idx[2], idx[3], idx[4], idx[5], idx[6]
     n = xs.shape[0]
+    q1, q2, q3 = qpos[sq], qpos[bq], qpos[bq] + qpos[hq]
+    v1, v2, v3 = qvel[sd], qvel[bd], qvel[bd] + qvel[hd]
+    u = q1 - xs[i]
+    w = v1 - vs[i]
+    status = 0.0
+    if not (np.isfinite(u) and np.isfinite(w) and np.isfinite(v2) and np.isfinite(v3)):
+        status = 1.0
+    elif abs(u) > p[P_ULIM]:
+        status = 2.0
+    if status != 0.0:
+        return status, q1, q2, q3, v1, v2, v3, u, w, 0.0, 0.0, 0.0, 0.0, 0.0
+    # the body's push on the seat frame, its damping at mid-step (see below)
+    half_h = 0.5 * p[P_H]
+    tendon_fix = -p[P_C12] * half_h * (a2_prev - a1_prev)
+    body = p[P_K12] * (q2 - q1) + p[P_C12] * (v2 - v1) - tendon_fix
+    F_k, F_b, F_c, F_f, F_fa = suspension_forces(u, w, F_fk, body, acc_s[i], p)
+    # The damper is stiff (c/m1 up to ~400 1/s): MuJoCo integrates it implicitly through
+    # the seat slide's joint damping D = theta dF_c/dw (the trapezoidal rule for theta =
+    # 1/2); qfrc_applied cancels MuJoCo's explicit -D v1 and references D to the floor.
+    D = p[P_THETA] * forces.damper_tangent(w, p[P_DO], p[P_LO], p[P_AA], p[P_AB], p[P_ALPHA],
+                                           p[P_NU], p[P_RHO], p[P_ZT], p[P_ZX])
+    damping[sd] = D
+    m_eff = p[P_M1] + p[P_H] * D
+    F_f = _discrete_friction(w, F_f, F_fa, acc_s[i], vs[i + 1] - vs[i] if i + 1 < n else 0.0, m_eff, p)
+    # Body dampers at mid-step velocity (second order): the tendon c12 is explicit in
+    # MuJoCo's Euler, the joint c2, c23 are implicit (backward Euler); both are moved to
+    # the trapezoidal rule with the previous step's accelerations.
+    qfrc[sd] = -(F_k + F_b + F_c + F_f) + D * (v1 + p[P_H] * acc_s[i]) - tendon_fix
+    qfrc[bd] = tendon_fix + p[P_C2] * half_h * a2_prev
+    qfrc[hd] = p[P_C23] * half_h * ar3_prev
+    if p[P_HANDS_FLOOR] > 0.5:  # k2, c2 to the floor: MuJoCo's joint spring pulls to 0
+        qfrc[bd] += p[P_K2] * xs[i] + p[P_C2] * vs[i]
+    mocap_pos[mocap, 0] = xs[i]
+    return status, q1, q2, q3, v1, v2, v3, u, w, F_k, F_b, F_c, F_f, F_fa
+
+
+@jit
+def _after_step(i, qpos, qvel, idx, xs, p, out, full, before, F_fk, u_min, u_max):
+    """Sample i after MuJoCo's step: record it (`before` is what `_before_step` returned) and
+    advance the Bouc-Wen state. Returns (F_fk, a1, a2, a3 - a2, u_min, u_max)."""
+    sq, sd, bd, hd = idx[0], idx[1], idx[3], idx[5]
+    n = xs.shape[0]
+    _, q1, q2, q3, v1, v2, v3, u, w, F_k, F_b, F_c, F_f, F_fa = before
+    # the acceleration the step applied (with the implicit damping, not d.qacc's explicit one)
+    a1 = (qvel[sd] - v1) / p[P_H]
+    a2 = (qvel[bd] - v2) / p[P_H]
+    ar3 = (qvel[hd] - (v3 - v2)) / p[P_H]
+    if full:
+        out[C_Q1, i], out[C_Q2, i], out[C_Q3, i] = q1, q2, q3
+        out[C_V1, i], out[C_V2, i], out[C_V3, i] = v1, v2, v3
+        out[C_A1, i], out[C_A2, i] = a1, a2
+        out[C_A3, i] = (qvel[bd] + qvel[hd] - v3) / p[P_H]
+        out[C_U, i], out[C_W, i] = u, w
+        out[C_FK, i], out[C_FB, i], out[C_FC, i], out[C_FF, i] = F_k, F_b, F_c, F_f
+        out[C_FFK, i], out[C_FFA, i] = F_fk, F_fa
+    else:
+        out[0, i] = a1
+        u_min, u_max = min(u_min, u), max(u_max, u)
+    # Bouc-Wen: exact over the step's change of deflection (rate independent).
+    x_next = xs[i + 1] if i + 1 < n else xs[i]
+    F_fk = forces.bouc_wen_step(F_fk, (qpos[sq] - x_next) - u, p[P_KF], p[P_BETA], p[P_GAMMA])
+    return F_fk, a1, a2, ar3, u_min, u_max
+
+
+@jit
+def _run(model_ptr, data_ptr, qpos, qvel, qfrc, mocap_pos, damping, idx, xs, vs, acc_s, p, state,
+         start, stop, out, full):
+    """Step samples [start, stop), calling MuJoCo's mj_step by symbol: the fast path
+    (`seatrig.mujoco_step`; `_run_public` is the same loop through the public bindings).
+
+    `state` carries between calls F_fk (state[0]), the previous step's accelerations
+    (state[2:5]) and the running min and max of u (state[5], state[6]). `full`: record every
+    channel of CHANNELS into `out` (one row each); otherwise record only a1 (out's one row,
+    CRITERIA_CHANNELS) and keep the range of u: what TFE, the VDV ratio and the travel need.
+    The stepping is the same either way, so both give the same a1 and u bit for bit.
+    Returns -1 when all steps ran, else the index of the first bad sample; state[1] says why
+    (1: non-finite state, 2: deflection beyond the limit).
+    """
     F_fk = state[0]
     a1_prev, a2_prev, ar3_prev = state[2], state[3], state[4]
     u_min, u_max = state[5], state[6]
     for i in range(start, stop):
-        q1, q2, q3 = qpos[sq], qpos[bq], qpos[bq] + qpos[hq]
-        v1, v2, v3 = qvel[sd], qvel[bd], qvel[bd] + qvel[hd]
-        u = q1 - xs[i]
-        w = v1 - vs[i]
-        if not (np.isfinite(u) and np.isfinite(w) and np.isfinite(v2) and np.isfinite(v3)):
-            state[0] = F_fk
-            state[1] = 1.0
+        before = _before_step(i, qpos, qvel, qfrc, mocap_pos, damping, idx, xs, vs, acc_s, p, F_fk,
+                              a1_prev, a2_prev, ar3_prev)
+        if before[0] != 0.0:
+            state[0], state[1] = F_fk, before[0]
             return i
-        if abs(u) > p[P_ULIM]:
-            state[0] = F_fk
-            state[1] = 2.0
-            return i
-        # the body's push on the seat frame, its damping at mid-step (see below)
-        half_h = 0.5 * p[P_H]
-        tendon_fix = -p[P_C12] * half_h * (a2_prev - a1_prev)
-        body = p[P_K12] * (q2 - q1) + p[P_C12] * (v2 - v1) - tendon_fix
-        F_k, F_b, F_c, F_f, F_fa = suspension_forces(u, w, F_fk, body, acc_s[i], p)
-        # The damper is stiff (c/m1 up to ~400 1/s): MuJoCo integrates it implicitly through
-        # the seat slide's joint damping D = theta dF_c/dw (the trapezoidal rule for theta =
-        # 1/2); qfrc_applied cancels MuJoCo's explicit -D v1 and references D to the floor.
-        D = p[P_THETA] * forces.damper_tangent(w, p[P_DO], p[P_LO], p[P_AA], p[P_AB], p[P_ALPHA],
-                                               p[P_NU], p[P_RHO], p[P_ZT], p[P_ZX])
-        damping[sd] = D
-        m_eff = p[P_M1] + p[P_H] * D
-        F_f = _discrete_friction(w, F_f, F_fa, acc_s[i], vs[i + 1] - vs[i] if i + 1 < n else 0.0, m_eff, p)
-        # Body dampers at mid-step velocity (second order): the tendon c12 is explicit in
-        # MuJoCo's Euler, the joint c2, c23 are implicit (backward Euler); both are moved to
-        # the trapezoidal rule with the previous step's accelerations.
-        qfrc[sd] = -(F_k + F_b + F_c + F_f) + D * (v1 + p[P_H] * acc_s[i]) - tendon_fix
-        qfrc[bd] = tendon_fix + p[P_C2] * half_h * a2_prev
-        qfrc[hd] = p[P_C23] * half_h * ar3_prev
-        if p[P_HANDS_FLOOR] > 0.5:  # k2, c2 to the floor: MuJoCo's joint spring pulls to 0
-            qfrc[bd] += p[P_K2] * xs[i] + p[P_C2] * vs[i]
-        mocap_pos[mocap, 0] = xs[i]
         _mj_step(model_ptr, data_ptr)
-        # the acceleration the step applied (with the implicit damping, not d.qacc's explicit one)
-        a1 = (qvel[sd] - v1) / p[P_H]
-        a2 = (qvel[bd] - v2) / p[P_H]
-        a1_prev, a2_prev, ar3_prev = a1, a2, (qvel[hd] - (v3 - v2)) / p[P_H]
-        if full:
-            out[C_Q1, i], out[C_Q2, i], out[C_Q3, i] = q1, q2, q3
-            out[C_V1, i], out[C_V2, i], out[C_V3, i] = v1, v2, v3
-            out[C_A1, i], out[C_A2, i] = a1, a2
-            out[C_A3, i] = (qvel[bd] + qvel[hd] - v3) / p[P_H]
-            out[C_U, i], out[C_W, i] = u, w
-            out[C_FK, i], out[C_FB, i], out[C_FC, i], out[C_FF, i] = F_k, F_b, F_c, F_f
-            out[C_FFK, i], out[C_FFA, i] = F_fk, F_fa
-        else:
-            out[0, i] = a1
-            u_min, u_max = min(u_min, u), max(u_max, u)
-        # Bouc-Wen: exact over the step's change of deflection (rate independent).
-        x_next = xs[i + 1] if i + 1 < n else xs[i]
-        F_fk = forces.bouc_wen_step(F_fk, (qpos[sq] - x_next) - u, p[P_KF], p[P_BETA], p[P_GAMMA])
+        F_fk, a1_prev, a2_prev, ar3_prev, u_min, u_max = _after_step(i, qpos, qvel, idx, xs, p, out, full, before,
+                                                                     F_fk, u_min, u_max)
+    state[0] = F_fk
+    state[2], state[3], state[4] = a1_prev, a2_prev, ar3_prev
+    state[5], state[6] = u_min, u_max
+    return -1
+
+
+def _run_public(model, data, qpos, qvel, qfrc, mocap_pos, damping, idx, xs, vs, acc_s, p, state,
+                start, stop, out, full):
+    """`_run` with the public `mujoco.mj_step(model, data)` between the compiled halves of
+    each step, in Python: the same arithmetic, so the same record bit for bit."""
+    F_fk = float(state[0])
+    a1_prev, a2_prev, ar3_prev = float(state[2]), float(state[3]), float(state[4])
+    u_min, u_max = float(state[5]), float(state[6])
+    for i in range(start, stop):
+        before = _before_step(i, qpos, qvel, qfrc, mocap_pos, damping, idx, xs, vs, acc_s, p, F_fk,
+                              a1_prev, a2_prev, ar3_prev)
+        if before[0] != 0.0:
+            state[0], state[1] = F_fk, before[0]
+            return i
+        mujoco.mj_step(model, data)
+        F_fk, a1_prev, a2_prev, ar3_prev, u_min, u_max = _after_step(i, qpos, qvel, idx, xs, p, out, full, before,
+                                                                     F_fk, u_min, u_max)
     state[0] = F_fk
     state[2], state[3], state[4] = a1_prev, a2_prev, ar3_prev
     state[5], state[6] = u_min, u_max
@@ -397,10 +370,13 @@ class Stepper:
         """Simulate the next `steps` samples (raises SimulationDiverged)."""
         stop = min(self.position + steps, self.excitation.n)
         d, ex = self.data, self.excitation
+        arrays = (d.qpos, d.qvel, d.qfrc_applied, d.mocap_pos, self.model.dof_damping, self._idx, ex.x, ex.v, ex.a,
+                  self._p, self._state, self.position, stop, self.out, self.record == "full")
         with _mujoco_warnings_logged():
-            bad = _run(self.model._address, d._address, d.qpos, d.qvel, d.qacc, d.qfrc_applied, d.mocap_pos,
-                       self.model.dof_damping, self._idx, ex.x, ex.v, ex.a, self._p, self._state, self.position, stop,
-                       self.out, self.record == "full")
+            if mujoco_step.use_fast_path():
+                bad = _run(self.model._address, d._address, *arrays)
+            else:
+                bad = _run_public(self.model, d, *arrays)
         if bad >= 0:
             t = bad * self.timestep
             why = "the state became non-finite" if self._state[1] == 1.0 else \

@@ -1,14 +1,17 @@
-"""Declared versions that are true, and the check that MuJoCo's bindings still offer what the
-simulation kernel calls (mj_step by symbol through the private `_address`)."""
+"""Declared versions that are true, the checks that MuJoCo's bindings still offer what the
+simulation kernel relies on (mj_step by symbol through the private `_address` on the fast
+path), and the public `mujoco.mj_step` path that gives the same record without it."""
 
 from __future__ import annotations
 
+import hashlib
 import os
 import subprocess
 import sys
 import tomllib
 from pathlib import Path
 
+import llvmlite.binding
 import mujoco
 import pytest
 from packaging.requirements import Requirement
@@ -16,7 +19,8 @@ from packaging.specifiers import SpecifierSet
 from packaging.utils import canonicalize_name
 from packaging.version import Version
 
-from seatrig import simulation
+from seatrig import mujoco_step
+from seatrig.errors import SeatrigError
 
 ROOT = Path(__file__).resolve().parents[1]
 CONSTRAINTS = ROOT / "constraints" / "lowest.txt"
@@ -55,20 +59,22 @@ def test_every_requirement_is_pinned_at_its_floor_in_the_lowest_constraints():
 
 def test_the_mujoco_range_is_bounded_and_is_the_one_checked_at_import():
     (mujoco_req,) = [r for r in _requirements() if canonicalize_name(r.name) == "mujoco"]
-    assert mujoco_req.specifier == SpecifierSet(simulation.MUJOCO_SUPPORTED)
+    assert mujoco_req.specifier == SpecifierSet(mujoco_step.MUJOCO_SUPPORTED)
     ceilings = [Version(s.version) for s in mujoco_req.specifier if s.operator == "<"]
     floor = [Version(s.version) for s in mujoco_req.specifier if s.operator == ">="][0]
     assert ceilings and ceilings[0] <= Version(f"{floor.major + 2}"), "an upper bound below the next untested major"
     assert mujoco_req.specifier.contains(Version(mujoco.__version__))
 
 
-def test_the_installed_bindings_pass_the_probe():
-    assert simulation._binding_problem() is None
+def test_the_installed_bindings_pass_both_probes():
+    assert mujoco_step.binding_problem() is None
+    assert mujoco_step.fast_path_problem() is None and mujoco_step.FAST_PATH_PROBLEM is None
 
 
-def test_a_missing_mj_step_symbol_is_found(monkeypatch):
-    monkeypatch.setattr(simulation.llvmlite.binding, "address_of_symbol", lambda name: None)
-    assert simulation._binding_problem() == "export no mj_step symbol"
+def test_a_missing_mj_step_symbol_is_found_and_leaves_the_public_path(monkeypatch):
+    monkeypatch.setattr(llvmlite.binding, "address_of_symbol", lambda name: None)
+    assert mujoco_step.fast_path_problem() == "export no mj_step symbol"
+    assert mujoco_step.binding_problem() is None
 
 
 class _DataWithout:
@@ -87,42 +93,83 @@ class _DataWithout:
         return value.copy() if name == self.copied else value
 
 
-_REAL_MJDATA = mujoco.MjData
+_REAL_MJDATA, _REAL_MJ_STEP = mujoco.MjData, mujoco.mj_step
 
 
-def test_missing_addresses_are_found(monkeypatch):
-    monkeypatch.setattr(simulation.mujoco, "MjData", type("NoAddress", (_DataWithout,), {"missing": "_address"}))
-    assert "_address" in simulation._binding_problem()
+def test_missing_addresses_are_found_and_leave_the_public_path(monkeypatch):
+    monkeypatch.setattr(mujoco_step.mujoco, "MjData", type("NoAddress", (_DataWithout,), {"missing": "_address"}))
+    assert "_address" in mujoco_step.fast_path_problem()
+    assert mujoco_step.binding_problem() is None
 
 
 @pytest.mark.parametrize("name", ["qfrc_applied", "qvel", "mocap_pos"])
 def test_arrays_that_are_not_views_of_the_struct_are_found(monkeypatch, name):
-    """The kernel writes forces, velocities and the table position through the numpy arrays and
-    calls mj_step on the struct's address: an array that is a copy would be silently ignored."""
-    monkeypatch.setattr(simulation.mujoco, "MjData", type("Copying", (_DataWithout,), {"copied": name}))
-    problem = simulation._binding_problem()
-    assert problem is not None and ("step differently" in problem or "mocap" in problem), problem
+    """Both paths write forces, velocities and the table position through the numpy arrays:
+    an array that is a copy would be silently ignored by mj_step, so neither path can run."""
+    copying = type("Copying", (_DataWithout,), {"copied": name})
+
+    def public_step(model, data):  # the public mj_step takes the real struct, as the bindings would
+        _REAL_MJ_STEP(model, data._data)
+
+    monkeypatch.setattr(mujoco_step.mujoco, "MjData", copying)
+    monkeypatch.setattr(mujoco_step.mujoco, "mj_step", public_step)
+    for problem in (mujoco_step.binding_problem(), mujoco_step.fast_path_problem()):
+        assert problem is not None and ("step differently" in problem or "mocap" in problem), problem
 
 
-def test_a_failed_probe_is_one_import_error_naming_the_version_and_the_range(monkeypatch):
-    monkeypatch.setattr(simulation, "_binding_problem", lambda: "offer no MjModel._address")
+def test_bindings_neither_path_can_run_on_are_one_import_error_naming_the_version_and_the_range(monkeypatch):
+    monkeypatch.setattr(mujoco_step, "binding_problem", lambda: "give qvel as something other than a writable array")
     with pytest.raises(ImportError) as caught:
-        simulation._check_bindings()
+        mujoco_step.check_bindings()
     message = str(caught.value)
     assert "\n" not in message
-    assert f"mujoco {mujoco.__version__}" in message and simulation.MUJOCO_SUPPORTED in message
-    assert "offer no MjModel._address" in message
+    assert f"mujoco {mujoco.__version__}" in message and mujoco_step.MUJOCO_SUPPORTED in message
+    assert "give qvel as something other" in message
 
 
-def test_importing_seatrig_on_unsuitable_bindings_fails_at_import_in_one_line(tmp_path):
-    code = ("import llvmlite.binding\n"
+def _record_digest(record: str) -> str:
+    """A 2 s simulation of the paper's seat (`record` "full" or "criteria"): digest of its record."""
+    from seatrig.excitation import default_excitation
+    from seatrig.parameters import Parameters
+    from seatrig.simulation import Stepper
+
+    stepper = Stepper(Parameters(), default_excitation().segment(0.0, 2.0), scene=False, record=record)
+    stepper.advance(700)  # in two chunks: the state carried between calls is the same on both paths
+    stepper.run()
+    return hashlib.sha256(stepper.out.tobytes() + stepper._state.tobytes()).hexdigest()
+
+
+@pytest.mark.parametrize("record", ["full", "criteria"])
+def test_the_public_mj_step_path_gives_the_fast_paths_record_bit_for_bit(monkeypatch, record):
+    monkeypatch.delenv(mujoco_step.ENV_VAR, raising=False)
+    assert mujoco_step.use_fast_path()
+    fast = _record_digest(record)
+    monkeypatch.setenv(mujoco_step.ENV_VAR, "public")
+    assert not mujoco_step.use_fast_path()
+    assert _record_digest(record) == fast
+
+
+def test_an_unknown_path_choice_is_refused_in_one_line(monkeypatch):
+    monkeypatch.setenv(mujoco_step.ENV_VAR, "fastest")
+    with pytest.raises(SeatrigError, match="SEATRIG_MJ_STEP='fastest' is not allowed: use one of auto, public"):
+        mujoco_step.use_fast_path()
+
+
+def test_bindings_without_the_fast_path_import_and_simulate_through_the_public_path(tmp_path):
+    code = ("import logging, llvmlite.binding\n"
+            "logging.basicConfig(format='%(name)s: %(message)s')\n"
             "llvmlite.binding.address_of_symbol = lambda name: None\n"
-            "import seatrig\n")
+            "import seatrig\n"
+            "from seatrig import mujoco_step\n"
+            "from tests.test_versions import _record_digest\n"
+            "assert mujoco_step.FAST_PATH_PROBLEM == 'export no mj_step symbol' and not mujoco_step.use_fast_path()\n"
+            "print(_record_digest('full'))\n")
     env = dict(os.environ)
+    env.pop(mujoco_step.ENV_VAR, None)
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    proc = subprocess.run([sys.executable, "-c", code], env=env, cwd=tmp_path, capture_output=True, text=True,
+    proc = subprocess.run([sys.executable, "-c", code], env=env, cwd=ROOT, capture_output=True, text=True,
                           timeout=300)
-    assert proc.returncode == 1
-    last = proc.stderr.strip().splitlines()[-1]
-    assert last.startswith("ImportError: seatrig needs mujoco ") and simulation.MUJOCO_SUPPORTED in last
-    assert f"installed mujoco {mujoco.__version__} bindings export no mj_step symbol" in last
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert proc.stdout.strip().splitlines()[-1] == _record_digest("full")
+    assert (f"seatrig.simulation: MuJoCo's mj_step is called through the public bindings, not the compiled fast path (slower, the same "
+            f"numbers): the installed mujoco {mujoco.__version__} bindings export no mj_step symbol") in proc.stderr
