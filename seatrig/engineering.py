@@ -42,8 +42,7 @@ def breakaway_friction_force(p: Parameters) -> float:
 
 def damper_force(p: Parameters, w: float) -> float:
     """The throttle damper force (N) of `p` at relative velocity `w` (m/s), by the simulation's law."""
-    return forces.damper_force(float(w), p.d_o, p.l_o, p.A_A, p.A_B, p.alpha_o, p.nu, p.rho,
-                               p.zeta_turbulent, p.zeta_extra)
+    return forces.damper_force(float(w), *p.damper_arguments())
 
 
 def engineering_figures(p: Parameters) -> dict[str, float]:

@@ -16,6 +16,12 @@ import numpy as np
 
 from .compiled import jit
 
+#: The throttle damper's parameters, in the order its laws (`damper_coefficients`,
+#: `damper_force`, `damper_tangent`) take them after the velocity: the one list of them
+#: (`Parameters.damper_arguments` gives the values; `damper_arguments_at` reads them from a
+#: kernel's parameter vector).
+DAMPER_PARAMETERS = ("d_o", "l_o", "A_A", "A_B", "alpha_o", "nu", "rho", "zeta_turbulent", "zeta_extra")
+
 
 def spring_rate(G: float, d_s: float, D_s: float, n: float) -> float:
     """Helical spring rate G d^4 / (8 D^3 n) in N/m for pure torsion of the coils (eq. 5;
@@ -45,6 +51,14 @@ def buffer_force(u: float, k_b1: float, k_b3: float, q_C: float, q_T: float) -> 
     if a > q_T:
         f += k_b3 * (a - q_T) ** 3
     return f if u > 0.0 else -f
+
+
+@jit
+def damper_arguments_at(p, first: int):
+    """The damper's arguments (DAMPER_PARAMETERS) from slots first .. first + 8 of a compiled
+    kernel's parameter vector `p` (an array), as a tuple to pass on with `*`."""
+    return (p[first], p[first + 1], p[first + 2], p[first + 3], p[first + 4], p[first + 5], p[first + 6],
+            p[first + 7], p[first + 8])
 
 
 @jit

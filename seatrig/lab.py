@@ -307,7 +307,7 @@ def _slug(text: str) -> str:
 def model_figures(p: Parameters) -> dict:
     """What the force laws say the lab should find (for comparison)."""
     from . import forces
-    args = (p.d_o, p.l_o, p.A_A, p.A_B, p.alpha_o, p.nu, p.rho, p.zeta_turbulent, p.zeta_extra)
+    args = p.damper_arguments()
     return {"spring_rate_formula": p.spring_rate,
             "c_lam_B": forces.damper_coefficients(1.0, *args)[0],
             "c_lam_A": forces.damper_coefficients(-1.0, *args)[0],

@@ -148,13 +148,12 @@ class Parameters:
         if not (math.isfinite(rate) and rate > 0):
             raise SeatrigError(f"parameters d_s = {shown(self.d_s)} m, D_s, G, n give a spring rate of {shown(rate)} N/m: "
                                "it must be finite and > 0")
-        try:
-            area = math.pi * self.d_o ** 2 / 4
-            c_lam = 8 * math.pi * self.rho * self.nu * self.l_o * max(self.A_A, self.A_B) ** 2 / (self.alpha_o * area) ** 2
-            turbulent = self.rho * max(self.A_A, self.A_B) ** 3 / (self.alpha_o * area) ** 2
+        try:  # the law's own coefficients, on the side of the larger piston area
+            c_lam, k_extra, k_turb = forces.damper_coefficients(1.0 if self.A_B >= self.A_A else -1.0,
+                                                                *self.damper_arguments())
         except (OverflowError, ZeroDivisionError):
-            c_lam = turbulent = math.nan
-        if not math.isfinite(turbulent):
+            c_lam = k_extra = k_turb = math.nan
+        if not (math.isfinite(k_extra) and math.isfinite(k_turb)):
             c_lam = math.nan
         if not (math.isfinite(c_lam) and c_lam > 0):
             raise SeatrigError(f"parameters d_o = {shown(self.d_o)} m, l_o, A_A, A_B give a damper coefficient of "
@@ -245,6 +244,14 @@ class Parameters:
     def spring_rate(self) -> float:
         """Helical spring rate G d_s^4 / (8 D_s^3 n) in N/m (docs/model.md §3)."""
         return forces.spring_rate(self.G, self.d_s, self.D_s, self.n)
+
+    def damper_arguments(self, **changes: float) -> tuple[float, ...]:
+        """The damper's parameters in the order its laws take them (`forces.DAMPER_PARAMETERS`),
+        with `changes` (by name) in place of this seat's values: `forces.damper_force(w, *args)`."""
+        unknown = sorted(set(changes) - set(forces.DAMPER_PARAMETERS))
+        if unknown:
+            raise SeatrigError(f"{unknown[0]!r} is not a damper parameter: use one of {', '.join(forces.DAMPER_PARAMETERS)}")
+        return tuple(float(changes[name]) if name in changes else getattr(self, name) for name in forces.DAMPER_PARAMETERS)
 
     @property
     def sliding_friction_force(self) -> float:

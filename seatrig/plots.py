@@ -119,14 +119,10 @@ def buffer_curve(p: Parameters, u=None):
     return u, forces.evaluate(forces.buffer_force, u, p.k_b1, p.k_b3, p.q_C, p.q_T)
 
 
-def _damper_args(p: Parameters) -> tuple:
-    return (p.d_o, p.l_o, p.A_A, p.A_B, p.alpha_o, p.nu, p.rho, p.zeta_turbulent, p.zeta_extra)
-
-
 def damper_curve(p: Parameters, w=None):
     """(w in m/s, F_c in N) of the throttle damper, both flow directions."""
     w = np.linspace(-VELOCITY_RANGE_M_S, VELOCITY_RANGE_M_S, 1201) if w is None else np.asarray(w, float)
-    return w, forces.evaluate(forces.damper_force, w, *_damper_args(p))
+    return w, forces.evaluate(forces.damper_force, w, *p.damper_arguments())
 
 
 def damper_transition(p: Parameters) -> tuple[float, float]:
@@ -134,7 +130,7 @@ def damper_transition(p: Parameters) -> tuple[float, float]:
     where the laminar c_lam |w| (+ extra) meets the turbulent loss (zeta = zeta_turbulent)."""
     out = []
     for sign in (1.0, -1.0):
-        c_lam, k_extra, k_turb = forces.damper_coefficients(sign, *_damper_args(p))
+        c_lam, k_extra, k_turb = forces.damper_coefficients(sign, *p.damper_arguments())
         out.append(sign * (c_lam / (k_turb - k_extra) if k_turb > k_extra else math.inf))
     return out[0], out[1]
 
@@ -174,7 +170,7 @@ def _draw_damper(ax, p, label, style, color=None, mark_transition=True):
     if mark_transition:
         for wt in damper_transition(p):
             if abs(wt) <= VELOCITY_RANGE_M_S:
-                ax.plot([wt], [forces.damper_force(wt, *_damper_args(p))], "o", color=line.get_color(), ms=5)
+                ax.plot([wt], [forces.damper_force(wt, *p.damper_arguments())], "o", color=line.get_color(), ms=5)
 
 
 def _draw_friction(ax, p, label, style, color=None):
@@ -741,8 +737,7 @@ def identification_figure(fit, path) -> Path:
     if drawn["damper"]:
         w_peak = max(float(np.max(np.abs(r.w))) for r in fit.records if r.kind == "damper")
         w = np.linspace(-w_peak, w_peak, 400)
-        args = (values["d_o"], values["l_o"], fit.base.A_A, fit.base.A_B, fit.base.alpha_o, fit.base.nu,
-                fit.base.rho, fit.base.zeta_turbulent, fit.base.zeta_extra)
+        args = fit.base.damper_arguments(d_o=values["d_o"], l_o=values["l_o"])
         axes[1].plot(w, forces.evaluate(forces.damper_force, w, *args), "-", lw=0.9, color="k", label="fitted law")
     axes[0].set(xlabel="deflection u (mm)", ylabel="force (N)", title="(a) force-deflection")
     axes[1].set(xlabel="relative velocity w (m/s)", ylabel="damper force (N)", title="(b) damper force-velocity")

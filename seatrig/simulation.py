@@ -124,6 +124,9 @@ _mj_step = types.ExternalFunction("mj_step", types.void(types.intp, types.intp))
  P_DELTA, P_FFS, P_VS, P_KF, P_BETA, P_GAMMA, P_M1, P_K12, P_C12, P_K2, P_C2, P_HANDS_FLOOR,
  P_BREAK_VEL, P_SCALE_STATIC, P_ULIM, P_H, P_THETA, P_C23, P_SIZE) = range(33)
 
+# the damper's parameters fill consecutive slots, read by forces.damper_arguments_at(p, P_DO)
+assert P_ZX == P_DO + len(forces.DAMPER_PARAMETERS) - 1
+
 #: Recorded channels, in the order of the kernel's output rows.
 CHANNELS = ("q1", "q2", "q3", "v1", "v2", "v3", "a1", "a2", "a3", "u", "w",
             "F_k", "F_b", "F_c", "F_f", "F_fk", "F_fa")
@@ -139,11 +142,10 @@ RECORDS = ("full", "criteria")
 def kernel_parameters(p: Parameters, timestep: float) -> np.ndarray:
     """The parameters (and the step, s) as the flat float vector the compiled kernel reads."""
     vec = np.zeros(P_SIZE)
-    vec[[P_RATE, P_KB1, P_KB3, P_QC, P_QT, P_DO, P_LO, P_AA, P_AB, P_ALPHA, P_NU, P_RHO, P_ZT, P_ZX,
-         P_DELTA, P_FFS, P_VS, P_KF, P_BETA, P_GAMMA, P_M1, P_K12, P_C12, P_K2, P_C2]] = [
-        p.spring_rate, p.k_b1, p.k_b3, p.q_C, p.q_T, p.d_o, p.l_o, p.A_A, p.A_B, p.alpha_o, p.nu, p.rho,
-        p.zeta_turbulent, p.zeta_extra, p.delta_f, p.F_fs, p.v_s, p.friction_stiffness, p.beta_f,
-        p.gamma_f, p.m1, p.k12, p.c12, p.k2, p.c2]
+    vec[[P_RATE, P_KB1, P_KB3, P_QC, P_QT, P_DELTA, P_FFS, P_VS, P_KF, P_BETA, P_GAMMA, P_M1, P_K12, P_C12, P_K2,
+         P_C2]] = [p.spring_rate, p.k_b1, p.k_b3, p.q_C, p.q_T, p.delta_f, p.F_fs, p.v_s, p.friction_stiffness,
+                   p.beta_f, p.gamma_f, p.m1, p.k12, p.c12, p.k2, p.c2]
+    vec[P_DO:P_DO + len(forces.DAMPER_PARAMETERS)] = p.damper_arguments()
     vec[P_HANDS_FLOOR] = 1.0 if p.hands_reference == "floor" else 0.0
     vec[P_BREAK_VEL] = 1.0 if p.breakaway_sign == "velocity" else 0.0
     vec[P_SCALE_STATIC] = 1.0 if p.delta_f_scales_static else 0.0
@@ -159,8 +161,7 @@ def suspension_forces(u, w, F_fk, body_force, floor_acc, p):
     """(F_k, F_b, F_c, F_f, F_fa) at one instant: the laws of `forces` with parameters `p`."""
     F_k = forces.spring_force(u, p[P_RATE])
     F_b = forces.buffer_force(u, p[P_KB1], p[P_KB3], p[P_QC], p[P_QT])
-    F_c = forces.damper_force(w, p[P_DO], p[P_LO], p[P_AA], p[P_AB], p[P_ALPHA], p[P_NU], p[P_RHO],
-                              p[P_ZT], p[P_ZX])
+    F_c = forces.damper_force(w, *forces.damper_arguments_at(p, P_DO))
     F_fa = forces.active_force(F_k, F_b, F_c, body_force, p[P_M1], floor_acc)
     F_f = forces.friction_force(w, F_fa, F_fk, p[P_DELTA], p[P_FFS], p[P_VS],
                                 p[P_BREAK_VEL] > 0.5, p[P_SCALE_STATIC] > 0.5)
@@ -227,8 +228,7 @@ def _before_step(i, qpos, qvel, qfrc, mocap_pos, damping, idx, xs, vs, acc_s, p,
     # The damper is stiff (c/m1 up to ~400 1/s): MuJoCo integrates it implicitly through
     # the seat slide's joint damping D = theta dF_c/dw (the trapezoidal rule for theta =
     # 1/2); qfrc_applied cancels MuJoCo's explicit -D v1 and references D to the floor.
-    D = p[P_THETA] * forces.damper_tangent(w, p[P_DO], p[P_LO], p[P_AA], p[P_AB], p[P_ALPHA],
-                                           p[P_NU], p[P_RHO], p[P_ZT], p[P_ZX])
+    D = p[P_THETA] * forces.damper_tangent(w, *forces.damper_arguments_at(p, P_DO))
     damping[sd] = D
     m_eff = p[P_M1] + p[P_H] * D
     F_f = _discrete_friction(w, F_f, F_fa, acc_s[i], vs[i + 1] - vs[i] if i + 1 < n else 0.0, m_eff, p)
@@ -437,7 +437,7 @@ class SimulationResult:
     @cached_property
     def tfe(self) -> float:
         """Frequency-weighted (W_d) transmissibility factor, docs/model.md eq. 15."""
-        return criteria.transmissibility_factor(self.a1, self.floor_a, self.sample_rate)
+        return criteria.tfe_from(self.seat_weighted_rms, self.floor_weighted_rms)
 
     @cached_property
     def travel(self) -> float:
@@ -462,7 +462,8 @@ class SimulationResult:
 
     @property
     def vdv_ratio(self) -> float:
-        return self.seat_vdv / self.floor_vdv
+        """W_d-weighted VDV seat frame / floor: the `--criterion vdv` objective (`criteria.vdv_ratio`)."""
+        return criteria.vdv_ratio_from(self.seat_vdv, self.floor_vdv)
 
     @property
     def buffer_contact(self) -> bool:

@@ -79,7 +79,7 @@ def replay(u, w, acc_sign, mounted, p):
         if mounted[1]:
             f += forces.buffer_force(u[i], p[_KB1], p[_KB3], p[_QC], p[_QT])
         if mounted[2]:
-            f += forces.damper_force(w[i], p[_DO], p[_LO], p[_AA], p[_AB], p[_AL], p[_NU], p[_RHO], p[_ZT], p[_ZX])
+            f += forces.damper_force(w[i], *forces.damper_arguments_at(p, _DO))
         if mounted[3]:
             if abs(w[i]) > p[_VS]:
                 f += F_fk
@@ -103,13 +103,13 @@ def _given_values(base: Parameters) -> dict[str, float]:
 
 def kernel_vector(values: dict[str, float], base: Parameters) -> np.ndarray:
     p = np.zeros(20)
-    p[[_RATE, _KB1, _KB3, _QC, _DO, _LO, _THR, _KF]] = [values[k] for k in (
-        "spring_rate", "k_b1", "k_b3", "q_C", "d_o", "l_o", "breakaway", "k_f_eff")]
+    p[[_RATE, _KB1, _KB3, _QC, _THR, _KF]] = [values[k] for k in (
+        "spring_rate", "k_b1", "k_b3", "q_C", "breakaway", "k_f_eff")]
+    p[_DO:_ZX + 1] = base.damper_arguments(d_o=values["d_o"], l_o=values["l_o"])
     p[_QT] = values["q_C"] + (base.q_T - base.q_C)  # the transition keeps its given distance from q_C
     p[_BETA] = 0.5 * (values["beta_plus_gamma"] + values["beta_minus_gamma"])
     p[_GAMMA] = 0.5 * (values["beta_plus_gamma"] - values["beta_minus_gamma"])
-    p[[_AA, _AB, _AL, _NU, _RHO, _ZT, _ZX, _VS]] = [base.A_A, base.A_B, base.alpha_o, base.nu, base.rho,
-                                                   base.zeta_turbulent, base.zeta_extra, base.v_s]
+    p[_VS] = base.v_s
     p[_BYVEL] = 1.0 if base.breakaway_sign == "velocity" else 0.0
     return p
 
@@ -150,7 +150,7 @@ class SuspensionFit:
                "k_f": values["k_f_eff"] / b.delta_f, "beta_f": beta, "gamma_f": gamma,
                "breakaway_force": values["breakaway"],
                "sliding_force": values["k_f_eff"] / values["beta_plus_gamma"]}
-        args = (values["d_o"], values["l_o"], b.A_A, b.A_B, b.alpha_o, b.nu, b.rho, b.zeta_turbulent, b.zeta_extra)
+        args = b.damper_arguments(d_o=values["d_o"], l_o=values["l_o"])
         for v in DAMPER_VELOCITIES_M_S:
             out[f"damper_force_{v:+g}"] = forces.damper_force(v, *args)
         return out
