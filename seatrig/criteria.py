@@ -1,4 +1,4 @@
-"""Vibration-isolation criteria (docs/model.md §9): TFE, suspension travel, spectra.
+"""Vibration-isolation criteria (docs/model.md §9): TFE, the VDV ratio, suspension travel, spectra.
 
 Pure functions over the recorded time histories; the simulation computes them once,
 vectorised, after the stepping loop.
@@ -18,10 +18,29 @@ WELCH_SEGMENT_S = 8.192
 
 def transmissibility_factor(seat_acceleration, floor_acceleration, sample_rate: float, curve: str = "Wd") -> float:
     """TFE = RMS(W q1'') / RMS(W qs''), both filtered by the same weighting from a zero state."""
-    floor = iso2631.weighted_rms(floor_acceleration, sample_rate, curve)
-    if not floor > 0:
+    return tfe_from(iso2631.weighted_rms(seat_acceleration, sample_rate, curve),
+                    iso2631.weighted_rms(floor_acceleration, sample_rate, curve))
+
+
+def tfe_from(seat_weighted_rms: float, floor_weighted_rms: float) -> float:
+    """TFE from the seat's and the floor's weighted RMS accelerations (m/s^2): their ratio."""
+    if not floor_weighted_rms > 0:
         raise SeatrigError("the floor's W_d-weighted acceleration is zero: TFE is undefined for this excitation")
-    return iso2631.weighted_rms(seat_acceleration, sample_rate, curve) / floor
+    return seat_weighted_rms / floor_weighted_rms
+
+
+def vdv_ratio(seat_acceleration, floor_acceleration, sample_rate: float, curve: str = "Wd") -> float:
+    """The VDV criterion (the optimiser's `--criterion vdv`): VDV(W q1'') / VDV(W qs''), both
+    filtered by the same weighting from a zero state (the counterpart of TFE)."""
+    return vdv_ratio_from(iso2631.vdv(seat_acceleration, sample_rate, curve),
+                          iso2631.vdv(floor_acceleration, sample_rate, curve))
+
+
+def vdv_ratio_from(seat_vdv: float, floor_vdv: float) -> float:
+    """The VDV ratio from the seat's and the floor's weighted VDVs (m/s^1.75): their ratio."""
+    if not floor_vdv > 0:
+        raise SeatrigError("the floor's W_d-weighted VDV is zero: the VDV ratio is undefined for this excitation")
+    return seat_vdv / floor_vdv
 
 
 def suspension_travel(deflection) -> float:

@@ -19,9 +19,7 @@ import threading
 import time
 import weakref
 
-import numpy as np
-
-from . import iso2631
+from . import criteria, iso2631
 from .errors import SeatrigError, SimulationDiverged
 from .excitation import GENERATORS, Excitation
 from .parameters import Parameters
@@ -181,14 +179,12 @@ def floor_criteria(excitation: Excitation, sample_rate: float) -> tuple[float, f
 
 def _criteria_of(run) -> tuple[float, float, float]:
     """(TFE, VDV ratio, travel m) of a `simulation.CriteriaRun`: the very operations of
-    `SimulationResult.tfe`, `.vdv_ratio` and `.travel` (criteria.transmissibility_factor,
-    iso2631.vdv), with the floor's side cached and the seat's W_d filtering done once."""
+    `SimulationResult.tfe`, `.vdv_ratio` and `.travel` (criteria.tfe_from, .vdv_ratio_from),
+    with the floor's side cached and the seat's W_d filtering done once."""
     floor_rms, floor_vdv = floor_criteria(run.excitation, run.sample_rate)
-    if not floor_rms > 0:  # criteria.transmissibility_factor's refusal, word for word
-        raise SeatrigError("the floor's W_d-weighted acceleration is zero: TFE is undefined for this excitation")
     seat_weighted = iso2631.weighted(run.a1, run.sample_rate, "Wd")
-    seat_vdv = float((np.sum(seat_weighted ** 4) / run.sample_rate) ** 0.25)  # iso2631.vdv's formula
-    return iso2631.rms(seat_weighted) / floor_rms, seat_vdv / floor_vdv, run.travel
+    return (criteria.tfe_from(iso2631.rms(seat_weighted), floor_rms),
+            criteria.vdv_ratio_from(iso2631.dose(seat_weighted, run.sample_rate), floor_vdv), run.travel)
 
 
 # --- one evaluation -------------------------------------------------------------------------

@@ -45,7 +45,7 @@ RUNNING_RMS_TAU_S = 1.0
 #: When the basic method may underestimate (ISO 2631-1 §6.2, §6.3.3).
 CREST_FACTOR_LIMIT = 9.0
 MTVV_RATIO_LIMIT = 1.5
-VDV_RATIO_LIMIT = 1.75
+VDV_TO_RMS_RATIO_LIMIT = 1.75
 #: Directive 2002/44/EC Art. 3(2): whole-body daily exposure action and limit values.
 A8_ACTION_M_S2 = 0.5
 A8_LIMIT_M_S2 = 1.15
@@ -101,8 +101,10 @@ class RecordEvaluation:
         return self.mtvv / self.a_w if self.a_w > 0 else math.nan
 
     @property
-    def vdv_ratio(self) -> float:
-        """VDV / (a_w T^(1/4)): 1.107 for a sine ((3/8)^(1/4) x sqrt 2), 1.32 for Gaussian noise."""
+    def vdv_to_rms_ratio(self) -> float:
+        """VDV / (a_w T^(1/4)), the record's VDV against the one its RMS would give (ISO 2631-1
+        §6.3.3; not the seat/floor `criteria.vdv_ratio`): 1.107 for a sine ((3/8)^(1/4) x sqrt 2),
+        1.32 for Gaussian noise."""
         return self.vdv / (self.a_w * self.duration ** 0.25) if self.a_w > 0 else math.nan
 
     def checks(self) -> dict:
@@ -110,7 +112,7 @@ class RecordEvaluation:
         return {name: {"value": value, "limit": limit, "exceeded": bool(value > limit)}
                 for name, value, limit in (("crest_factor", self.crest_factor, CREST_FACTOR_LIMIT),
                                            ("mtvv_ratio", self.mtvv_ratio, MTVV_RATIO_LIMIT),
-                                           ("vdv_ratio", self.vdv_ratio, VDV_RATIO_LIMIT))}
+                                           ("vdv_to_rms_ratio", self.vdv_to_rms_ratio, VDV_TO_RMS_RATIO_LIMIT))}
 
     @property
     def basic_method_sufficient(self) -> bool:
@@ -140,7 +142,7 @@ def evaluate(acceleration, sample_rate: float, weighted: bool = False, curve: st
     rr = running_rms(aw, sample_rate)
     return RecordEvaluation(weighted=aw, running_rms=rr, sample_rate=float(sample_rate),
                             a_w=iso2631.rms(aw), mtvv=float(np.max(rr)),
-                            vdv=float((np.sum(aw ** 4) / sample_rate) ** 0.25), peak=float(np.max(np.abs(aw))))
+                            vdv=iso2631.dose(aw, sample_rate), peak=float(np.max(np.abs(aw))))
 
 
 # --- health: daily exposure --------------------------------------------------------------
@@ -233,15 +235,6 @@ def seat_percent_vdv(seat: RecordEvaluation, floor: RecordEvaluation) -> float:
     if not floor.vdv > 0:
         raise SeatrigError("the floor's vibration dose value is zero: the VDV SEAT is undefined")
     return 100.0 * seat.vdv / floor.vdv
-
-
-def vdv_ratio(seat_acceleration, floor_acceleration, sample_rate: float, curve: str = "Wd") -> float:
-    """The VDV criterion for the optimiser: VDV(W seat) / VDV(W floor), both filtered from rest
-    (the counterpart of `criteria.transmissibility_factor`)."""
-    floor = iso2631.vdv(floor_acceleration, sample_rate, curve)
-    if not floor > 0:
-        raise SeatrigError("the floor's W_d-weighted VDV is zero: the VDV ratio is undefined for this excitation")
-    return iso2631.vdv(seat_acceleration, sample_rate, curve) / floor
 
 
 def assessment(floor: RecordEvaluation | None, seat: RecordEvaluation, hours: float = REFERENCE_HOURS) -> dict:

@@ -193,6 +193,11 @@ def weighted_rms(acceleration: np.ndarray, sample_rate: float, curve: str = "Wd"
 
 def vdv(acceleration: np.ndarray, sample_rate: float, curve: str = "Wd") -> float:
     """Vibration dose value (m/s^1.75): (integral of a_w^4 dt)^(1/4)."""
-    aw = weighted(acceleration, sample_rate, curve)
-    return float((np.sum(aw ** 4) / sample_rate) ** 0.25)
+    return dose(weighted(acceleration, sample_rate, curve), sample_rate)
+
+
+def dose(weighted_acceleration: np.ndarray, sample_rate: float) -> float:
+    """The vibration dose value (m/s^1.75) of an already weighted record a_w(t) sampled at
+    `sample_rate` Hz: (sum of a_w^4 / sample_rate)^(1/4), the one home of the VDV formula."""
+    return float((np.sum(weighted_acceleration ** 4) / sample_rate) ** 0.25)
 

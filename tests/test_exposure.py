@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from seatrig import criteria
 from seatrig import exposure as E
 from seatrig import excitation as ex
 from seatrig.errors import SeatrigError
@@ -50,7 +51,7 @@ def test_weighted_sine_statistics_are_exact():
     assert ev.crest_factor == pytest.approx(math.sqrt(2), rel=1e-6)
     assert ev.mtvv == pytest.approx(ev.a_w, rel=1e-9)
     assert ev.vdv == pytest.approx(A * (3 * T / 8) ** 0.25, rel=1e-9)
-    assert ev.vdv_ratio == pytest.approx((3 / 8) ** 0.25 * math.sqrt(2), rel=1e-9)
+    assert ev.vdv_to_rms_ratio == pytest.approx((3 / 8) ** 0.25 * math.sqrt(2), rel=1e-9)
 
 
 def test_running_rms_is_the_linear_integration_over_one_second():
@@ -107,8 +108,8 @@ def test_one_large_shock_is_flagged_by_mtvv_and_vdv_but_equal_rms_noise_is_not()
     ev_shock = E.evaluate(shock, FS)
     ev_noise = E.evaluate(noise * ev_shock.a_w / E.evaluate(noise, FS).a_w, FS)
     assert ev_noise.a_w == pytest.approx(ev_shock.a_w, rel=1e-9)
-    assert ev_shock.checks()["mtvv_ratio"]["exceeded"] and ev_shock.checks()["vdv_ratio"]["exceeded"]
-    assert ev_shock.mtvv_ratio > 1.5 and ev_shock.vdv_ratio > 1.75
+    assert ev_shock.checks()["mtvv_ratio"]["exceeded"] and ev_shock.checks()["vdv_to_rms_ratio"]["exceeded"]
+    assert ev_shock.mtvv_ratio > 1.5 and ev_shock.vdv_to_rms_ratio > 1.75
     assert not any(c["exceeded"] for c in ev_noise.checks().values()), ev_noise.checks()
 
 
@@ -149,7 +150,7 @@ def test_seat_percent_is_100_tfe_for_a_simulation():
     out = E.exposure_of(result, hours=8)
     assert out["seat_percent"] == pytest.approx(100 * result.tfe, rel=1e-12)
     assert out["seat_percent_vdv"] == pytest.approx(100 * result.vdv_ratio, rel=1e-12)
-    assert E.vdv_ratio(result.a1, result.floor_a, result.sample_rate) == pytest.approx(result.vdv_ratio, rel=1e-12)
+    assert criteria.vdv_ratio(result.a1, result.floor_a, result.sample_rate) == result.vdv_ratio
 
 
 def test_scaling_to_the_tr25398_levels():

@@ -183,7 +183,7 @@ ROWS = (
     ("VDV (m/s^1.75)", "vdv", "{:.4f}"),
     ("crest factor", "crest_factor", "{:.2f}"),
     ("MTVV / a_w", ("checks", "mtvv_ratio"), "{:.2f}"),
-    ("VDV / (a_w T^1/4)", ("checks", "vdv_ratio"), "{:.2f}"),
+    ("VDV / (a_w T^1/4)", ("checks", "vdv_to_rms_ratio"), "{:.2f}"),
     ("A(8) k=1.4 (m/s^2)", "a8", "{:.4f}"),
     ("VDV exposure k=1.4", "vdv_exposure", "{:.3f}"),
     (f"h to EAV A(8) {exposure.A8_ACTION_M_S2:g}", "hours_to_eav", None),
