@@ -2,16 +2,16 @@
 
 `evaluate_design` simulates one design and never raises for a bad one (a diverged or
 failed simulation is a result); `CasesObjective` does the same over several load cases.
-The excitation reaches a worker through a small, picklable stand-in that the worker
-resolves (`resolve_excitation`): an `ExcitationRef` (a generator recipe, or the arrays
-themselves) or a `SharedExcitation` (only the fingerprint: the engine installed the
-arrays in every worker once, `install_shared`). `seatrig.executors.share` picks the
-stand-in. The optimiser, the robustness analysis and the benchmark all evaluate through
+The excitation reaches a worker process through one small, picklable handle that the
+worker resolves (`resolve_excitation`): an `ExcitationRef` with a generator recipe, the
+arrays themselves, or only the fingerprint (the engine installed the arrays in every worker
+once, `install`). `seatrig.executors.share` picks which. The optimiser, the robustness analysis and the benchmark all evaluate through
 these, on any `concurrent.futures` executor (`seatrig.executors`).
 """
 
 from __future__ import annotations
 
+import collections
 import hashlib
 import json
 import math
@@ -27,31 +27,116 @@ from .simulation import DEFAULT_TIMESTEP_S, simulate, simulate_criteria
 
 # --- the excitation as workers receive it ---------------------------------------------------
 
-_WORKER_EXCITATIONS: dict[str, Excitation] = {}
+#: How many excitations a process keeps that it can build again (from a recipe or arrays).
+EXCITATION_CACHE_SIZE = 8
 #: Guards the per-process caches of this module against evaluations in several threads.
 _CACHE_LOCK = threading.RLock()
 
 
-class ExcitationRef:
-    """A small, picklable stand-in for an `Excitation` that workers turn back into one.
+class _ExcitationCache:
+    """The one per-process cache of excitations by fingerprint (thread-safe).
 
-    A generated excitation travels as its recipe (generator, arguments, sample rate,
-    segment) and is generated again in the worker; anything else (a CSV record) travels as
-    its arrays. Either way the worker checks the fingerprint and keeps the excitation in a
-    per-process cache, so a worker builds it once per run.
+    Entries an engine installed in a worker (`install`: only their fingerprint travels with
+    a task, so they cannot be rebuilt) are kept for the process's life: as many as the
+    engine shared. Entries that can be rebuilt (from a recipe or carried arrays) are kept
+    least recently used first, at most `EXCITATION_CACHE_SIZE`. A fingerprint whose
+    excitation arrived altered holds the reason instead (`fault`).
     """
 
-    def __init__(self, excitation: Excitation):
+    def __init__(self, size: int):
+        self.size = size
+        self._installed: dict[str, Excitation | str] = {}
+        self._rebuilt: collections.OrderedDict[str, Excitation] = collections.OrderedDict()
+
+    def get(self, fingerprint: str) -> Excitation | None:
+        with _CACHE_LOCK:
+            found = self._installed.get(fingerprint)
+            if isinstance(found, Excitation):
+                return found
+            found = self._rebuilt.get(fingerprint)
+            if found is not None:
+                self._rebuilt.move_to_end(fingerprint)
+            return found
+
+    def fault(self, fingerprint: str) -> str | None:
+        with _CACHE_LOCK:
+            found = self._installed.get(fingerprint)
+            return found if isinstance(found, str) else None
+
+    def keep(self, fingerprint: str, excitation: Excitation, installed: bool = False) -> Excitation:
+        """Keep `excitation` (whose fingerprint the caller checked); the one held is returned."""
+        with _CACHE_LOCK:
+            if installed:
+                self._installed[fingerprint] = excitation
+                self._rebuilt.pop(fingerprint, None)
+                return excitation
+            held = self.get(fingerprint)
+            if held is not None:
+                return held
+            self._rebuilt[fingerprint] = excitation
+            while len(self._rebuilt) > self.size:
+                self._rebuilt.popitem(last=False)
+            return excitation
+
+    def refuse(self, fingerprint: str, reason: str) -> None:
+        with _CACHE_LOCK:
+            if not isinstance(self._installed.get(fingerprint), Excitation):
+                self._installed[fingerprint] = reason
+
+    def forget(self, fingerprint: str) -> None:
+        with _CACHE_LOCK:
+            self._installed.pop(fingerprint, None)
+            self._rebuilt.pop(fingerprint, None)
+
+    def __len__(self) -> int:
+        with _CACHE_LOCK:
+            return sum(isinstance(e, Excitation) for e in self._installed.values()) + len(self._rebuilt)
+
+
+_EXCITATIONS = _ExcitationCache(EXCITATION_CACHE_SIZE)
+
+
+class ExcitationRef:
+    """The one small, picklable handle by which an `Excitation` reaches an evaluation in
+    another process (a local worker or a Dask worker), which turns it back into one.
+
+    It carries the fingerprint and one of: the generator recipe (a generated excitation:
+    generated again in the worker), the arrays (anything else, e.g. a CSV record), or nothing
+    (`installed=True`: the engine sent the excitation to each worker once, `install`, and a
+    task carries only the fingerprint, some 100 bytes). The worker checks the fingerprint
+    and keeps the excitation in its one bounded cache (`_ExcitationCache`), so it builds it
+    once per run. `seatrig.executors.share` picks which.
+    """
+
+    __slots__ = ("fingerprint", "recipe", "arrays")
+
+    def __init__(self, excitation: Excitation, installed: bool = False):
         self.fingerprint = excitation.fingerprint
-        self.recipe = _recipe_of(excitation)
-        self.arrays = None if self.recipe is not None else (excitation.x, excitation.v, excitation.a,
-                                                            excitation.sample_rate, dict(excitation.source))
-        _WORKER_EXCITATIONS.setdefault(self.fingerprint, excitation)
+        self.recipe = None if installed else _recipe_of(excitation)
+        self.arrays = None if installed or self.recipe is not None else (
+            excitation.x, excitation.v, excitation.a, excitation.sample_rate, dict(excitation.source))
+        # this process holds it already: an evaluation run here resolves it for free
+        _EXCITATIONS.keep(self.fingerprint, excitation, installed=installed)
+
+    @property
+    def installed(self) -> bool:
+        """Only the fingerprint travels: the engine installed the excitation in its workers."""
+        return self.recipe is None and self.arrays is None
+
+    def __getstate__(self):
+        return self.fingerprint, self.recipe, self.arrays
+
+    def __setstate__(self, state):
+        self.fingerprint, self.recipe, self.arrays = state
 
     def resolve(self) -> Excitation:
-        found = _WORKER_EXCITATIONS.get(self.fingerprint)
+        found = _EXCITATIONS.get(self.fingerprint)
         if found is not None:
             return found
+        if self.installed:
+            raise RuntimeError(_EXCITATIONS.fault(self.fingerprint) or
+                               f"excitation {self.fingerprint} was not shared with this worker process "
+                               "(share it through seatrig.executors.share before submitting)")
         if self.recipe is not None:
             excitation = _from_recipe(self.recipe)
         else:
@@ -60,10 +145,11 @@ class ExcitationRef:
         if excitation.fingerprint != self.fingerprint:
             raise RuntimeError(f"the worker rebuilt excitation {excitation.fingerprint}, not {self.fingerprint}: "
                                "its numpy or seatrig differs from the client's")
-        with _CACHE_LOCK:  # evaluations may run in threads (executors.local(pool="threads"))
-            if self.fingerprint not in _WORKER_EXCITATIONS and len(_WORKER_EXCITATIONS) >= 4:
-                _WORKER_EXCITATIONS.pop(next(iter(_WORKER_EXCITATIONS)))
-            return _WORKER_EXCITATIONS.setdefault(self.fingerprint, excitation)
+        return _EXCITATIONS.keep(self.fingerprint, excitation)
+
+    def __repr__(self) -> str:
+        how = "recipe" if self.recipe is not None else ("arrays" if self.arrays is not None else "installed")
+        return f"<ExcitationRef {self.fingerprint} ({how})>"
 
 
 def _recipe_of(excitation: Excitation) -> dict | None:
@@ -89,55 +175,28 @@ def _from_recipe(recipe: dict) -> Excitation:
     return excitation
 
 
-_SHARED_EXCITATIONS: dict[str, Excitation] = {}
-_SHARING_FAULTS: dict[str, str] = {}
-
-
-def install_shared(excitations: dict[str, Excitation]) -> None:
-    """Worker side: keep the excitations an engine shares with this process (fingerprint ->
-    excitation; run once per worker by the pool's initializer), checking each arrived intact.
+def install(excitations) -> None:
+    """Worker side: keep the excitations an engine sends to this process once (run by a local
+    pool's initializer, or on a Dask worker before a task that names them), each checked to
+    have arrived intact, for the process's life: tasks then carry `ExcitationRef`s with only
+    the fingerprint. `excitations` maps fingerprint -> Excitation.
 
     A fingerprint that does not match is not installed; the evaluations that need it fail
     with the reason (an initializer that raised would only break the pool, saying nothing).
     """
     for fingerprint, sent in excitations.items():
+        if _EXCITATIONS.get(fingerprint) is sent:
+            continue  # this very object was checked when it was installed
         excitation = Excitation(sent.x, sent.v, sent.a, sent.sample_rate, dict(sent.source))
         if excitation.fingerprint == fingerprint:
-            _SHARED_EXCITATIONS[fingerprint] = excitation
+            _EXCITATIONS.keep(fingerprint, sent, installed=True)
         else:
-            _SHARING_FAULTS[fingerprint] = (f"excitation {fingerprint} arrived in worker process as "
-                                            f"{excitation.fingerprint}: its arrays changed on the way")
-
-
-class SharedExcitation:
-    """The stand-in for an excitation an engine installed in each of its workers once
-    (`install_shared`): a task carries only this fingerprint, some 100 bytes."""
-
-    __slots__ = ("fingerprint",)
-
-    def __init__(self, fingerprint: str):
-        self.fingerprint = fingerprint
-
-    def __getstate__(self):
-        return self.fingerprint
-
-    def __setstate__(self, fingerprint):
-        self.fingerprint = fingerprint
-
-    def resolve(self) -> Excitation:
-        found = _SHARED_EXCITATIONS.get(self.fingerprint)
-        if found is None:
-            raise RuntimeError(_SHARING_FAULTS.get(self.fingerprint) or
-                               f"excitation {self.fingerprint} was not shared with this worker process "
-                               "(share it through seatrig.executors.share before submitting)")
-        return found
-
-    def __repr__(self) -> str:
-        return f"<SharedExcitation {self.fingerprint}>"
+            _EXCITATIONS.refuse(fingerprint, f"excitation {fingerprint} arrived in worker process as "
+                                             f"{excitation.fingerprint}: its arrays changed on the way")
 
 
 def resolve_excitation(excitation) -> Excitation:
-    """The `Excitation` an evaluation was given, itself or through its stand-in."""
+    """The `Excitation` an evaluation was given, itself or through its `ExcitationRef`."""
     return excitation if isinstance(excitation, Excitation) else excitation.resolve()
 
 
@@ -189,7 +248,7 @@ def _criteria_of(run) -> tuple[float, float, float]:
 
 # --- one evaluation -------------------------------------------------------------------------
 
-def evaluate_design(parameters: Parameters, excitation: Excitation | ExcitationRef | SharedExcitation, design: dict,
+def evaluate_design(parameters: Parameters, excitation: Excitation | ExcitationRef, design: dict,
                     timestep: float = DEFAULT_TIMESTEP_S, full: bool = False) -> dict:
     """Simulate one design; never raises for a bad design.
 

@@ -12,9 +12,9 @@ manager), so the optimiser does not care where a simulation runs:
 Each engine also says what it is (`description`, `workers`) and what it changed or noticed
 (`notes`, e.g. a worker count capped at the core count). Workers build and cache their own
 compiled rig (`seatrig.rig` caches it per process); only parameters, a small excitation
-stand-in and the results travel with a task. `share(engine, excitation)` sends a recorded
+handle and the results travel with a task. `share(engine, excitation)` sends a recorded
 excitation to each worker once (the local pool's initializer; Dask's `scatter` with
-`broadcast=True`) and returns the stand-in to submit; a generated one travels as its recipe.
+`broadcast=True`) and returns the `ExcitationRef` to submit; a generated one travels as its recipe.
 
 Starting a cluster on several machines (any shell, same Python environment and the same
 seatrig source and model files everywhere: the workers' code digest is checked):
@@ -69,29 +69,32 @@ def cpu_count() -> int:
 
 
 def share(engine, excitation):
-    """The stand-in by which `excitation` reaches the evaluations submitted to `engine`.
+    """What to submit to `engine` for `excitation`: the one place that decides how an
+    excitation reaches the evaluations (`seatrig.evaluation.evaluate_design` and the like
+    take an `Excitation` or an `ExcitationRef`).
 
-    The evaluation functions (`seatrig.evaluation.evaluate_design` and the like) take either
-    an `Excitation` or what this returns. No engine (None) or the serial engine: the
-    excitation itself. An `Engine` decides how its workers receive it (`Engine.share`):
-    a generated excitation travels as its recipe (`ExcitationRef`), a recorded one is sent
-    to each worker once and the tasks carry its fingerprint. Any other
-    `concurrent.futures.Executor` gets an `ExcitationRef` (a recorded excitation's arrays
-    then travel with every task). Call it once per run, not per task: on a local pool that
-    has already started, a recorded excitation it does not hold yet restarts the pool.
+    - no engine (None), the serial engine or a thread pool: the excitation itself (the
+      evaluations run in this process);
+    - a generated excitation, any other engine: an `ExcitationRef` with its recipe;
+    - a recorded one, a local process pool or Dask: sent to each worker once (the pool's
+      initializer; Dask's `scatter` with `broadcast=True`) and an `ExcitationRef` with only
+      its fingerprint;
+    - a recorded one, any other `concurrent.futures.Executor`: an `ExcitationRef` with the
+      arrays, which then travel with every task.
+
+    Call it once per run, not per task: on a local pool that has already started, a recorded
+    excitation it does not hold yet restarts the pool.
     """
     from .evaluation import ExcitationRef
-    if engine is None:
+    inner = engine._inner if isinstance(engine, Engine) else engine
+    if inner is None or isinstance(inner, (_SerialExecutor, _ThreadPool)):
         return excitation
-    method = getattr(engine, "share", None)
-    return method(excitation) if method is not None else ExcitationRef(excitation)
-
-
-def _recipe_ref(excitation):
-    """An `ExcitationRef` if `excitation` travels as its generator recipe, else None."""
-    from .evaluation import ExcitationRef
     ref = ExcitationRef(excitation)
-    return ref if ref.recipe is not None else None
+    send = getattr(inner, "send_to_workers", None)
+    if ref.recipe is not None or send is None:
+        return ref
+    send(excitation)
+    return ExcitationRef(excitation, installed=True)
 
 
 def _ignore_interrupt() -> None:
@@ -127,8 +130,8 @@ def _start_worker(shared: dict, ready) -> None:
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     _READY = ready
     if shared:
-        from .evaluation import install_shared
-        install_shared(shared)
+        from .evaluation import install
+        install(shared)
 
 
 def _report_ready() -> int:
@@ -148,7 +151,7 @@ class Engine(concurrent.futures.Executor):
 
     Attributes: `description` (one line for logs and results), `workers` (evaluations that
     can run at once), `notes` (lines the CLI prints: caps, version checks). `map` is
-    `Executor.map`, i.e. it goes through `submit`, where the stand-ins are handled.
+    `Executor.map`, i.e. it goes through `submit`. What to submit for an excitation: `share`.
     """
 
     def __init__(self, inner, description: str, workers: int, notes=(), closers=()):
@@ -160,16 +163,6 @@ class Engine(concurrent.futures.Executor):
 
     def submit(self, fn, /, *args, **kwargs):
         return self._inner.submit(fn, *args, **kwargs)
-
-    def share(self, excitation):
-        """The stand-in for `excitation` in tasks submitted here (see `share`)."""
-        method = getattr(self._inner, "share", None)
-        if method is not None:
-            return method(excitation)
-        if isinstance(self._inner, _SerialExecutor):
-            return excitation
-        from .evaluation import ExcitationRef
-        return ExcitationRef(excitation)
 
     def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
         try:
@@ -223,8 +216,8 @@ def local(workers: int | None = None, pool: str | None = None) -> Engine:
 
 
 class _ThreadPool(concurrent.futures.ThreadPoolExecutor):
-    """A `ThreadPoolExecutor` whose tasks receive an excitation as the object itself (the
-    threads share this process's memory: nothing to send, nothing to check)."""
+    """A `ThreadPoolExecutor` whose tasks receive an excitation as the object itself (`share`:
+    the threads share this process's memory, nothing to send, nothing to check)."""
 
     #: `submit` starts no processes (read by `optimisation.interrupts.children_shielded`)
     starts_processes = False
@@ -232,9 +225,6 @@ class _ThreadPool(concurrent.futures.ThreadPoolExecutor):
     def __init__(self, workers: int):
         super().__init__(max_workers=workers, thread_name_prefix="seatrig-worker")
         self.workers = workers
-
-    def share(self, excitation):
-        return excitation
 
 
 class _LocalPool(concurrent.futures.Executor):
@@ -254,17 +244,13 @@ class _LocalPool(concurrent.futures.Executor):
         self._pool_holds: frozenset = frozenset()
         self._closed = False
 
-    def share(self, excitation):
-        from .evaluation import SharedExcitation
-        ref = _recipe_ref(excitation)
-        if ref is not None:
-            return ref
+    def send_to_workers(self, excitation) -> None:
+        """Hand `excitation` to every worker once, through the initializer (`share`)."""
         fingerprint = excitation.fingerprint
         self._shared.setdefault(fingerprint, excitation)
         if self._pool is not None and fingerprint not in self._pool_holds:
             self._pool.shutdown(wait=True)
             self._pool = None
-        return SharedExcitation(fingerprint)
 
     def submit(self, fn, /, *args, **kwargs):
         if self._closed:
@@ -410,71 +396,41 @@ def _check_workers(client, notes: list[str], expected: int = 1, wait_s: float = 
     return threads
 
 
-class _ScatteredExcitation:
-    """The client-side stand-in of an excitation scattered to every Dask worker: its
-    fingerprint and the Dask future of the data. `_DaskExecutor.submit` hands Dask the
-    future (the task then carries only its key, and the worker receives the excitation
-    from its own memory) and checks the fingerprint on the worker."""
-
-    def __init__(self, fingerprint: str, future):
-        self.fingerprint = fingerprint
-        self.future = future
-
-    def resolve(self):
-        """The excitation, in the client (an evaluation run here rather than on a worker)."""
-        return self.future.result()
-
-    def __reduce__(self):  # only its future's key may travel, never through pickling this
-        raise TypeError("a scattered excitation is submitted through its engine, not pickled")
-
-    def __repr__(self) -> str:
-        return f"<ScatteredExcitation {self.fingerprint}>"
-
-
-_CHECKED_ON_WORKER: dict[str, object] = {}
-
-
-def _with_scattered(fn, checks: tuple, /, *args, **kwargs):
-    """Run on a Dask worker: `args` hold the scattered excitations at the positions in
-    `checks` ((position, fingerprint), ...); check each is the one shared, then call `fn`."""
-    for position, fingerprint in checks:
-        excitation = args[position]
-        if _CHECKED_ON_WORKER.get(fingerprint) is not excitation:
-            if excitation.fingerprint != fingerprint:
-                raise RuntimeError(f"excitation {fingerprint} arrived on the Dask worker as "
-                                   f"{excitation.fingerprint}: its arrays changed on the way")
-            if len(_CHECKED_ON_WORKER) >= 4:
-                _CHECKED_ON_WORKER.pop(next(iter(_CHECKED_ON_WORKER)))
-            _CHECKED_ON_WORKER[fingerprint] = excitation
-    return fn(*args, **kwargs)
+def _with_scattered(fn, fingerprints: tuple, /, *args, **kwargs):
+    """Run on a Dask worker: the first len(`fingerprints`) of `args` are the scattered
+    excitations the task names (Dask resolved their futures here); install them in this
+    worker (`seatrig.evaluation.install` checks each arrived intact, once per object), then
+    call `fn` with the rest, whose `ExcitationRef`s carry only the fingerprint."""
+    from .evaluation import install
+    n = len(fingerprints)
+    install(dict(zip(fingerprints, args[:n])))
+    return fn(*args[n:], **kwargs)
 
 
 class _DaskExecutor(concurrent.futures.Executor):
-    """`Client.get_executor()` plus `share`: a recorded excitation is scattered once to
-    every worker (`broadcast=True`); tasks name it by its future, which Dask resolves on
-    the worker (a worker joining later fetches it from a peer)."""
+    """`Client.get_executor()` that sends a recorded excitation to the workers once: it is
+    scattered to every worker (`broadcast=True`), and a task whose arguments hold its
+    fingerprint-only `ExcitationRef` also names its future, which Dask resolves on the
+    worker (a worker joining later fetches it from a peer): `_with_scattered`."""
 
     def __init__(self, client):
         self._client = client
         self._inner = client.get_executor(pure=False, retries=TASK_RETRIES)
-        self._scattered: dict[str, _ScatteredExcitation] = {}
+        self._scattered: dict = {}  # fingerprint -> the Dask future of the excitation
 
-    def share(self, excitation):
-        ref = _recipe_ref(excitation)
-        if ref is not None:
-            return ref
+    def send_to_workers(self, excitation) -> None:
+        """Scatter `excitation` to every worker, once per fingerprint (`share`)."""
         fingerprint = excitation.fingerprint
         if fingerprint not in self._scattered:
-            future = self._client.scatter(excitation, broadcast=True, hash=False)
-            self._scattered[fingerprint] = _ScatteredExcitation(fingerprint, future)
-        return self._scattered[fingerprint]
+            self._scattered[fingerprint] = self._client.scatter(excitation, broadcast=True, hash=False)
 
     def submit(self, fn, /, *args, **kwargs):
-        checks = tuple((i, a.fingerprint) for i, a in enumerate(args) if isinstance(a, _ScatteredExcitation))
-        if not checks:
+        from .evaluation import ExcitationRef
+        named = tuple(dict.fromkeys(a.fingerprint for a in args if isinstance(a, ExcitationRef) and a.installed
+                                    and a.fingerprint in self._scattered))
+        if not named:
             return self._inner.submit(fn, *args, **kwargs)
-        args = tuple(a.future if isinstance(a, _ScatteredExcitation) else a for a in args)
-        return self._inner.submit(_with_scattered, fn, checks, *args, **kwargs)
+        return self._inner.submit(_with_scattered, fn, named, *(self._scattered[f] for f in named), *args, **kwargs)
 
     def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
         self._inner.shutdown(wait=wait)

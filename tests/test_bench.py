@@ -145,7 +145,7 @@ def test_quick_benchmark_duration_runs_simulate_the_excitation_they_name(quick_r
 def test_quick_benchmark_shared_recorded_excitation_is_small_and_gives_the_same_answers(quick_run, tmp_path):
     _, report = quick_run
     sharing = report["sharing"]
-    assert sharing["kind"] == "csv" and sharing["stand_in"] == "SharedExcitation"
+    assert sharing["kind"] == "csv" and sharing["stand_in"] == "ExcitationRef"
     samples = sharing["samples"]
     assert samples == round(bench.SHARING_EXCITATION_S * 1000) + 1
     # unshared, each task carried the three float64 arrays; shared, a fingerprint-sized handle

@@ -262,7 +262,7 @@ def test_a_recorded_excitation_reaches_local_workers_once(recorded, recorded_ser
     """The optimiser's tasks carry a fingerprint, not the arrays, and give the serial answer;
     an excitation shared after the pool started reaches every worker of the restarted pool."""
     import pickle
-    from seatrig.evaluation import ExcitationRef, SharedExcitation
+    from seatrig.evaluation import ExcitationRef
     arrays_bytes = 3 * recorded.a.nbytes
     assert len(pickle.dumps(ExcitationRef(recorded))) > arrays_bytes  # what each task carried before
     second = recorded.segment(1.0, 5.0)
@@ -273,7 +273,8 @@ def test_a_recorded_excitation_reaches_local_workers_once(recorded, recorded_ser
         pooled = optimize(PARAMS, recorded, LIMIT, budget=BUDGET, seed=4, executor=engine)
         assert len(sizes) >= BUDGET and max(sizes) < 2000 < arrays_bytes / 50
         first = executors.share(engine, recorded)
-        assert isinstance(first, SharedExcitation) and engine._inner.starts == 1
+        assert isinstance(first, ExcitationRef) and first.installed and engine._inner.starts == 1
+        assert len(pickle.dumps(first)) < 200
         later = executors.share(engine, second)
         assert engine._inner.starts == 1  # restarted on the next submit, not before
         # more tasks than workers, so that every worker of the restarted pool resolves both
@@ -284,23 +285,50 @@ def test_a_recorded_excitation_reaches_local_workers_once(recorded, recorded_ser
         executors.share(engine, second)  # already held: no restart
         engine.submit(evaluate_design, PARAMS, later, design).result()
         assert engine._inner.starts == 2
-        stray = engine.submit(evaluate_design, PARAMS, SharedExcitation("0" * 16), design).result()
+        stray = engine.submit(evaluate_design, PARAMS, _fingerprint_only("0" * 16), design).result()
     assert _same(pooled.records, recorded_serial_answer.records)
     assert pooled.to_dict() == recorded_serial_answer.to_dict()
     assert stray["tfe"] is None and "was not shared with this worker" in stray["error"]
+
+
+def _fingerprint_only(fingerprint: str):
+    """The handle a task carries for an excitation installed in its worker, as it arrives there."""
+    from seatrig.evaluation import ExcitationRef
+    handle = ExcitationRef.__new__(ExcitationRef)
+    handle.__setstate__((fingerprint, None, None))
+    return handle
 
 
 def test_a_shared_excitation_that_changed_on_the_way_is_refused(recorded):
     from seatrig import evaluation
     fingerprint = recorded.fingerprint
     altered = recorded.segment(0.0, 5.0)
+    evaluation._EXCITATIONS.forget(fingerprint)  # as in a fresh worker process
     try:
-        evaluation.install_shared({fingerprint: altered})
-        record = evaluate_design(PARAMS, evaluation.SharedExcitation(fingerprint), PARAMS.design)
+        evaluation.install({fingerprint: altered})
+        record = evaluate_design(PARAMS, _fingerprint_only(fingerprint), PARAMS.design)
     finally:
-        evaluation._SHARING_FAULTS.pop(fingerprint, None)
-        evaluation._SHARED_EXCITATIONS.pop(fingerprint, None)
+        evaluation._EXCITATIONS.forget(fingerprint)
     assert record["tfe"] is None and "changed on the way" in record["error"]
+
+
+def test_one_bounded_cache_holds_the_excitations_of_a_process(short):
+    """Twelve handles of twelve excitations keep at most EXCITATION_CACHE_SIZE of them; an
+    evicted one is rebuilt from its handle, the same excitation; installed ones stay."""
+    from seatrig import evaluation
+    from seatrig.evaluation import EXCITATION_CACHE_SIZE, ExcitationRef
+    generated = [band_limited_noise(duration=5.0, seed=seed) for seed in range(12)]
+    recorded = short.segment(0.0, 3.0)
+    recorded = type(short)(recorded.x, recorded.v, recorded.a, recorded.sample_rate, {"kind": "csv"})
+    installed = ExcitationRef(recorded, installed=True)
+    try:
+        refs = [ExcitationRef(e) for e in generated]
+        assert all(r.recipe is not None for r in refs)
+        assert len(evaluation._EXCITATIONS._rebuilt) == EXCITATION_CACHE_SIZE  # the last ones
+        assert refs[0].resolve().fingerprint == generated[0].fingerprint  # evicted, rebuilt
+        assert installed.resolve() is recorded
+    finally:
+        evaluation._EXCITATIONS.forget(recorded.fingerprint)
 
 
 def test_generated_excitation_still_travels_as_its_recipe(short):
@@ -366,7 +394,8 @@ def test_dask_scatters_a_recorded_excitation_once_and_gives_the_serial_answer(
     assert on_dask.to_dict() == recorded_serial_answer.to_dict()
     handle = executors.share(dask_engine, recorded)  # the same scatter, not a second one
     assert len(dask_executor._scattered) == 1
-    holders = dask_executor._client.who_has([handle.future])[handle.future.key]
+    future = dask_executor._scattered[handle.fingerprint]
+    holders = dask_executor._client.who_has([future])[future.key]
     assert set(holders) == set(dask_executor._client.nthreads())  # broadcast to every worker
     import pickle
     assert len(sent) >= BUDGET
