@@ -82,8 +82,7 @@ def identification_figure(fit, path) -> Path:
     if drawn["damper"]:
         w_peak = max(float(np.max(np.abs(r.w))) for r in fit.records if r.kind == "damper")
         w = np.linspace(-w_peak, w_peak, 400)
-        args = (values["d_o"], values["l_o"], fit.base.A_A, fit.base.A_B, fit.base.alpha_o, fit.base.nu,
-                fit.base.rho, fit.base.zeta_turbulent, fit.base.zeta_extra)
+        args = fit.base.damper_arguments(d_o=values["d_o"], l_o=values["l_o"])
         axes[1].plot(w, forces.evaluate(forces.damper_force, w, *args), "-", lw=0.9, color="k", label="fitted law")
     axes[0].set(xlabel="deflection u (mm)", ylabel="force (N)", title="(a) force-deflection")
     axes[1].set(xlabel="relative velocity w (m/s)", ylabel="damper force (N)", title="(b) damper force-velocity")
