@@ -54,7 +54,7 @@ def test_cli_optimize_with_cases_reports_the_single_case_optimum(tmp_path):
                        timeout=300)
     assert r.returncode == 0, r.stderr
     d = json.loads((tmp_path / "o" / "result.json").read_text())
-    assert [c["case"] for c in d["cases"]] == ["paper", "heavy"] and d["objective"] == "worst"
+    assert [c["case"] for c in d["cases"]] == ["paper", "heavy"] and d["cases_combined"] == "worst"
     assert all(c["travel"] <= 0.006 for c in d["cases"])
     s = d["single_case_optimum"]
     assert s["case"] == "paper" and len(s["cases"]) == 2

@@ -161,8 +161,9 @@ def _add_search_options(p, default_budget: int, command: str) -> None:
     p.add_argument("--criterion", choices=("tfe", "vdv"), default="tfe",
                    help="what to minimise under the travel limit: tfe (default, the paper's: W_d-weighted RMS "
                         "seat/floor) or vdv (W_d-weighted VDV seat/floor, which reacts to end-stop impacts)")
-    p.add_argument("--objective", choices=("worst", "mean"), default="worst",
-                   help="with --cases: minimise the worst case's TFE (default) or the weighted mean")
+    p.add_argument("--combine-cases", "--objective", dest="combine_cases", choices=("worst", "mean"),
+                   default="worst", help="with --cases: minimise the worst case's TFE (default) or the weighted "
+                                         "mean (--objective, its old name, is still accepted)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if needed)")
     p.add_argument("--resume", action="store_true",
                    help="continue the interrupted or killed run in --out (same options): gives the same "
@@ -227,7 +228,7 @@ def _search_inputs(args) -> _SearchInputs:
         raise SeatrigError("--cases gives each case its own excitation: --excitation does not apply")
     cases = load_cases(args.cases, parameters)
     # the first case stands for the run in the result files; the objective covers them all
-    return _SearchInputs(cases[0].parameters, cases[0].excitation, search, cases, CasesObjective(cases, args.objective))
+    return _SearchInputs(cases[0].parameters, cases[0].excitation, search, cases, CasesObjective(cases, args.combine_cases))
 
 
 def _failure(nominal: dict) -> str:
@@ -290,7 +291,7 @@ def _run_optimize(args) -> int:
     d = result.to_dict()
     if single is not None:
         from .. import files
-        d["objective"] = args.objective
+        d["cases_combined"] = args.combine_cases
         d["single_case_optimum"] = {"case": cases[0].name, "design": single.design, "tfe": single_in_cases["tfe"],
                                     "travel": single_in_cases["travel"], "cases": single_in_cases["cases"],
                                     "meets_limit_in_every_case": single_in_cases["travel"] is not None

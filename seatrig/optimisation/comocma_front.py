@@ -27,7 +27,7 @@ from typing import Callable
 import dataclasses
 
 from .batch import BatchEvaluator
-from .front import FrontArchive, is_feasible
+from .front import FrontArchive, simulated
 from .journal import journal_key
 from .loop import run_search
 from .objective import from_unit
@@ -51,9 +51,9 @@ def search_box(nominal: dict, corners: list[dict], key: str, travel_hi: float | 
     range, else the largest travel of the nominal and corner designs; the largest criterion
     of those designs (the stiff end of the front has a criterion above the nominal design's,
     so the HV reference point itself would leave it out)."""
-    simulated = [r for r in [nominal] + corners if is_feasible(r, key)]
-    travel = travel_hi if travel_hi is not None else max(r["travel"] for r in simulated)
-    return float(travel), float(max(r[key] for r in simulated))
+    done = [r for r in [nominal] + corners if simulated(r, key)]
+    travel = travel_hi if travel_hi is not None else max(r["travel"] for r in done)
+    return float(travel), float(max(r[key] for r in done))
 
 
 class ComoSearch(SearchMethod):
@@ -110,7 +110,7 @@ class ComoSearch(SearchMethod):
         F = []
         for k in keys:
             r = self.seen[k]
-            F.append([r["travel"] / travel_box, r[key] / value_box] if is_feasible(r, key) else list(FAILED_POINT))
+            F.append([r["travel"] / travel_box, r[key] / value_box] if simulated(r, key) else list(FAILED_POINT))
         self.moes.tell(X, F)
         self.generation += 1
 

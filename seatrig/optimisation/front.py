@@ -2,8 +2,9 @@
 hypervolume (HV) that measures it.
 
 Both criteria are minimised: the suspension travel s_tx (m) and the study's criterion (TFE,
-or the VDV ratio). A record is *feasible for the front* when it simulated (finite criterion
-and travel): a design in the bounds always is one, and every such evaluation of a study,
+or the VDV ratio). A record belongs in the front when it simulated (`simulated`: finite criterion
+and travel; `feasible`, in a record, means that it meets its search's travel limit): a
+design in the bounds always is one, and every such evaluation of a study,
 whichever point's search made it, goes into the `FrontArchive`. The front reported is the
 archive's non-dominated records; a Pareto point (one travel limit) is the archive's best
 record within its limit (`FrontArchive.best_within`), so work done for one limit is never
@@ -52,7 +53,7 @@ def reference_point(travel_range_hi: float, nominal_value: float | None) -> tupl
     return float(travel_range_hi), float(nominal_value)
 
 
-def is_feasible(record: dict, key: str) -> bool:
+def simulated(record: dict, key: str) -> bool:
     """Whether an evaluation record belongs in the front: it simulated (finite travel and
     criterion `key`)."""
     travel, value = record.get("travel"), record.get(key)
@@ -81,7 +82,7 @@ class FrontArchive:
     def add(self, record: dict) -> bool:
         """Count `record` as an evaluation; keep it when it is feasible and not dominated
         (nor equal to a kept one). True when it was kept."""
-        if not is_feasible(record, self.key):
+        if not simulated(record, self.key):
             self.sequence.append(None)
             return False
         pair = (float(record["travel"]), float(record[self.key]))

@@ -39,7 +39,7 @@ from .cmaes import nominal_summary, run_settings, search_limit, start_point
 from .journal import JOURNAL_NAME, Journal, run_folder
 from .loop import evaluate_candidates
 from .protocol import designs_as_candidates
-from .front import FrontArchive, is_feasible, reference_point
+from .front import FrontArchive, simulated, reference_point
 from .gap_filling import DEFAULT_FILL_BUDGET, fill_gaps
 from .objective import design_values, in_bounds, to_unit
 from .outputs import write_study_files
@@ -312,7 +312,7 @@ class _Study:
         key = self.search.criterion_key
 
         def rule(records: list[dict]) -> str | None:
-            sequence = before + [(r["travel"], r[key]) if is_feasible(r, key) else None for r in records]
+            sequence = before + [(r["travel"], r[key]) if simulated(r, key) else None for r in records]
             reason = self.stopping.reason(sequence, self.reference(sequence), len(before))
             return reason and self.stopping.limit_also_settled(records, key, reason)
         rule.settings = {**self.stopping.to_dict(), "per_limit": "also the limit's own best"}
