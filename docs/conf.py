@@ -44,12 +44,12 @@ rst_prolog = "\n".join(f".. |{name}| replace:: \\|{name}\\|" for name in
 numpydoc_validation_checks = set()
 nitpick_ignore_regex = [
     ("py:.*", r"(numpy|np|scipy|mujoco|matplotlib|pathlib|concurrent|collections|typing|dataclasses|"
-              r"datetime|os|io|enum|argparse|logging|cma|moarchiving|comocma|dask|distributed)(\..*)?"),
+              r"datetime|os|io|enum|argparse|logging|abc|cma|moarchiving|comocma|dask|distributed)(\..*)?"),
     ("py:class", r"(ndarray|Path|NDArray|ArrayLike|Callable|Iterable|Iterator|Sequence|Mapping|Any|Executor|Future)"),
     # numpydoc splits a dataclass field's type such as dict[str, float] at its comma
     ("py:class", r"(dict|list|tuple|set)\[.*"),
     # internal types that public signatures name; not part of the documented API
-    ("py:class", r"seatrig\.(simulation\.CriteriaRun|evaluation\.SharedExcitation)"),
+    ("py:class", r"seatrig\.(simulation\.CriteriaRun|evaluation\.ExcitationRef)"),
 ]
 
 sphinx_gallery_conf = {

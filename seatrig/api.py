@@ -75,7 +75,7 @@ def assess(seat_acceleration, sample_rate: float, floor_acceleration=None,
 def compare(designs: Sequence[str | Path], excitation: Excitation | None = None,
             timestep: float = DEFAULT_TIMESTEP_S, hours: float = exposure.REFERENCE_HOURS) -> list:
     """Two or more designs (parameters files or result JSONs) simulated on one excitation
-    (default: the built-in band-limited noise) and assessed: `comparison.ComparedDesign`s."""
+    (default: the built-in band-limited noise) and assessed, each a `comparison.ComparedDesign`."""
     from . import comparison
     from .excitation import band_limited_noise
     return comparison.compare(list(designs), excitation if excitation is not None else band_limited_noise(),

@@ -35,8 +35,8 @@ from .protocol import Candidate, SearchMethod, own_generator, pycma_random_optio
 from .settings import SearchSettings
 from .stopping import HypervolumeStopping
 
-#: Kernels and their start step (unit box), from scripts/front_quality.py's measurements
-#: (README, "The Pareto front"). One kernel is asked per iteration, as in COMO-CMA-ES
+#: Kernels and their start step (unit box), from benchmarks/front_quality.py's measurements
+#: (docs/optimisation.md, "The Pareto front"). One kernel is asked per iteration, as in COMO-CMA-ES
 #: itself: Sofomore's ask of n > 1 kernels can pick one kernel twice when fewer than n are
 #: left in its round (and its tell then fails), and one kernel's popsize candidates plus an
 #: incumbent are enough work for a few workers.

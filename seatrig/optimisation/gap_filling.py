@@ -27,8 +27,8 @@ from .protocol import Candidate, SearchMethod
 from .settings import SearchSettings
 from .stopping import HypervolumeStopping
 
-#: Evaluations of the gap filling by default (from scripts/front_quality.py's measurements:
-#: README, "The Pareto front"), in rounds of the search's population.
+#: Evaluations of the gap filling by default (from benchmarks/front_quality.py's measurements:
+#: docs/optimisation.md, "The Pareto front"), in rounds of the search's population.
 DEFAULT_FILL_BUDGET = 96
 
 

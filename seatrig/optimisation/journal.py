@@ -44,6 +44,12 @@ def _plain(value):
     raise TypeError(f"{type(value).__name__} cannot be journaled")
 
 
+def _shown(value, limit: int = 80) -> str:
+    """A setting's value for a one-line message (long ones cut)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
 def journal_key(kind: str, point: int | None, values) -> str:
     """The journal's key of one evaluation: what it is (`kind`: "candidate" with pycma's
     exact unit-space sample x, or "nominal", "corner", "final" with the design in SI units)
@@ -76,7 +82,7 @@ def run_folder(out_dir, resume: bool, what: str = "run"):
 class Journal:
     """Every finished evaluation of a run, one self-checking JSON line each, in `path`.
 
-    The first line names the schema and the SHA-256 of the run's settings; each following
+    The first line names the schema, the run's settings and their SHA-256; each following
     line is {"key", "record", "sha256"} where sha256 covers key and record, so a line torn
     by a kill or damaged on disk is recognised and ignored (its evaluation is simply done
     again). Lines are appended with one write and fsynced as each evaluation completes
@@ -90,7 +96,8 @@ class Journal:
 
     def __init__(self, path: Path, settings: dict):
         self.path = Path(path)
-        self.settings_sha256 = digest(json_round(settings))
+        self.settings = json_round(settings)
+        self.settings_sha256 = digest(self.settings)
         self.kind = settings.get("kind") if isinstance(settings, dict) else None
         self.entries: dict[str, dict] = {}
         self.failure: str | None = None
@@ -100,6 +107,7 @@ class Journal:
         head = {"schema": JOURNAL_SCHEMA, "settings_sha256": self.settings_sha256}
         if self.kind is not None:
             head["kind"] = self.kind
+        head["settings"] = self.settings  # so that a refused resume can name what differs
         return (json.dumps({**head, "sha256": digest(head)}, separators=(",", ":")) + "\n").encode("utf-8")
 
     def _refuse_other_run(self, head: dict) -> None:
@@ -112,7 +120,14 @@ class Journal:
             whose = (f"is the journal of a '{command(theirs)}' run, not of this '{command(self.kind)}' one: "
                      f"resume it with '{command(theirs)}'")
         else:
-            whose = "was made with other settings: resume it with the options that made it"
+            whose = "was made with other settings"
+            theirs = head.get("settings")
+            if isinstance(theirs, dict) and isinstance(self.settings, dict):
+                different = [k for k in self.settings if theirs.get(k) != self.settings[k]]
+                if different:
+                    k = different[0]
+                    whose += f" ({k} = {_shown(theirs.get(k))}, now {_shown(self.settings[k])})"
+            whose += ": resume it with the options that made it"
         raise SeatrigError(f"--resume: {self.path} {whose}, or start this run in another --out "
                            "(nothing in the folder was changed)")
 

@@ -17,7 +17,7 @@ import math
 from ..errors import SeatrigError
 from .front import hypervolume
 
-#: Defaults chosen from scripts/front_quality.py's measurements (README, "The Pareto front").
+#: Defaults chosen from benchmarks/front_quality.py's measurements (docs/optimisation.md, "The Pareto front").
 DEFAULT_HV_FRACTION = 1e-3
 DEFAULT_HV_WINDOW = 24
 
