@@ -1,4 +1,4 @@
-"""The benchmark (issue 6) measures what it says it measures.
+"""The benchmark measures what it says it measures.
 
 Speed itself is not asserted (timed verdicts are flaky on a loaded machine); what is checked
 is what each figure is the time *of*: the bare loops step the model `simulate` steps for as

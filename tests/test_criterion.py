@@ -1,4 +1,4 @@
-"""`--criterion tfe|vdv` and the exposure of written designs (issue #12, items 3 and 4).
+"""`--criterion tfe|vdv` and the exposure of written designs.
 
 The VDV ratio is checked against VDV integrated here with numpy from the W_d-weighted
 signals; the VDV search against the TFE search on a floor with shocks; the default path

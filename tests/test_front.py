@@ -1,4 +1,4 @@
-"""The front of a Pareto study (issue 14): its hypervolume, the archive of every feasible
+"""The front of a Pareto study: its hypervolume, the archive of every feasible
 evaluation, the HV stopping rule, the two search methods (reproducible with 1 or 2 workers,
 resumable after an interruption) and scripts/front_quality.py."""
 

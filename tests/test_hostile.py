@@ -1,4 +1,4 @@
-"""Hostile input (issue 19): every case a fuzz campaign found giving wrong numbers, losing
+"""Hostile input: every case a fuzz campaign found giving wrong numbers, losing
 data, a traceback or a leftover. A user error is one line `seatrig: error: ...` with exit
 status 2 and nothing written; a simulation that diverges is exit status 3 and says so."""
 

@@ -154,7 +154,7 @@ def test_simulate_reads_a_logger_file_as_the_si_file(tmp_path, floor, capfd):
     assert "Warning" not in err4 and "QPOS" not in err4 and not (tmp_path / "o.json").exists()
 
 
-# --- hostile files (issue 19): never silently read as other numbers ---------------------------
+# --- hostile files: never silently read as other numbers ------------------------------------
 
 @pytest.mark.parametrize("preamble", [(), ("Logger,MSR 165", "Serial,12345")])
 @pytest.mark.parametrize("quantities, header, wanted", [

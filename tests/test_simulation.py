@@ -91,7 +91,7 @@ def test_nonlinear_model_matches_an_independent_integration(noise, design):
 def test_step_size_convergence(noise, design):
     """MODEL.md §13: TFE within 0.5 % of the model at a 4x smaller step. s_tx: MODEL.md
     expects ~2 % once delta_f <= 0.5 and ~10 % with full friction; measured here up to 2.5 %
-    (delta_f = 0.5, README "Accuracy"), so travel is held to the issue's 5 % / MODEL.md's 10 %."""
+    (delta_f = 0.5, README "Accuracy"), so travel is held to 5 % (MODEL.md allows 10 %)."""
     p = Parameters.nominal().with_design(**design)
     coarse, fine = simulate(p, noise, 1e-3), simulate(p, noise, 0.25e-3)
     assert coarse.tfe == pytest.approx(fine.tfe, rel=0.005)
