@@ -101,19 +101,20 @@ def test_cli_bad_inputs_exit_2_and_write_nothing(tmp_path, capsys):
     assert main(["lab", "--out", str(blocker / "sub")]) == 2
 
 
-def test_the_test_amplitudes_have_one_home(monkeypatch):
-    """The CLI's defaults and help follow seatrig.lab's constants (changed here on purpose)."""
+def test_the_test_amplitudes_have_one_home(monkeypatch, capsys):
+    """The CLI's defaults and its help follow seatrig.lab's constants (changed here on purpose)."""
     from seatrig.cli import build_parser
     monkeypatch.setattr(lab, "DAMPER_TEST_AMPLITUDE_M", 11e-3)
     monkeypatch.setattr(lab, "DAMPER_TEST_FREQUENCIES_HZ", (0.5, 2.0))
-    parser = build_parser()
-    args = parser.parse_args(["lab"])
+    args = build_parser().parse_args(["lab"])
     assert args.damper_amplitude == 11e-3
     assert (args.spring_amplitude, args.friction_amplitude) == (lab.SPRING_TEST_AMPLITUDE_M,
                                                                  lab.FRICTION_TEST_AMPLITUDE_M)
-    sub = next(a for a in parser._subparsers._group_actions if a.choices)  # the sub-command parsers
-    description = sub.choices["lab"].description
-    assert "sines 0.5 and 2 Hz 11 mm (damper alone)" in description
+    with pytest.raises(SystemExit) as exited:
+        main(["lab", "--help"])
+    assert exited.value.code == 0
+    help_text = " ".join(capsys.readouterr().out.split())  # as the user reads it, rewrapped
+    assert "sines 0.5 and 2 Hz 11 mm (damper alone)" in help_text
     # the paper's values (Fig. 5) in the text the CLI and the report print
     monkeypatch.undo()
     assert lab.describe_tests(lab.default_tests()) == ("triangle 0.1 Hz 15 mm (whole suspension), sines 0.83 and "
