@@ -1,4 +1,4 @@
-"""Cheaper evaluations (issue 14): a candidate's evaluation records only what its criteria
+"""Cheaper evaluations: a candidate's evaluation records only what its criteria
 need and computes the floor's side once per excitation, and gives the numbers of the full
 record bit for bit; evaluations in threads give the serial records; MuJoCo's one-per-process
 warning handler serves Steppers in several threads.
@@ -76,21 +76,30 @@ def test_a_floor_without_weighted_motion_is_refused_in_the_same_words(noise):
     assert _without_time(cheap) == _without_time(full)
 
 
-def test_the_floor_criteria_are_cached_per_excitation_and_rate_and_bounded(noise, monkeypatch):
-    monkeypatch.setattr(evaluation, "_FLOOR_CRITERIA", {})
-    computed = []
-    weighted_rms = evaluation.iso2631.weighted_rms
-    monkeypatch.setattr(evaluation.iso2631, "weighted_rms",
-                        lambda a, rate, curve: computed.append(rate) or weighted_rms(a, rate, curve))
+def test_the_floor_criteria_belong_to_their_excitation_and_rate_whatever_came_before():
+    """The floor's side, however it is kept between evaluations, is always that of the
+    excitation and the rate at hand: a 2 kHz run after a 1 kHz one of the same signal, and a
+    signal evaluated again after more other signals than any small cache holds, give the full
+    record's numbers bit for bit."""
     short = band_limited_noise(duration=4.0)
-    for _ in range(3):
-        evaluate_design(NOMINAL, short, {})
-    assert computed == [1000.0]  # once for three evaluations
-    evaluate_design(NOMINAL, short, {}, timestep=0.5e-3)  # resampled to 2 kHz: another floor
-    assert computed == [1000.0, 2000.0]
-    for seed in range(evaluation.FLOOR_CACHE_SIZE + 3):
-        evaluation.floor_criteria(band_limited_noise(duration=4.0, seed=seed), 1000.0)
-    assert len(evaluation._FLOOR_CRITERIA) == evaluation.FLOOR_CACHE_SIZE
+
+    def same_as_full(excitation, timestep):
+        cheap = evaluate_design(NOMINAL, excitation, {}, timestep=timestep)
+        full = simulate(NOMINAL, excitation, timestep)
+        assert (cheap["tfe"], cheap["vdv_ratio"]) == (full.tfe, full.vdv_ratio)
+        assert evaluation.floor_criteria(full.excitation, full.sample_rate) == (full.floor_weighted_rms,
+                                                                                full.floor_vdv)
+
+    for _ in range(2):
+        same_as_full(short, 1e-3)
+    same_as_full(short, 0.5e-3)  # resampled to 2 kHz: another floor
+    others = [band_limited_noise(duration=4.0, seed=seed) for seed in range(20)]
+    for other in others:  # each its own floor, as iso2631 computes it
+        assert evaluation.floor_criteria(other, 1000.0) == (evaluation.iso2631.weighted_rms(other.a, 1000.0, "Wd"),
+                                                            evaluation.iso2631.vdv(other.a, 1000.0, "Wd"))
+    assert len({evaluation.floor_criteria(other, 1000.0) for other in others}) == len(others)
+    same_as_full(short, 1e-3)
+    same_as_full(short, 0.5e-3)
 
 
 def test_threads_give_the_serial_records():
