@@ -34,6 +34,7 @@ def simulated(tmp_path_factory):
     return folder, json.loads((folder / "sim.json").read_text())
 
 
+@pytest.mark.subprocess
 def test_assess_on_a_simulation_gives_the_tfe_of_simulate(simulated, tmp_path, capsys):
     folder, sim = simulated
     code = cli.main(["assess", "--floor", str(folder / "floor.csv"), "--seat", str(folder / "history.csv"),
@@ -82,6 +83,7 @@ def test_seat_alone_is_judged_without_seat_percent(tmp_path, capsys):
     assert "SEAT" not in capsys.readouterr().out
 
 
+@pytest.mark.subprocess
 def test_plots_are_written(simulated, tmp_path, capsys):
     folder, _ = simulated
     assert cli.main(["assess", "--floor", str(folder / "floor.csv"), "--seat", str(folder / "history.csv"),

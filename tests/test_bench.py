@@ -103,6 +103,7 @@ def test_target_verdicts_follow_the_measured_numbers(target, report, met):
     assert verdict["value"] == expected_value
 
 
+@pytest.mark.subprocess
 def test_quick_benchmark_reports_what_it_ran(quick_run):
     _, report = quick_run
     assert report["quick"] is True and report["repeats"] == 2
@@ -127,6 +128,7 @@ def test_quick_benchmark_reports_what_it_ran(quick_run):
     assert report["pareto"]["wall_s"] is None and "skipped" in report["pareto"]["status"]
 
 
+@pytest.mark.subprocess
 def test_quick_benchmark_duration_runs_simulate_the_excitation_they_name(quick_run):
     _, report = quick_run
     rows = report["durations"]
@@ -142,6 +144,7 @@ def test_quick_benchmark_duration_runs_simulate_the_excitation_they_name(quick_r
                                                                         rel=1e-3)
 
 
+@pytest.mark.subprocess
 def test_quick_benchmark_shared_recorded_excitation_is_small_and_gives_the_same_answers(quick_run, tmp_path):
     _, report = quick_run
     sharing = report["sharing"]
@@ -159,6 +162,7 @@ def test_quick_benchmark_shared_recorded_excitation_is_small_and_gives_the_same_
     assert _finite_positive(sharing["unshared_per_s"]) and _finite_positive(sharing["shared_per_s"])
 
 
+@pytest.mark.subprocess
 def test_quick_benchmark_evaluation_cost_times_the_three_evaluations_of_the_same_numbers(quick_run):
     _, report = quick_run
     cost = report["evaluation_cost"]
@@ -172,6 +176,7 @@ def test_quick_benchmark_evaluation_cost_times_the_three_evaluations_of_the_same
     assert cost["full_record_mb"] == pytest.approx(17 * cost["criteria_only_record_mb"])
 
 
+@pytest.mark.subprocess
 def test_quick_benchmark_compares_processes_and_threads_on_the_same_designs(quick_run):
     _, report = quick_run
     pools = report["pools"]
@@ -189,6 +194,7 @@ def test_pool_start_child_reports_its_own_first_evaluation():
     assert row["engine_to_first_result_s"] >= row["first_evaluation_s"] > 0
 
 
+@pytest.mark.subprocess
 def test_quick_benchmark_table_shows_the_measured_numbers(quick_run):
     stdout, report = quick_run
     assert f"{report['step_cost']['ratio']:.3f}x" in stdout
@@ -201,6 +207,7 @@ def test_quick_benchmark_table_shows_the_measured_numbers(quick_run):
     assert f"{pools['processes_startup_s']:.2f} / {pools['threads_startup_s']:.2f} s" in stdout
 
 
+@pytest.mark.subprocess
 def test_script_launches_the_bench_command_and_bad_repeats_are_refused(tmp_path):
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench.py"), "--repeats", "0"],
                           capture_output=True, text=True, timeout=60)

@@ -21,6 +21,7 @@ def short_csv(tmp_path_factory):
     return path
 
 
+@pytest.mark.subprocess
 def test_help_is_complete():
     out = run("--help").stdout
     for command in ("simulate", "parameters", "optimize", "pareto", "lab", "report", "render", "bench"):
@@ -28,6 +29,7 @@ def test_help_is_complete():
     assert "--excitation" in run("simulate", "--help").stdout
 
 
+@pytest.mark.subprocess
 def test_default_run_prints_the_summary_and_writes_json(tmp_path):
     r = run("simulate", "--json", str(tmp_path / "out.json"))
     assert r.returncode == 0, r.stderr
@@ -38,6 +40,7 @@ def test_default_run_prints_the_summary_and_writes_json(tmp_path):
     assert data["excitation"]["kind"] == "band_limited_noise"
 
 
+@pytest.mark.subprocess
 def test_csv_run_with_settings_matches_the_api(tmp_path, short_csv):
     from seatrig import Parameters, simulate
     r = run("simulate", "--excitation", str(short_csv), "--set", "d_s=1.6e-3", "--set", "delta_f=0.5",
@@ -50,6 +53,7 @@ def test_csv_run_with_settings_matches_the_api(tmp_path, short_csv):
     assert history["u"].size == 6001 and np.ptp(history["u"]) == pytest.approx(data["travel"], rel=1e-6)
 
 
+@pytest.mark.subprocess
 @pytest.mark.parametrize("content, args, message", [
     (None, ["--excitation", "missing.csv"], "does not exist"),
     ("time,x\n0,0\n", [], "no 't' column"),
@@ -74,6 +78,7 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, content, args
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out.json")]
 
 
+@pytest.mark.subprocess
 def test_diverged_simulation_is_reported_not_a_number(tmp_path):
     r = run("simulate", "--set", "k_b1=0", "--set", "k_b3=0", "--set", "d_s=0.3e-3", "--set", "F_fs=0",
             "--set", "a_f=0", "--set", "b_f=1e-6", "--excitation", str(_loud_csv(tmp_path)), "--json", "o.json", cwd=tmp_path)
@@ -87,11 +92,13 @@ def _loud_csv(tmp_path):
     return path
 
 
+@pytest.mark.subprocess
 def test_parameters_lists_names_units_and_sources():
     out = run("parameters").stdout
     assert "d_s" in out and "N/m" in out and "Table 2" in out and "(design variable)" in out
 
 
+@pytest.mark.subprocess
 def test_simulate_load_cases(tmp_path):
     (tmp_path / "c.toml").write_text('[[case]]\nname = "light"\noperator = "light"\n[case.excitation]\n'
                                      'kind = "band_limited_noise"\nduration = 5.0\n'
@@ -108,6 +115,7 @@ def test_simulate_load_cases(tmp_path):
     assert bad.returncode == 2 and "does not exist" in bad.stderr
 
 
+@pytest.mark.subprocess
 def test_parameters_marks_each_design_variable_once():
     r = run("parameters")
     assert r.returncode == 0, r.stderr
@@ -117,6 +125,7 @@ def test_parameters_marks_each_design_variable_once():
     assert "(design variable)" not in lines["m1"]
 
 
+@pytest.mark.subprocess
 def test_a_finished_command_ignores_a_late_ctrl_c_only_when_it_is_the_process_s_own(tmp_path):
     """After the command line's own command (argv from sys.argv) has finished, SIGINT is
     ignored for the interpreter's shutdown (where a Ctrl-C would kill it with -2 instead of

@@ -114,6 +114,7 @@ def test_a_refused_pool_option_writes_nothing(command, tmp_path, capsys):
     assert not out.exists()
 
 
+@pytest.mark.dask
 def test_unreachable_scheduler_is_a_quick_one_line_error():
     start = time.monotonic()
     with pytest.raises(SeatrigError, match="cannot reach the Dask scheduler"):
@@ -144,6 +145,7 @@ class _FakeClient:
         return {k: 1 for k in self.addresses}
 
 
+@pytest.mark.dask
 def test_a_local_dask_cluster_is_used_only_once_all_its_workers_joined(monkeypatch):
     """A loaded machine starts the workers one after the other: used after the first joined,
     a recorded excitation was scattered to that worker alone and only its code was checked."""
@@ -214,6 +216,7 @@ def test_code_digest_follows_source_and_model_files_not_caches(tmp_path):
     assert executors.digest_of_files(roots) != before  # one changed byte of the source
 
 
+@pytest.mark.dask
 def test_a_dask_worker_with_other_code_is_refused(dask_engine, monkeypatch):
     """On the real cluster: a probe that reports another digest on one worker only."""
     client = dask_engine._inner._client
@@ -329,6 +332,7 @@ def dask_engine():
     engine.shutdown()
 
 
+@pytest.mark.dask
 def test_dask_local_cluster_gives_the_local_answer(short, serial_answer, dask_engine):
     assert dask_engine.workers == 2 and "Dask" in dask_engine.notes[-1]
     on_dask = optimize(PARAMS, short, LIMIT, budget=BUDGET, seed=4, executor=dask_engine)
@@ -336,6 +340,7 @@ def test_dask_local_cluster_gives_the_local_answer(short, serial_answer, dask_en
     assert on_dask.to_dict() == serial_answer.to_dict()
 
 
+@pytest.mark.dask
 def test_both_pareto_methods_give_the_serial_front_on_dask(short, dask_engine):
     from seatrig.optimisation import pareto_study
     for method, budget in (("epsilon", 8), ("comocma", 27)):
@@ -346,6 +351,7 @@ def test_both_pareto_methods_give_the_serial_front_on_dask(short, dask_engine):
         assert [p["design"] for p in on_dask["points"]] == [p["design"] for p in serial["points"]]
 
 
+@pytest.mark.dask
 def test_dask_scatters_a_recorded_excitation_once_and_gives_the_serial_answer(
         recorded, recorded_serial_answer, dask_engine, monkeypatch):
     import distributed
@@ -375,6 +381,7 @@ def test_dask_scatters_a_recorded_excitation_once_and_gives_the_serial_answer(
         assert len(pickle.dumps([a for a in args if not isinstance(a, distributed.Future)])) < 2000
 
 
+@pytest.mark.dask
 def test_a_worker_killed_mid_run_does_not_change_the_answer(short, serial_answer, dask_engine, tmp_path):
     import cloudpickle
     cloudpickle.register_pickle_by_value(sys.modules[__name__])  # workers need not import this test
@@ -390,6 +397,7 @@ def test_a_worker_killed_mid_run_does_not_change_the_answer(short, serial_answer
     assert answer.to_dict() == serial_answer.to_dict()
 
 
+@pytest.mark.subprocess
 def test_workers_do_not_outlive_a_killed_run(tmp_path):
     """SIGKILL of the main process: its worker processes end too (no orphans left running)."""
     import signal as sig

@@ -151,6 +151,7 @@ def _unshare_works() -> bool:
     return r.returncode == 0
 
 
+@pytest.mark.subprocess
 @pytest.mark.skipif(not _unshare_works(), reason="a real full filesystem needs a mount namespace (unshare -m), "
                     "which this machine does not allow; the fault-injection tests above cover the same paths")
 def test_a_really_full_disk_keeps_the_previous_result(tmp_path):

@@ -228,6 +228,7 @@ def test_cli_pareto_method_and_hv_options(short, tmp_path, capsys):
     assert "method" in capsys.readouterr().err
 
 
+@pytest.mark.subprocess
 def test_front_quality_script_quick(tmp_path):
     r = subprocess.run([sys.executable, str(SCRIPTS / "front_quality.py"), "--quick", "--workers", "2", "--out",
                         str(tmp_path / "q")], capture_output=True, text=True, timeout=600)

@@ -199,6 +199,7 @@ def test_bad_records_are_one_line_exit_2_and_nothing_written(tmp_path, content, 
     assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
 
 
+@pytest.mark.subprocess
 def test_missing_record_file_and_no_records_are_refused(tmp_path):
     r = run("identify", "--spring", "missing.csv", "--out", "out", cwd=tmp_path)  # as a user runs it
     assert r.returncode == 2 and "does not exist" in r.stderr and len(r.stderr.strip().splitlines()) == 1

@@ -42,6 +42,7 @@ _RAW_BACKEND = ("import matplotlib\n"
                 "    return value if isinstance(value, str) else 'not chosen yet'\n")
 
 
+@pytest.mark.subprocess
 def test_import_seatrig_sets_no_mujoco_gl_and_no_matplotlib_backend_or_style(tmp_path):
     code = _RAW_BACKEND + (
         "import json, os, sys\n"
@@ -59,6 +60,7 @@ def test_import_seatrig_sets_no_mujoco_gl_and_no_matplotlib_backend_or_style(tmp
                                             matplotlib.rcParamsDefault["font.size"])
 
 
+@pytest.mark.subprocess
 def test_drawing_figures_keeps_the_users_backend_and_style(tmp_path):
     """A user who chose a backend (here svg, through MPLBACKEND) keeps it while seatrig draws
     its PNG figures, and matplotlib's settings are theirs again afterwards."""
@@ -75,6 +77,8 @@ def test_drawing_figures_keeps_the_users_backend_and_style(tmp_path):
     assert seen["png"] == "89504e47"
 
 
+@pytest.mark.subprocess
+@pytest.mark.render
 def test_render_works_headless_with_mujoco_gl_unset_and_leaves_it_unset(tmp_path):
     """MUJOCO_GL unset: mujoco (imported by seatrig) picked its GLFW context, which needs a
     display; seatrig render still draws through EGL (Mesa's here), and afterwards neither the
@@ -103,6 +107,8 @@ def test_render_works_headless_with_mujoco_gl_unset_and_leaves_it_unset(tmp_path
     assert (tmp_path / "rig.gif").stat().st_size > 0
 
 
+@pytest.mark.subprocess
+@pytest.mark.render
 @pytest.mark.parametrize("choice", ["osmesa", "EGL "])
 def test_a_mujoco_gl_the_user_set_wins(tmp_path, choice):
     """MUJOCO_GL=osmesa or egl is used, or refused in one line naming it, never replaced by the

@@ -5,6 +5,8 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 from seatrig import Parameters, simulate
 from seatrig import excitation as ex
 
@@ -14,6 +16,7 @@ def _rss_mb() -> float:
         return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2 ** 20
 
 
+@pytest.mark.subprocess
 def test_one_hour_at_1_khz_fits_well_under_2_gb():
     code = ("import resource, seatrig; from seatrig import excitation as ex; "
             "r = seatrig.simulate(seatrig.Parameters.nominal(), ex.band_limited_noise(duration=3600.0)); "

@@ -36,6 +36,7 @@ def _magenta(frame: np.ndarray) -> np.ndarray:
     return (f[..., 0] > 180) & (f[..., 2] > 150) & (f[..., 1] < 90)
 
 
+@pytest.mark.render
 def test_mp4_has_duration_times_fps_frames_of_the_requested_size(tmp_path, excitation_csv):
     out = tmp_path / "rig.mp4"
     rc = main(["render", "--excitation", str(excitation_csv), "--duration", "2", "--fps", "10",
@@ -51,6 +52,7 @@ def test_mp4_has_duration_times_fps_frames_of_the_requested_size(tmp_path, excit
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rig.mp4"], "no temporary file left"
 
 
+@pytest.mark.render
 def test_marker_moves_against_the_table_by_the_magnified_deflection():
     """In the camera riding on the table, the magenta marker on the seat frame moves by
     magnify x (simulated deflection), at the pixel scale of a pinhole camera."""
@@ -114,6 +116,7 @@ def test_running_weighted_rms_below_1000_hz_is_the_oversampled_weighting_a_few_s
     assert tracker.value == pytest.approx(iso2631.rms(iso2631.weighted(a, 500.0)[:a.size - lag]), rel=1e-12)
 
 
+@pytest.mark.render
 def test_gif_and_png_sequence(tmp_path, excitation_csv):
     common = ["render", "--excitation", str(excitation_csv), "--duration", "0.5", "--fps", "8",
               "--width", "64", "--height", "48", "--magnify", "5", "--no-shadows", "--camera", "three_quarter"]
@@ -130,6 +133,7 @@ def test_gif_and_png_sequence(tmp_path, excitation_csv):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["frames", "rig.gif"]
 
 
+@pytest.mark.render
 def test_compare_puts_the_best_design_of_a_folder_beside_the_nominal(tmp_path, excitation_csv, capsys):
     folder = tmp_path / "pareto"
     folder.mkdir()
@@ -191,6 +195,7 @@ def test_unwritable_output_and_unknown_format(tmp_path, excitation_csv, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
 
 
+@pytest.mark.subprocess
 def test_no_offscreen_backend_names_the_backends_tried(tmp_path, excitation_csv):
     """With no usable EGL or OSMesa (here: PyOpenGL forced to another platform) the tool says
     which backends it tried and how to get one, exits 2 and writes nothing."""

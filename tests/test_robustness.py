@@ -67,6 +67,7 @@ def test_an_impossible_tolerance_is_refused():
         robustness.draw_samples(Parameters.nominal(), {"delta_f": 0.2}, 50, 0)
 
 
+@pytest.mark.subprocess
 def test_cli_end_to_end(tmp_path):
     import json
     csv = tmp_path / "floor.csv"

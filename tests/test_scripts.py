@@ -4,7 +4,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from seatrig import excitation as ex
+
+pytestmark = pytest.mark.subprocess  # each script in a child process, as a user runs it
 
 SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
 

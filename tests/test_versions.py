@@ -114,6 +114,7 @@ def test_a_failed_probe_is_one_import_error_naming_the_version_and_the_range(mon
     assert "offer no MjModel._address" in message
 
 
+@pytest.mark.subprocess
 def test_importing_seatrig_on_unsuitable_bindings_fails_at_import_in_one_line(tmp_path):
     code = ("import llvmlite.binding\n"
             "llvmlite.binding.address_of_symbol = lambda name: None\n"

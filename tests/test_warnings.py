@@ -46,6 +46,7 @@ def _simulate_diverging(tmp_path, *options):
                           capture_output=True, text=True, timeout=300)
 
 
+@pytest.mark.subprocess
 def test_a_diverging_run_prints_one_line_and_library_warnings_only_with_verbose(tmp_path):
     quiet = _simulate_diverging(tmp_path)
     assert quiet.returncode == 3, quiet.stderr
