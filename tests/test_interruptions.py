@@ -58,10 +58,20 @@ def journal_keys(folder: Path) -> list[tuple[str, str]]:
     return keys
 
 
-def journal_size(folder: Path) -> int:
-    """Bytes in all journals under `folder` (-1: none yet)."""
-    sizes = [p.stat().st_size for p in folder.rglob("journal.jsonl")] if folder.is_dir() else []
-    return sum(sizes) if sizes else -1
+def journaled(folder: Path) -> int:
+    """Evaluations in all journals under `folder`: complete lines after each journal's header
+    (a torn last line is not one; 0 while there is no journal)."""
+    return sum(max(0, p.read_bytes().count(b"\n") - 1) for p in folder.rglob("journal.jsonl")) if folder.is_dir() else 0
+
+
+def wait_until(condition, what: str, timeout_s: float = ATTEMPT_TIMEOUT_S) -> None:
+    """Return once `condition()` holds. The deadline only bounds a hang (AssertionError naming
+    `what`): how long the condition takes under load cannot change the verdict."""
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"waited {timeout_s:.0f} s for {what}")
+        time.sleep(0.01)
 
 
 def evaluation_rows(path: Path) -> list[dict]:
@@ -85,17 +95,16 @@ def launch(argv: list[str], out: Path, resume: bool) -> subprocess.Popen:
                             text=True, env=env, start_new_session=True)
 
 
-def attempt(argv, out: Path, resume: bool, signum=None, delay_s: float = 0.0):
+def attempt(argv, out: Path, resume: bool, signum=None, after: int = 1):
     """One run; with `signum`, sent to its process group (workers included, like Ctrl-C in a
-    terminal or a killed job) `delay_s` after its journal first grows (the run is working).
-    Returns (exit status, stdout, stderr)."""
-    before = journal_size(out)
+    terminal or a killed job) once `after` more evaluations are journaled than at its start:
+    a moment in the run's own progress, not on the clock, so that load cannot move it past
+    the run's end. Returns (exit status, stdout, stderr)."""
+    before = journaled(out)
     process = launch(argv, out, resume)
     if signum is not None:
-        deadline = time.monotonic() + ATTEMPT_TIMEOUT_S
-        while process.poll() is None and journal_size(out) <= before and time.monotonic() < deadline:
-            time.sleep(0.002)
-        time.sleep(delay_s)
+        wait_until(lambda: process.poll() is not None or journaled(out) >= before + after,
+                   f"{after} more journaled evaluations in {out}")
         if process.poll() is None:
             try:
                 os.killpg(process.pid, signum)
@@ -111,14 +120,14 @@ def attempt(argv, out: Path, resume: bool, signum=None, delay_s: float = 0.0):
 
 
 def interrupted_then_resumed(argv, out: Path, plan, damage=None):
-    """Run `argv` through the (signal, delay) `plan`, then resume until it finishes.
+    """Run `argv` through the (signal, evaluations before it) `plan`, then resume until it finishes.
     `damage(log)` gives a callable that may damage files after an attempt and return a text
     the next attempt must print on stderr. Returns (attempts as (signal, status, stderr),
     final stdout, the damage callable)."""
     log, expect = [], None
     between = damage(log) if damage else None
-    for i, (signum, delay) in enumerate(plan):
-        status, stdout, stderr = attempt(argv, out, resume=i > 0, signum=signum, delay_s=delay)
+    for i, (signum, after) in enumerate(plan):
+        status, stdout, stderr = attempt(argv, out, resume=i > 0, signum=signum, after=after)
         assert "Traceback" not in stderr, stderr
         if expect is not None:
             assert expect in stderr
@@ -187,12 +196,16 @@ PARETO = ["pareto", "--points", "3", "--travel-range", "0.006", "0.010", "--budg
           "--workers", "1", "--format", "png"]
 
 
+@pytest.mark.subprocess
 def test_optimize_stopped_and_killed_at_random_moments_ends_with_the_uninterrupted_answer(short_csv, tmp_path):
     argv = OPTIMIZE + ["--excitation", short_csv]
     reference = launch(argv, tmp_path / "ref", resume=False)  # runs alongside the interrupted one
     rng = random.Random(2017)
-    plan = [(signal.SIGINT, rng.uniform(0, 0.6)), (signal.SIGKILL, 0.0), (signal.SIGKILL, rng.uniform(0, 0.6)),
-            (signal.SIGINT, rng.uniform(0, 0.6)), (signal.SIGKILL, rng.uniform(0, 0.6))]
+    # (signal, evaluations journaled in that attempt before it), of 1 + 80 + 1 in all: at least
+    # 21 before the last kill (two generations of 8 checkpointed, for the truncation), at most
+    # 49, far from the end of the run
+    plan = [(signal.SIGINT, rng.randint(5, 12)), (signal.SIGKILL, 1), (signal.SIGKILL, rng.randint(5, 12)),
+            (signal.SIGINT, rng.randint(5, 12)), (signal.SIGKILL, rng.randint(5, 12))]
     out = tmp_path / "run"
     log, stdout, damage = interrupted_then_resumed(argv, out, plan, damage=DamageAfterKills)
     check_attempts(log)
@@ -212,12 +225,13 @@ def test_optimize_stopped_and_killed_at_random_moments_ends_with_the_uninterrupt
     assert collections.Counter(keys) == collections.Counter(reference_keys)
 
 
+@pytest.mark.subprocess
 def test_pareto_stopped_and_killed_at_random_moments_ends_with_the_uninterrupted_front(short_csv, tmp_path):
     argv = PARETO + ["--excitation", short_csv]
     reference = launch(argv, tmp_path / "ref", resume=False)
     rng = random.Random(7096)
-    plan = [(signal.SIGKILL, rng.uniform(0, 0.5)), (signal.SIGINT, rng.uniform(0, 0.5)), (signal.SIGKILL, 0.0),
-            (signal.SIGINT, rng.uniform(0, 0.5))]
+    plan = [(signal.SIGKILL, rng.randint(1, 12)), (signal.SIGINT, rng.randint(1, 12)), (signal.SIGKILL, 1),
+            (signal.SIGINT, rng.randint(1, 12))]  # at most 37 of some 80 evaluations
     out = tmp_path / "run"
     log, stdout, _ = interrupted_then_resumed(argv, out, plan)
     check_attempts(log)
@@ -387,16 +401,41 @@ def test_resume_without_anything_to_resume_is_refused(short, tmp_path):
                      out_dir=tmp_path / "empty2", resume=True)
 
 
+#: Run as `python -c`: seatrig's command line, whose last exit handler (registered first, so run
+#: after every other) tells the test it is there and waits for the test's go, so that SIGINTs
+#: can be sent while the process is exiting, at a moment no load can move.
+_AT_EXIT_HANDSHAKE = """
+import atexit, os, sys
+told, go = (int(fd) for fd in os.environ["SEATRIG_TEST_HANDSHAKE_FDS"].split(","))
+def handshake():
+    os.write(told, b"at exit\\n")
+    os.read(go, 1)
+atexit.register(handshake)
+from seatrig.cli import main
+sys.argv[0] = "seatrig"
+sys.exit(main())
+"""
+
+
+@pytest.mark.subprocess
 def test_sigints_after_the_resume_hint_cannot_change_the_exit_status(short_csv, tmp_path):
     """Ctrl-C, then more SIGINTs to the whole group from the moment the resume hint is printed
     until the process has gone (through the pool's shutdown, atexit and the interpreter's
     finalisation, where Python's default disposition is back): still status 130, the hint
     the only line, no traceback. (The race behind a rare -2 under load: a second SIGINT, or
-    the first one delivered late, once the run had decided to stop.)"""
+    the first one delivered late, once the run had decided to stop.) An exit handler holds
+    the process until the test has sent SIGINTs from inside its exit."""
     import threading
     out = tmp_path / "run"
-    process = launch(OPTIMIZE + ["--excitation", short_csv], out, resume=False)
-    lines, hinted = [], threading.Event()
+    told_r, told_w = os.pipe()
+    go_r, go_w = os.pipe()
+    env = {**os.environ, "MPLBACKEND": "Agg", "SEATRIG_TEST_HANDSHAKE_FDS": f"{told_w},{go_r}"}
+    process = subprocess.Popen([sys.executable, "-c", _AT_EXIT_HANDSHAKE, *OPTIMIZE, "--excitation", short_csv,
+                                "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               env=env, start_new_session=True, pass_fds=(told_w, go_r))
+    os.close(told_w)
+    os.close(go_r)
+    lines, hinted, at_exit = [], threading.Event(), threading.Event()
 
     def read_stderr():
         for line in process.stderr:
@@ -404,26 +443,48 @@ def test_sigints_after_the_resume_hint_cannot_change_the_exit_status(short_csv, 
             if "--resume" in line:
                 hinted.set()
 
-    reader = threading.Thread(target=read_stderr, daemon=True)
-    reader.start()
-    deadline = time.monotonic() + ATTEMPT_TIMEOUT_S
-    while process.poll() is None and journal_size(out) <= 0 and time.monotonic() < deadline:
-        time.sleep(0.002)
-    os.killpg(process.pid, signal.SIGINT)
-    assert hinted.wait(ATTEMPT_TIMEOUT_S), "".join(lines)
+    def read_told():
+        if os.read(told_r, 64):
+            at_exit.set()
+
+    readers = [threading.Thread(target=f, daemon=True) for f in (read_stderr, read_told)]
+    for reader in readers:
+        reader.start()
     sent = 0
-    while process.poll() is None and time.monotonic() < deadline:
-        try:
+    try:
+        wait_until(lambda: process.poll() is not None or journaled(out) >= 1, "the first journaled evaluation")
+        os.killpg(process.pid, signal.SIGINT)
+        assert hinted.wait(ATTEMPT_TIMEOUT_S), "".join(lines)
+        deadline = time.monotonic() + ATTEMPT_TIMEOUT_S  # only bounds a hang
+        while not at_exit.is_set() and process.poll() is None and time.monotonic() < deadline:
+            os.killpg(process.pid, signal.SIGINT)  # from the hint to the exit handler
+            at_exit.wait(0.001)
+        assert at_exit.is_set(), (process.poll(), "".join(lines))
+        for _ in range(10):  # held in the exit handler: these arrive while the process exits
             os.killpg(process.pid, signal.SIGINT)
             sent += 1
-        except ProcessLookupError:
-            break
-        time.sleep(0.001)
-    process.wait(timeout=ATTEMPT_TIMEOUT_S)
-    reader.join(timeout=10)
+        os.write(go_w, b"g")
+        while True:  # through the interpreter's finalisation, until it has gone
+            try:
+                os.killpg(process.pid, signal.SIGINT)
+            except ProcessLookupError:
+                break
+            try:
+                process.wait(timeout=0.001)
+                break
+            except subprocess.TimeoutExpired:
+                pass
+        process.wait(timeout=ATTEMPT_TIMEOUT_S)
+    finally:
+        os.close(go_w)
+        os.close(told_r)
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    readers[0].join(timeout=10)
     stderr = "".join(lines)
-    assert sent > 0, "the run ended before a second SIGINT could be sent: nothing was tested"
-    assert process.returncode == 130, (process.returncode, sent, stderr)
+    assert sent == 10
+    assert process.returncode == 130, (process.returncode, stderr)
     check_attempts([(signal.SIGINT, process.returncode, stderr)])
     assert "Traceback" not in stderr and "Exception ignored" not in stderr, stderr
 
