@@ -201,6 +201,7 @@ def test_interrupted_study_resumes_to_the_same_front(short, tmp_path, method, bu
 
 # --- the command line and the measurement script -----------------------------------------------
 
+@pytest.mark.slow
 def test_cli_pareto_method_and_hv_options(short, tmp_path, capsys):
     path = tmp_path / "short.csv"
     short.to_csv(path)
@@ -228,6 +229,7 @@ def test_cli_pareto_method_and_hv_options(short, tmp_path, capsys):
     assert "method" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_front_quality_script_quick(tmp_path):
     r = subprocess.run([sys.executable, str(SCRIPTS / "front_quality.py"), "--quick", "--workers", "2", "--out",

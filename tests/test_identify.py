@@ -359,6 +359,7 @@ def _logger_style(si_path, path, preamble=("Prüfstand;Sitzfederung", "Datum;202
     return path
 
 
+@pytest.mark.slow
 def test_identify_reads_a_logger_style_record_to_the_same_spring_rate_as_the_si_file(record_files, tmp_path, capsys):
     from seatrig.cli import main
     si = record_files["spring"][0]

@@ -119,6 +119,7 @@ def _env_without_test_cache(home):
     return env
 
 
+@pytest.mark.slow
 def test_runs_from_an_installation_it_cannot_write_to(installed, user_home, tmp_path):
     env = _env_without_test_cache(user_home)
     env["PYTHONPATH"] = str(installed)

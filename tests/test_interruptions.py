@@ -196,6 +196,7 @@ PARETO = ["pareto", "--points", "3", "--travel-range", "0.006", "0.010", "--budg
           "--workers", "1", "--format", "png"]
 
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_optimize_stopped_and_killed_at_random_moments_ends_with_the_uninterrupted_answer(short_csv, tmp_path):
     argv = OPTIMIZE + ["--excitation", short_csv]
@@ -225,6 +226,7 @@ def test_optimize_stopped_and_killed_at_random_moments_ends_with_the_uninterrupt
     assert collections.Counter(keys) == collections.Counter(reference_keys)
 
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_pareto_stopped_and_killed_at_random_moments_ends_with_the_uninterrupted_front(short_csv, tmp_path):
     argv = PARETO + ["--excitation", short_csv]
@@ -346,6 +348,7 @@ def test_truncated_checkpoint_falls_back_to_the_previous_one(short, tmp_path, ca
     assert resumed.reused_evaluations == 8 + 2 and rest.finished == (1 + 96 + 1) - 43
 
 
+@pytest.mark.slow
 def test_damaged_checkpoints_exit_2_with_one_line(short_csv, tmp_path, capsys):
     out = tmp_path / "run"
     argv = ["optimize", "--travel-limit", "0.009", "--excitation", short_csv, "--budget", "16", "--seed", "1",
@@ -417,6 +420,7 @@ sys.exit(main())
 """
 
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_sigints_after_the_resume_hint_cannot_change_the_exit_status(short_csv, tmp_path):
     """Ctrl-C, then more SIGINTs to the whole group from the moment the resume hint is printed

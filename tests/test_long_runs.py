@@ -16,6 +16,7 @@ def _rss_mb() -> float:
         return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2 ** 20
 
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_one_hour_at_1_khz_fits_well_under_2_gb():
     code = ("import resource, seatrig; from seatrig import excitation as ex; "

@@ -44,6 +44,7 @@ def test_two_case_optimisation_never_breaks_the_limit_in_either_case(two_cases):
     assert feasible and all(max(c["travel"] for c in r["cases"]) <= limit for r in feasible)
 
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_cli_optimize_with_cases_reports_the_single_case_optimum(tmp_path):
     (tmp_path / "c.toml").write_text(

@@ -282,6 +282,7 @@ def test_cli_optimize_end_to_end(short_csv, tmp_path, capsys):
     assert "1 finished evaluation reused" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_cli_pareto_end_to_end(short_csv, tmp_path):
     out = tmp_path / "front"
     assert main(["pareto", "--points", "3", "--travel-range", "0.006", "0.010", "--excitation", short_csv,

@@ -73,6 +73,7 @@ def test_bad_files_are_refused_in_one_line_naming_file_and_parameter(tmp_path, c
     assert message in text and str(path) in text and "\n" not in text
 
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_cli_refuses_a_bad_file_with_exit_2_and_writes_nothing(tmp_path):
     (tmp_path / "bad.toml").write_text("k_f = 3e5\n")

@@ -148,6 +148,7 @@ def test_simulate_plots_cli(tmp_path, capsys):
     assert "bmp" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_the_pareto_figure_shows_the_conventional_seat_in_every_panel_and_its_legend_covers_no_point(tmp_path):
     # (panels b-f never showed the conventional seat; the front's legend covered point 8 of the default study)
     from matplotlib.figure import Figure

@@ -155,6 +155,7 @@ def _optimize(floor_csv, out, *extra, env=None):
     return subprocess.run(command, capture_output=True, text=True, timeout=600, env={**os.environ, **(env or {})})
 
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_optimize_with_stderr_to_a_pipe_prints_progress_lines_and_none_when_quiet(floor_csv, tmp_path):
     # two generations: the first line comes with the search's start, the last with its end, so two

@@ -328,6 +328,7 @@ def test_the_tolerance_monte_carlo_runs_with_the_reports_timestep(changed_run):
     assert rb["designs"]["conventional"]["tolerances"]["tfe_p95"] == pytest.approx(at_run_step, rel=1e-12)
 
 
+@pytest.mark.slow
 def test_a_failed_nominal_evaluation_is_said_not_formatted(tmp_path, monkeypatch):
     """The study's evaluations of the nominal design fail, the candidates' do not: the report
     still comes out and says what failed (it used to format None and crash)."""

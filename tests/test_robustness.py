@@ -33,6 +33,7 @@ def test_monte_carlo_probability_brackets_the_analytic_one():
     assert mc["tfe"]["std"] == pytest.approx(40.0 * 0.1e-3 / np.sqrt(3), rel=0.1)
 
 
+@pytest.mark.slow
 def test_monte_carlo_is_reproducible_with_its_seed_and_parallel_equals_serial():
     from seatrig import executors
     p = Parameters.nominal().with_design(delta_f=0.5)
@@ -67,6 +68,7 @@ def test_an_impossible_tolerance_is_refused():
         robustness.draw_samples(Parameters.nominal(), {"delta_f": 0.2}, 50, 0)
 
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_cli_end_to_end(tmp_path):
     import json

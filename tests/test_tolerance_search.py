@@ -101,6 +101,7 @@ def test_without_the_screen_every_candidate_gets_its_monte_carlo(floor):
                for r in result.records)
 
 
+@pytest.mark.slow
 def test_the_search_repeats_with_two_worker_processes(floor, constraint, robust):
     _, serial = robust
     with executors.local(2) as pool:

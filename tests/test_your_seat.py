@@ -60,6 +60,7 @@ def test_optimize_writes_the_whole_seat_and_simulate_reproduces_it_exactly(folde
     assert "your seat" in out and "m2=70 kg, F_fs=120 N" in out and "nominal" not in out
 
 
+@pytest.mark.slow
 def test_a_pareto_study_writes_every_named_point_as_your_seat(folder):
     out = folder / "pareto"
     assert main(["pareto", "--points", "2", "--travel-range", "0.009", "0.012", "--budget", "8", "--fill", "0",
