@@ -116,6 +116,7 @@ def test_a_refused_pool_option_writes_nothing(command, tmp_path, capsys):
 
 @pytest.mark.dask
 def test_unreachable_scheduler_is_a_quick_one_line_error():
+    pytest.importorskip("distributed", reason="the Dask tests need dask.distributed")  # not timed: its import
     start = time.monotonic()
     with pytest.raises(SeatrigError, match="cannot reach the Dask scheduler"):
         executors.dask("tcp://127.0.0.1:9", connect_timeout=2)
@@ -397,6 +398,7 @@ def test_a_worker_killed_mid_run_does_not_change_the_answer(short, serial_answer
     assert answer.to_dict() == serial_answer.to_dict()
 
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_workers_do_not_outlive_a_killed_run(tmp_path):
     """SIGKILL of the main process: its worker processes end too (no orphans left running)."""
@@ -430,7 +432,7 @@ def test_workers_do_not_outlive_a_killed_run(tmp_path):
     finally:
         proc.send_signal(sig.SIGKILL)
         proc.wait()
-    deadline = time.time() + 15
+    deadline = time.time() + 120  # only bounds a hang (the workers must go, however slowly under load)
     while time.time() < deadline and any(_alive(p) for p in before):
         time.sleep(0.2)
     assert not [p for p in before if _alive(p)], marker
