@@ -105,6 +105,7 @@ def test_target_verdicts_follow_the_measured_numbers(target, report, met):
     assert verdict["value"] == expected_value
 
 
+@pytest.mark.subprocess
 def test_quick_benchmark_reports_what_it_ran(quick_run):
     _, report = quick_run
     assert report["quick"] is True and report["repeats"] == 2
@@ -129,6 +130,7 @@ def test_quick_benchmark_reports_what_it_ran(quick_run):
     assert report["pareto"]["wall_s"] is None and "skipped" in report["pareto"]["status"]
 
 
+@pytest.mark.subprocess
 def test_quick_benchmark_duration_runs_simulate_the_excitation_they_name(quick_run):
     _, report = quick_run
     rows = report["durations"]
@@ -144,6 +146,7 @@ def test_quick_benchmark_duration_runs_simulate_the_excitation_they_name(quick_r
                                                                         rel=1e-3)
 
 
+@pytest.mark.subprocess
 def test_quick_benchmark_shared_recorded_excitation_is_small_and_gives_the_same_answers(quick_run, tmp_path):
     _, report = quick_run
     sharing = report["sharing"]
@@ -161,6 +164,7 @@ def test_quick_benchmark_shared_recorded_excitation_is_small_and_gives_the_same_
     assert _finite_positive(sharing["unshared_per_s"]) and _finite_positive(sharing["shared_per_s"])
 
 
+@pytest.mark.subprocess
 def test_quick_benchmark_evaluation_cost_times_the_two_evaluations_of_the_same_numbers(quick_run):
     _, report = quick_run
     cost = report["evaluation_cost"]
@@ -174,6 +178,7 @@ def test_quick_benchmark_evaluation_cost_times_the_two_evaluations_of_the_same_n
     assert cost["full_record_mb"] == pytest.approx(17 * cost["criteria_only_record_mb"])
 
 
+@pytest.mark.subprocess
 def test_quick_benchmark_compares_processes_and_threads_on_the_same_designs(quick_run):
     _, report = quick_run
     pools = report["pools"]
@@ -191,6 +196,7 @@ def test_pool_start_child_reports_its_own_first_evaluation():
     assert row["engine_to_first_result_s"] >= row["first_evaluation_s"] > 0
 
 
+@pytest.mark.subprocess
 def test_quick_benchmark_table_shows_the_measured_numbers(quick_run):
     stdout, report = quick_run
     assert f"{report['step_cost']['ratio']:.3f}x" in stdout
@@ -203,6 +209,7 @@ def test_quick_benchmark_table_shows_the_measured_numbers(quick_run):
     assert f"{pools['processes_startup_s']:.2f} / {pools['threads_startup_s']:.2f} s" in stdout
 
 
+@pytest.mark.subprocess
 def test_bad_repeats_are_refused(tmp_path):
     done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench.py"), "--repeats", "0"],
                           capture_output=True, text=True, timeout=60)

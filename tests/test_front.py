@@ -204,6 +204,7 @@ def test_interrupted_study_resumes_to_the_same_front(short, tmp_path, method, bu
 
 # --- the command line and the measurement script -----------------------------------------------
 
+@pytest.mark.slow
 def test_cli_pareto_method_and_hv_options(short, tmp_path, capsys):
     path = tmp_path / "short.csv"
     short.to_csv(path)
@@ -231,6 +232,8 @@ def test_cli_pareto_method_and_hv_options(short, tmp_path, capsys):
     assert "method" in capsys.readouterr().err
 
 
+@pytest.mark.slow
+@pytest.mark.subprocess
 def test_front_quality_script_quick(tmp_path):
     r = subprocess.run([sys.executable, str(BENCHMARKS / "front_quality.py"), "--quick", "--workers", "2", "--out",
                         str(tmp_path / "q")], capture_output=True, text=True, timeout=600)

@@ -11,6 +11,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
+pytestmark = pytest.mark.subprocess  # pip and the installed seatrig in child processes
+
 
 def _unshare_works() -> bool:
     return bool(shutil.which("unshare")) and subprocess.run(["unshare", "-m", "true"], capture_output=True).returncode == 0
@@ -117,6 +119,7 @@ def _env_without_test_cache(home):
     return env
 
 
+@pytest.mark.slow
 def test_runs_from_an_installation_it_cannot_write_to(installed, user_home, tmp_path):
     env = _env_without_test_cache(user_home)
     env["PYTHONPATH"] = str(installed)

@@ -155,6 +155,7 @@ def test_an_unknown_path_choice_is_refused_in_one_line(monkeypatch):
         mujoco_step.use_fast_path()
 
 
+@pytest.mark.subprocess
 def test_bindings_without_the_fast_path_import_and_simulate_through_the_public_path(tmp_path):
     code = ("import logging, llvmlite.binding\n"
             "logging.basicConfig(format='%(name)s: %(message)s')\n"
