@@ -1,8 +1,9 @@
 """Interrupted runs: `seatrig optimize` and `seatrig pareto` stopped with SIGINT (Ctrl-C) and
 killed with SIGKILL at random (seeded) moments, then resumed, end with exactly the answer of
 an uninterrupted run, and no finished evaluation is simulated twice or lost (the journal
-holds each one once). Damaged checkpoints and journal lines are detected and reported; the
-previous checkpoint is used when the newest is damaged.
+holds each one once). The journal is a run's only storage: a resume runs the searches again and
+takes every journaled evaluation back. Torn and damaged journal lines are detected, reported
+and simulated again.
 """
 
 from __future__ import annotations
@@ -47,14 +48,19 @@ def short_csv(tmp_path_factory, short):
 # --- the journal as the tests read it (independently of seatrig's reader) -------------------
 
 def journal_keys(folder: Path) -> list[tuple[str, str]]:
-    """(journal file relative to `folder`, key) of every evaluation line of every journal."""
+    """(journal file relative to `folder`, key) of every sound evaluation line of every journal
+    (a line damaged on disk, whose checksum no longer matches, is no evaluation: the run
+    simulated it again)."""
+    from seatrig.optimisation.journal import digest
     keys = []
     for path in sorted(folder.rglob("journal.jsonl")):
         data = path.read_bytes()
         assert data.endswith(b"\n"), f"{path} ends in a torn line"
         lines = data.decode("utf-8").splitlines()
         assert json.loads(lines[0])["schema"].startswith("seatrig-evaluation-journal/")
-        keys += [(str(path.relative_to(folder)), json.loads(line)["key"]) for line in lines[1:]]
+        entries = [json.loads(line) for line in lines[1:]]
+        keys += [(str(path.relative_to(folder)), e["key"]) for e in entries
+                 if e["sha256"] == digest({"key": e["key"], "record": e["record"]})]
     return keys
 
 
@@ -168,12 +174,12 @@ def check_attempts(log) -> None:
 
 class DamageAfterKills:
     """Between attempts: after the first SIGKILL, a torn line at the end of the journal (as a
-    kill in the middle of a write would leave it); after the first SIGKILL that leaves two
-    checkpoints, the newest cut in half (as a full disk might). Returns what the next attempt
-    must report."""
+    kill in the middle of a write would leave it); after the next SIGKILL, a journaled
+    evaluation changed on disk (its checksum no longer matches, as a bad sector might leave
+    it). Returns what the next attempt must report."""
 
     def __init__(self, log):
-        self.log, self.torn, self.truncated = log, False, False
+        self.log, self.torn, self.damaged = log, False, False
 
     def __call__(self, index: int, out: Path):
         if self.log[-1][0] != signal.SIGKILL:
@@ -183,11 +189,13 @@ class DamageAfterKills:
             with open(out / "journal.jsonl", "ab") as fh:
                 fh.write(b'{"key":"{\\"kind\\":\\"candidate\\",\\"point\\":null,\\"values\\":[0.5,')
             return "torn last line"
-        newest = out / "checkpoint.json"
-        if not self.truncated and newest.is_file() and (out / "checkpoint.prev.json").is_file():
-            self.truncated = True
-            newest.write_bytes(newest.read_bytes()[: newest.stat().st_size // 2])
-            return "checkpoint.json is corrupt"
+        journal = out / "journal.jsonl"
+        lines = journal.read_bytes().split(b"\n")
+        if not self.damaged and len(lines) > 3:
+            self.damaged = True
+            lines[2] = lines[2].replace(b'"record":{', b'"record":{"tfe_typo":0,', 1)
+            journal.write_bytes(b"\n".join(lines))
+            return "ignored 1 damaged line"
         return None
 
 
@@ -203,14 +211,13 @@ def test_optimize_stopped_and_killed_at_random_moments_ends_with_the_uninterrupt
     reference = launch(argv, tmp_path / "ref", resume=False)  # runs alongside the interrupted one
     rng = random.Random(2017)
     # (signal, evaluations journaled in that attempt before it), of 1 + 80 + 1 in all: at least
-    # 21 before the last kill (two generations of 8 checkpointed, for the truncation), at most
-    # 49, far from the end of the run
+    # 3 before the second kill (a line to damage), at most 49, far from the end of the run
     plan = [(signal.SIGINT, rng.randint(5, 12)), (signal.SIGKILL, 1), (signal.SIGKILL, rng.randint(5, 12)),
             (signal.SIGINT, rng.randint(5, 12)), (signal.SIGKILL, rng.randint(5, 12))]
     out = tmp_path / "run"
     log, stdout, damage = interrupted_then_resumed(argv, out, plan, damage=DamageAfterKills)
     check_attempts(log)
-    assert damage.torn and damage.truncated
+    assert damage.torn and damage.damaged
     assert reference.wait(timeout=ATTEMPT_TIMEOUT_S) == 0, reference.stderr.read()
     ref = tmp_path / "ref"
     assert "resumed" in stdout and "reused from" in stdout
@@ -301,8 +308,8 @@ def test_ctrl_c_inside_a_generation_loses_and_repeats_nothing(short, tmp_path):
     resumed = run(rest, tmp_path / "b", resume=True, excitation=short)
     total += rest.finished
     assert total == full_count.finished  # each evaluation done exactly once over the four runs
-    # the last stop came after 3 evaluations of generation 2: those are what the last run reused
-    assert resumed.reused_evaluations == 3
+    # the last run took back what the three interrupted runs had journaled (4 + 2 + 6)
+    assert resumed.reused_evaluations == total - rest.finished == 12
     assert resumed.records == full.records and without_reuse(resumed.to_dict()) == without_reuse(full.to_dict())
     lines = (tmp_path / "b" / "journal.jsonl").read_text().splitlines()
     assert len(lines) == 1 + full_count.finished
@@ -330,42 +337,36 @@ def test_pareto_ctrl_c_in_the_corners_and_in_a_point_repeats_nothing(short, tmp_
     assert again.reused_evaluations > 0
 
 
-def test_truncated_checkpoint_falls_back_to_the_previous_one(short, tmp_path, capsys):
+def test_a_resume_takes_every_journaled_evaluation_back_and_simulates_only_the_rest(short, tmp_path):
     full = run(Counting(), tmp_path / "a", excitation=short)
-    with pytest.raises(OptimisationInterrupted):
+    with pytest.raises(OptimisationInterrupted) as caught:
         run(Counting(stop_at=44), tmp_path / "b", excitation=short)  # nominal + 5 generations + 2
-    newest = tmp_path / "b" / "checkpoint.json"
-    assert json.loads(newest.read_text())["generation"] == 5
-    newest.write_bytes(newest.read_bytes()[: newest.stat().st_size // 2])  # cut off, as a full disk might
-    capsys.readouterr()
+    assert caught.value.generation == 5 and not list((tmp_path / "b").glob("checkpoint*"))
     rest = Counting()
     resumed = run(rest, tmp_path / "b", resume=True, excitation=short)
-    err = capsys.readouterr().err
-    assert "checkpoint.json is corrupt" in err and "resuming from checkpoint.prev.json (generation 4)" in err
-    assert len(err.strip().splitlines()) == 1
     assert resumed.records == full.records and without_reuse(resumed.to_dict()) == without_reuse(full.to_dict())
-    # generation 5 and the two evaluations of generation 6 came from the journal, not the simulator
-    assert resumed.reused_evaluations == 8 + 2 and rest.finished == (1 + 96 + 1) - 43
+    # the nominal, 5 generations of 8 and two of generation 6 came from the journal, not the simulator
+    assert resumed.reused_evaluations == 1 + 5 * 8 + 2 and rest.finished == (1 + 96 + 1) - 43
 
 
 @pytest.mark.slow
-def test_damaged_checkpoints_exit_2_with_one_line(short_csv, tmp_path, capsys):
+def test_a_journal_without_a_valid_header_is_said_and_the_run_starts_again(short_csv, tmp_path, capsys):
     out = tmp_path / "run"
     argv = ["optimize", "--travel-limit", "0.009", "--excitation", short_csv, "--budget", "16", "--seed", "1",
             "--workers", "1", "--out", str(out)]
     assert main(argv) == 0
-    (out / "checkpoint.json").write_bytes(b"\x00garbage")
-    (out / "checkpoint.prev.json").write_text('{"schema": "seatrig-optimisation-checkpoint/1", "records": [')
+    first = json.loads((out / "result.json").read_text())
+    (out / "journal.jsonl").write_bytes(b"\x00garbage\n")
     capsys.readouterr()
-    assert main(argv + ["--resume"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "no usable checkpoint" in err[0]
-    assert "checkpoint.json is corrupt" in err[0] and "checkpoint.prev.json is corrupt" in err[0]
-    # a checkpoint of other settings is refused, not replaced by its predecessor
-    assert main(argv) == 0
-    capsys.readouterr()
+    assert main(argv + ["--resume"]) == 0
+    err = capsys.readouterr().err
+    assert "has no valid header; its evaluations are not used (starting a new journal)" in err
+    assert without_reuse(json.loads((out / "result.json").read_text())) == without_reuse(first)
+    # a journal of other settings is refused, naming the setting, and left as it is
+    before = (out / "journal.jsonl").read_bytes()
     assert main([*argv[:2], "0.008", *argv[3:], "--resume"]) == 2
-    assert "other settings" in capsys.readouterr().err
+    assert "other settings (travel_limit = 0.009, now 0.008)" in capsys.readouterr().err
+    assert (out / "journal.jsonl").read_bytes() == before
 
 
 def test_damaged_journal_lines_are_ignored_and_redone(short, tmp_path, capsys):
@@ -384,12 +385,10 @@ def test_damaged_journal_lines_are_ignored_and_redone(short, tmp_path, capsys):
     err = capsys.readouterr().err
     assert "torn last line" in err and "ignored 1 damaged line" in err
     assert resumed.records == full.records and resumed.tfe == full.tfe
-    assert resumed.reused_evaluations == 2  # of the 3 journaled in generation 6, one was damaged
+    assert resumed.reused_evaluations == 44 - 1  # of the 44 journaled, one was damaged
     assert rest.finished == (1 + 96 + 1) - 44 + 1
     # a journal of other settings is another run's work: refused, and left as it is (it was replaced)
     optimize(PARAMS, short, 0.011, budget=96, seed=3, evaluate=Counting(), out_dir=tmp_path / "c")
-    (tmp_path / "c" / "checkpoint.json").unlink()
-    (tmp_path / "c" / "checkpoint.prev.json").unlink()
     (tmp_path / "c" / "journal.jsonl").write_bytes(path.read_bytes())
     with pytest.raises(SeatrigError, match="other settings.*nothing in the folder was changed"):
         optimize(PARAMS, short, 0.011, budget=96, seed=3, evaluate=Counting(), out_dir=tmp_path / "c", resume=True)
@@ -397,9 +396,10 @@ def test_damaged_journal_lines_are_ignored_and_redone(short, tmp_path, capsys):
 
 
 def test_resume_without_anything_to_resume_is_refused(short, tmp_path):
-    with pytest.raises(SeatrigError, match="no checkpoint"):
+    with pytest.raises(SeatrigError, match="nothing to resume.*the folder does not exist"):
         run(Counting(), tmp_path / "empty", resume=True, excitation=short)
-    with pytest.raises(SeatrigError, match="no Pareto study"):
+    (tmp_path / "empty2").mkdir()
+    with pytest.raises(SeatrigError, match="nothing to resume.*no journal.jsonl"):
         pareto_study(PARAMS, short, points=2, travel_range=(0.007, 0.011), budget=16, evaluate=Counting(),
                      out_dir=tmp_path / "empty2", resume=True)
 
