@@ -229,6 +229,11 @@ def friction_loop(p: Parameters, amplitude: float = FRICTION_TEST_AMPLITUDE_M,
     return result.u[-period_samples:], result.F_f[-period_samples:]
 
 
+def friction_loops(parameter_sets, timestep: float = DEFAULT_TIMESTEP_S) -> list:
+    """`friction_loop` of each of `parameter_sets` (what the force-characteristic figures draw)."""
+    return [friction_loop(p, timestep=timestep) for p in parameter_sets]
+
+
 def _strokes(w: np.ndarray):
     """Index arrays of the loading (w > 0) and unloading (w < 0) strokes."""
     return np.flatnonzero(w > 0), np.flatnonzero(w < 0)

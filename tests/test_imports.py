@@ -68,7 +68,8 @@ def test_drawing_figures_keeps_the_users_backend_and_style(tmp_path):
         "import json, seatrig\n"
         "from seatrig import plots\n"
         "matplotlib.rcParams['font.size'] = 7.0\n"
-        "paths = plots.force_characteristics(seatrig.Parameters.nominal(), 'figs', sweep=False)\n"
+        "p = seatrig.Parameters.nominal()\n"
+        "paths = plots.force_characteristics(p, 'figs', sweep=False, friction_loops=seatrig.lab.friction_loops([p]))\n"
         "print(json.dumps({'backend': matplotlib.get_backend(), 'font': matplotlib.rcParams['font.size'],\n"
         "                  'grid': matplotlib.rcParams['axes.grid'], 'png': open(paths[0], 'rb').read(4).hex()}))\n")
     seen = _fresh_python(code, {"MPLBACKEND": "svg"}, tmp_path)

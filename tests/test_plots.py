@@ -6,7 +6,7 @@ import struct
 import numpy as np
 import pytest
 
-from seatrig import Parameters, SeatrigError, forces, plots, simulate
+from seatrig import Parameters, SeatrigError, forces, lab, plots, simulate
 from seatrig import excitation as ex
 from seatrig.cli import main
 
@@ -66,8 +66,20 @@ def test_comparison_figure(tmp_path, two_results):
 
 
 def test_force_characteristics_and_design_sweep(tmp_path):
-    paths = plots.force_characteristics([Parameters.nominal(), Parameters.nominal().with_design(d_s=1.5e-3)],
-                                        tmp_path, labels=["a", "b"])
+    drawn = [Parameters.nominal(), Parameters.nominal().with_design(d_s=1.5e-3)]
+    designs = plots.friction_loop_designs(drawn)
+    # the two configurations, then the delta_f sweep around the first: the loops the caller simulates
+    assert designs[:2] == drawn and [p.delta_f for p in designs[2:]] == list(np.linspace(0.2, 1.0, 5))
+    with pytest.raises(SeatrigError, match="friction loops"):
+        plots.force_characteristics(drawn, tmp_path, labels=["a", "b"], friction_loops=[])
+    loops = lab.friction_loops(designs)
+    import unittest.mock
+
+    def no_simulation(*args, **kwargs):
+        raise AssertionError("a figure simulated")
+    with unittest.mock.patch("seatrig.simulation.Stepper", no_simulation), \
+            unittest.mock.patch.object(lab, "_run_bench", no_simulation):  # results in, pictures out
+        paths = plots.force_characteristics(drawn, tmp_path, labels=["a", "b"], friction_loops=loops)
     assert [p.name for p in paths] == ["force_characteristics.png", "design_variables.png"]
     assert png_size(paths[0]) == expected_pixels(plots.WIDE_SIZE)
     assert png_size(paths[1]) == expected_pixels((15.0, 8.0))
@@ -92,7 +104,7 @@ def test_characteristics_are_the_force_laws():
 def test_friction_loop_reaches_the_bouc_wen_asymptote_and_breaks_away():
     for delta_f in (1.0, 0.4):
         p = Parameters.nominal().with_design(delta_f=delta_f)
-        u, F = plots.friction_loop(p)
+        u, F = lab.friction_loop(p)
         assert np.max(F) == pytest.approx(delta_f * p.F_fs, rel=1e-9)  # breakaway in the stick window
         mid = np.abs(u) < 0.1 * plots.FRICTION_LOOP_AMPLITUDE_M
         assert np.max(np.abs(F[mid])) == pytest.approx(p.delta_f * (p.a_f * (p.m1 + p.m2 + p.m3) + p.b_f) / (p.beta_f + p.gamma_f), rel=0.01)
@@ -101,14 +113,19 @@ def test_friction_loop_reaches_the_bouc_wen_asymptote_and_breaks_away():
 def test_friction_loop_is_the_force_the_rig_applies():
     # the load cell of the virtual lab (the force MuJoCo applied to the held frame, friction alone
     # mounted) measures the loop's force: it is the rig's friction, not a law driven on its own
-    from seatrig import lab
     p = Parameters.nominal()
-    u, F = plots.friction_loop(p)
+    u, F = lab.friction_loop(p)
     measured = lab.run_test(p, lab.LabTest("friction", "sine", plots.FRICTION_LOOP_FREQUENCY_HZ,
                                            plots.FRICTION_LOOP_AMPLITUDE_M, 2, ("friction",)))
     assert u.size == measured["u"].size == round(1e3 / plots.FRICTION_LOOP_FREQUENCY_HZ)
     assert np.max(np.abs(measured["u"] - u)) < 1e-2 * plots.FRICTION_LOOP_AMPLITUDE_M  # (mid-step against step)
     assert np.median(np.abs(measured["force"] - F)) < 0.01
+
+
+def _pareto_figures(pareto, parameters, results, folder, **kw):
+    """`plots.pareto_figures` with the friction loops of its designs (which the figure does not simulate)."""
+    designs = [p for _, p in plots.pareto_figure_designs(pareto, parameters)]
+    return plots.pareto_figures(pareto, parameters, results, folder, friction_loops=lab.friction_loops(designs), **kw)
 
 
 def test_pareto_figures_from_a_hand_made_dict(tmp_path):
@@ -121,7 +138,7 @@ def test_pareto_figures_from_a_hand_made_dict(tmp_path):
         {"design": {"d_s": 1.4e-3, "d_o": 1.2e-3, "l_o": 25e-3, "delta_f": 0.3}, "tfe": 0.80, "travel": 14e-3,
          "travel_limit": 14e-3, "feasible": True, "evaluations": 8}],
         "nominal": {"tfe": 0.93, "travel": 10.4e-3}}
-    paths = plots.pareto_figures(pareto, Parameters.nominal(), simulated(pareto, Parameters.nominal(), noise), tmp_path)
+    paths = _pareto_figures(pareto, Parameters.nominal(), simulated(pareto, Parameters.nominal(), noise), tmp_path)
     assert [p.name for p in paths] == ["pareto_front.png", "pareto.png"]
     assert png_size(paths[1]) == expected_pixels((15.0, 9.0))
     for p in paths:
@@ -141,14 +158,14 @@ def test_pareto_figures_draw_the_results_they_are_given_and_refuse_others(tmp_pa
     drawn = []
     import unittest.mock
     with unittest.mock.patch.object(plots.pareto, "save", lambda fig, path: drawn.append(fig) or path):
-        plots.pareto_figures(pareto, Parameters.nominal(), results, tmp_path)
+        _pareto_figures(pareto, Parameters.nominal(), results, tmp_path)
     psd = drawn[1].axes[4]  # (e): the floor, then each result's seat PSD as given
     for line, r in zip(psd.lines[1:], results):
         np.testing.assert_array_equal(line.get_ydata(), r.psd_seat[1])
     with pytest.raises(SeatrigError, match="simulations of the 2 designs"):
-        plots.pareto_figures(pareto, Parameters.nominal(), results[::-1], tmp_path)
+        _pareto_figures(pareto, Parameters.nominal(), results[::-1], tmp_path)
     with pytest.raises(SeatrigError, match="simulations of the 2 designs"):
-        plots.pareto_figures(pareto, Parameters.nominal(), results[:1], tmp_path)
+        _pareto_figures(pareto, Parameters.nominal(), results[:1], tmp_path)
 
 
 def test_the_front_is_drawn_in_the_criterion_the_study_minimised(tmp_path, monkeypatch):
@@ -159,13 +176,13 @@ def test_the_front_is_drawn_in_the_criterion_the_study_minimised(tmp_path, monke
                          {"design": design, "tfe": 0.80, "vdv_ratio": 0.88, "travel": 14e-3, "feasible": True}]}
     drawn = []
     monkeypatch.setattr(plots.pareto, "save", lambda fig, path: drawn.append(fig) or path)
-    plots.pareto_figures(pareto, Parameters.nominal(), simulated(pareto, Parameters.nominal(), noise), tmp_path)
+    _pareto_figures(pareto, Parameters.nominal(), simulated(pareto, Parameters.nominal(), noise), tmp_path)
     front = drawn[0].axes[0]
     assert list(front.lines[0].get_ydata()) == [0.91, 0.88]  # the VDV ratios, not the TFEs
     assert list(front.lines[1].get_ydata()) == [0.97] and "VDV" in front.get_ylabel()
     drawn.clear()
     tfe = {**pareto, "criterion": "tfe"}
-    plots.pareto_figures(tfe, Parameters.nominal(), simulated(tfe, Parameters.nominal(), noise), tmp_path)
+    _pareto_figures(tfe, Parameters.nominal(), simulated(tfe, Parameters.nominal(), noise), tmp_path)
     assert list(drawn[0].axes[0].lines[0].get_ydata()) == [0.85, 0.80]
 
 
@@ -206,7 +223,7 @@ def test_the_pareto_figure_shows_the_conventional_seat_in_every_panel_and_its_le
               "front": [{"travel": p["travel"], "tfe": p["tfe"]} for p in points], "timestep": 1e-3}
     import unittest.mock
     with unittest.mock.patch.object(Figure, "savefig", keep):
-        plots.pareto_figures(pareto, Parameters.nominal(),
+        _pareto_figures(pareto, Parameters.nominal(),
                              simulated(pareto, Parameters.nominal(), ex.band_limited_noise(duration=4.0)), tmp_path)
     fig = next(f for name, f in drawn.items() if "/.pareto.png.tmp" in name)  # (written to a temporary name)
     axes = fig.axes

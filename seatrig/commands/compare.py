@@ -38,7 +38,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from .. import comparison, plots
+    from .. import comparison, lab, plots
     check_timestep(args)
     loaded = comparison.read_designs(args.files)  # every file is read and checked before anything runs
     excitation = excitation_from(args)
@@ -53,8 +53,9 @@ def run(args) -> int:
     for line in comparison.table_lines(designs, args.hours):
         print(line)
     if args.plots:
+        loops = lab.friction_loops([d.loaded.parameters for d in designs], args.timestep)  # (the figure draws them)
         written = plots.design_comparison_figures([d.result for d in designs], [d.label for d in designs],
-                                                  args.plots, fmt=args.format)
+                                                  args.plots, fmt=args.format, friction_loops=loops)
         print(f"figures       {len(written)} written to {args.plots}")
     if args.json:
         files.write_json(args.json, comparison.to_dict(designs, excitation, args.timestep, args.hours))

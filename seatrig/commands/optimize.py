@@ -461,8 +461,10 @@ def _figure_writer():
 
     def write(pareto: dict, parameters: Parameters, excitation, folder, fmt: str = "png"):
         """The Pareto figures, after simulating the designs they show at the study's own step."""
+        from .. import lab
         from ..simulation import DEFAULT_TIMESTEP_S, simulate
         step = pareto.get("timestep") or DEFAULT_TIMESTEP_S
-        results = [simulate(p, excitation, timestep=step) for _, p in plots.pareto_figure_designs(pareto, parameters)]
-        return plots.pareto_figures(pareto, parameters, results, folder, fmt=fmt)
+        shown = [p for _, p in plots.pareto_figure_designs(pareto, parameters)]
+        results = [simulate(p, excitation, timestep=step) for p in shown]
+        return plots.pareto_figures(pareto, parameters, results, folder, fmt=fmt, friction_loops=lab.friction_loops(shown))
     return write

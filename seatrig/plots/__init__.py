@@ -18,7 +18,7 @@ from .assessment import assessment_figures
 from .canvas import FIGURE_DPI, FORMATS, LINE_STYLES, PANEL_SIZE, STYLE, WIDE_SIZE, check_format, check_output, save
 from .characteristics import (DEFLECTION_RANGE_M, FRICTION_LOOP_AMPLITUDE_M, FRICTION_LOOP_FREQUENCY_HZ, SWEEP_VALUES,
                               VELOCITY_RANGE_M_S, buffer_curve, configuration_axes, damper_curve, damper_transition,
-                              design_variable_figure, force_characteristics, friction_loop, spring_curve)
+                              design_variable_figure, force_characteristics, friction_loop_designs, spring_curve)
 from .laboratory import LAW_STYLES, identification_figure, lab_figure
 from .pareto import (FRONT_LEGEND_BAND, attainment_figure, pareto_figure_designs, pareto_figures, pareto_points,
                      selected_indices)

@@ -55,11 +55,18 @@ def damper_transition(p: Parameters) -> tuple[float, float]:
     return out[0], out[1]
 
 
-def friction_loop(p: Parameters):
-    """(u in m, F_f in N) of the friction over a cycle of the sine of FRICTION_LOOP_AMPLITUDE_M at
-    FRICTION_LOOP_FREQUENCY_HZ: the friction force the simulation applies, from the virtual lab's rig
-    (`seatrig.lab.friction_loop`)."""
-    return lab.friction_loop(p, FRICTION_LOOP_AMPLITUDE_M, FRICTION_LOOP_FREQUENCY_HZ)
+def friction_loop_designs(parameters_list, sweep: bool = True, bounds: DesignBounds | None = None) -> list[Parameters]:
+    """The parameter sets whose friction loops `force_characteristics` draws, in the order it
+    takes them: each configuration of `parameters_list`, then (with `sweep`) the SWEEP_VALUES
+    values of delta_f over `bounds` around the first. The loops are simulations
+    (`seatrig.lab.friction_loops`): the caller runs them, the figure draws them."""
+    parameters_list = [parameters_list] if isinstance(parameters_list, Parameters) else list(parameters_list)
+    designs = list(parameters_list)
+    if sweep and parameters_list:
+        bounds = bounds or DesignBounds()
+        designs += [parameters_list[0].with_design(delta_f=float(v))
+                    for v in np.linspace(bounds.lower["delta_f"], bounds.upper["delta_f"], SWEEP_VALUES)]
+    return designs
 
 
 def _draw_spring(ax, p, label, style):
@@ -76,8 +83,9 @@ def _draw_damper(ax, p, label, style, color=None, mark_transition=True):
                 ax.plot([wt], [forces.damper_force(wt, *p.damper_arguments())], "o", color=line.get_color(), ms=5)
 
 
-def _draw_friction(ax, p, label, style, color=None):
-    u, F = friction_loop(p)
+def _draw_friction(ax, loop, label, style, color=None):
+    """A friction loop (u in m, F_f in N), as `seatrig.lab.friction_loop` gives it."""
+    u, F = loop
     ax.plot(u * 1e3, F, style, label=label, color=color)
 
 
@@ -112,16 +120,17 @@ def _design_label(p: Parameters) -> str:
             f"l_o={d['l_o'] * 1e3:.1f} mm, δ_f={d['delta_f']:.2f}")
 
 
-def configuration_axes(axes, parameters_list: Sequence[Parameters], labels: Sequence[str]) -> None:
-    """Draw spring, damper and friction characteristics of several configurations on 3 axes."""
-    for i, (p, label) in enumerate(zip(parameters_list, labels)):
+def configuration_axes(axes, parameters_list: Sequence[Parameters], labels: Sequence[str], friction_loops) -> None:
+    """Draw spring, damper and friction characteristics of several configurations on 3 axes
+    (`friction_loops`: each configuration's, `seatrig.lab.friction_loop`)."""
+    for i, (p, label, loop) in enumerate(zip(parameters_list, labels, friction_loops)):
         style = LINE_STYLES[i % len(LINE_STYLES)]
         color = f"C{i}"
         ax_s, ax_d, ax_f = axes
         u, F = spring_curve(p)
         ax_s.plot(u * 1e3, F, style, color=color, label=label)
         _draw_damper(ax_d, p, label, style, color=color)
-        _draw_friction(ax_f, p, label, style, color=color)
+        _draw_friction(ax_f, loop, label, style, color=color)
     for ax, kind in zip(axes, ("spring", "damper", "friction")):
         _label_axes(ax, kind)
         ax.legend(loc="best", fontsize="small")
@@ -129,8 +138,11 @@ def configuration_axes(axes, parameters_list: Sequence[Parameters], labels: Sequ
 
 @_styled
 def force_characteristics(parameters_list, folder, fmt: str = "png", labels: Sequence[str] | None = None,
-                          sweep: bool = True, bounds: DesignBounds | None = None) -> list[Path]:
-    """Force-characteristic figures, all drawn by the laws of `seatrig.forces`.
+                          sweep: bool = True, bounds: DesignBounds | None = None, *, friction_loops) -> list[Path]:
+    """Force-characteristic figures: the spring, damper and buffer drawn by the laws of
+    `seatrig.forces`, the friction loops as the rig's simulation gave them (`friction_loops`:
+    `seatrig.lab.friction_loops` of `friction_loop_designs(parameters_list, sweep, bounds)`,
+    in that order).
 
     - `force_characteristics.<fmt>`: the configurations of `parameters_list` (a Parameters
       or a list of them) overlaid: spring force vs deflection, damper force vs velocity (both
@@ -148,22 +160,32 @@ def force_characteristics(parameters_list, folder, fmt: str = "png", labels: Seq
     labels = list(labels) if labels is not None else [_design_label(p) for p in parameters_list]
     if len(labels) != len(parameters_list):
         raise SeatrigError(f"{len(labels)} labels given for {len(parameters_list)} configurations")
+    friction_loops = list(friction_loops)
+    expected = len(friction_loop_designs(parameters_list, sweep, bounds))
+    if len(friction_loops) != expected:
+        raise SeatrigError(f"force_characteristics draws the friction loops of friction_loop_designs(): "
+                           f"{expected} expected, {len(friction_loops)} given")
     check_output(folder, fmt)
     written = []
     fig, axes = _figure(WIDE_SIZE, 2, 2)
-    configuration_axes([axes[0, 0], axes[0, 1], axes[1, 0]], parameters_list, labels)
+    own = friction_loops[:len(parameters_list)]
+    configuration_axes([axes[0, 0], axes[0, 1], axes[1, 0]], parameters_list, labels, own)
     _label_axes(axes[1, 1], "buffer")
     _draw_buffer(axes[1, 1], parameters_list[0])
     written.append(save(fig, _target(folder, "force_characteristics", fmt)))
     if sweep:
         written.append(design_variable_figure(parameters_list[0], _target(folder, "design_variables", fmt),
-                                              bounds or DesignBounds()))
+                                              bounds or DesignBounds(),
+                                              friction_loops=friction_loops[len(parameters_list):]))
     return written
 
 
 @_styled
-def design_variable_figure(base: Parameters, path, bounds: DesignBounds = DesignBounds()) -> Path:
-    """The paper's Fig. 2: each design variable swept over its bounds around `base`."""
+def design_variable_figure(base: Parameters, path, bounds: DesignBounds = DesignBounds(), *,
+                           friction_loops) -> Path:
+    """The paper's Fig. 2: each design variable swept over its bounds around `base`
+    (`friction_loops`: the rig's loops of the SWEEP_VALUES delta_f values, in the order of
+    `friction_loop_designs(base, True, bounds)[1:]`)."""
     fig, axes = _figure((15.0, 8.0), 2, 3)
     panels = (("d_s", axes[0, 0], "spring", 1e3, "mm"), ("d_o", axes[0, 1], "damper", 1e3, "mm"),
               ("l_o", axes[0, 2], "damper", 1e3, "mm"), ("delta_f", axes[1, 0], "friction", 1.0, ""))
@@ -178,7 +200,7 @@ def design_variable_figure(base: Parameters, path, bounds: DesignBounds = Design
             elif kind == "damper":
                 _draw_damper(ax, p, label, style, color=f"C{i}")
             else:
-                _draw_friction(ax, p, label, style, color=f"C{i}")
+                _draw_friction(ax, friction_loops[i], label, style, color=f"C{i}")
         _label_axes(ax, kind)
         ax.set_title(f"{ax.get_title()}: {name} varied")
         ax.legend()

@@ -64,10 +64,12 @@ def _criterion(pareto: dict) -> tuple[str, str]:
 
 
 @_styled
-def pareto_figures(pareto: dict, parameters: Parameters, results: Sequence, folder, fmt: str = "png") -> list[Path]:
+def pareto_figures(pareto: dict, parameters: Parameters, results: Sequence, folder, fmt: str = "png", *,
+                   friction_loops) -> list[Path]:
     """The paper's Fig. 4 from a Pareto result dict (`ParetoResult.to_dict()`) and the
     simulations of its designs (`results`: the `SimulationResult`s of the designs of
-    `pareto_figure_designs(pareto, parameters)`, in its order; a figure never simulates).
+    `pareto_figure_designs(pareto, parameters)`, in its order, and `friction_loops`: their
+    `seatrig.lab.friction_loop`s; a figure never simulates).
 
     (a) the front, TFE (or the VDV ratio for a `criterion` "vdv" study) vs travel, the nominal
     design marked and the first, middle and last kept points labelled with the study's numbers
@@ -85,6 +87,10 @@ def pareto_figures(pareto: dict, parameters: Parameters, results: Sequence, fold
                            f"pareto_figure_designs ({', '.join(label for label, _ in designs)}), in that order")
     configs = [p for _, p in designs]
     labels = [label for label, _ in designs]
+    friction_loops = list(friction_loops)
+    if len(friction_loops) != len(designs):
+        raise SeatrigError(f"pareto_figures needs the friction loops of the {len(designs)} designs of "
+                           f"pareto_figure_designs, {len(friction_loops)} given")
     points = pareto_points(pareto)
     chosen = [(i, points[i]) for i in selected_indices(len(points))]
     nominal = _nominal(pareto)
@@ -120,7 +126,7 @@ def pareto_figures(pareto: dict, parameters: Parameters, results: Sequence, fold
 
     fig, axes = _figure((15.0, 9.0), 2, 3)
     front(axes[0, 0])
-    configuration_axes([axes[0, 1], axes[0, 2], axes[1, 0]], configs, labels)
+    configuration_axes([axes[0, 1], axes[0, 2], axes[1, 0]], configs, labels, friction_loops)
     for ax, letter in zip((axes[0, 1], axes[0, 2], axes[1, 0]), "bcd"):
         ax.set_title(f"({letter}) {ax.get_title()}")
     _spectrum_axes(axes[1, 1], results, labels)

@@ -139,7 +139,8 @@ def comparison_figure(result_a, result_b, path, labels: Sequence[str] = ("conven
 
 
 @_styled
-def design_comparison_figures(results: Sequence, labels: Sequence[str], folder, fmt: str = "png") -> list[Path]:
+def design_comparison_figures(results: Sequence, labels: Sequence[str], folder, fmt: str = "png", *,
+                              friction_loops) -> list[Path]:
     """`seatrig compare`'s figures of several designs on one floor, one colour (and line
     style) per design, the legend by `labels`:
 
@@ -147,12 +148,15 @@ def design_comparison_figures(results: Sequence, labels: Sequence[str], folder, 
     - `compare_psd.<fmt>`: the seat-frame acceleration PSDs and the floor's;
     - `compare_forces.<fmt>`: the force characteristics by the simulation's laws: spring plus
       buffer force against deflection (each design's ±q_C, ±q_T marked), damper force against
-      relative velocity (the laminar-turbulent transition marked), the friction loop.
+      relative velocity (the laminar-turbulent transition marked), the friction loop the rig
+      applies (`friction_loops`: each design's `seatrig.lab.friction_loop`).
     Returns the paths written.
     """
-    results, labels = list(results), list(labels)
+    results, labels, friction_loops = list(results), list(labels), list(friction_loops)
     if len(results) != len(labels) or not results:
         raise SeatrigError(f"{len(labels)} labels given for {len(results)} designs")
+    if len(friction_loops) != len(results):
+        raise SeatrigError(f"{len(friction_loops)} friction loops given for {len(results)} designs")
     check_output(folder, fmt)
     written = []
     fig, ax = _figure()
@@ -175,7 +179,7 @@ def design_comparison_figures(results: Sequence, labels: Sequence[str], folder, 
         ax_k.plot(u * 1e3, F_k + F_b, style, color=color, label=label)
         marks.update({p.q_C, p.q_T})
         _draw_damper(ax_c, p, label, style, color=color)
-        _draw_friction(ax_f, p, label, style, color=color)
+        _draw_friction(ax_f, friction_loops[i], label, style, color=color)
     for x in sorted(marks):
         for s in (-1, 1):
             ax_k.axvline(s * x * 1e3, color="grey", lw=0.7, ls=":")

@@ -279,13 +279,17 @@ def run_study(parameters: Parameters, excitation: Excitation, out_dir, points: i
 
     say("drawing the figures")
     figures = {}
-    fc = plots.force_characteristics([parameters, best], figdir, labels=["conventional", "optimised"], bounds=bounds)
+    drawn = [parameters, best]
+    fc = plots.force_characteristics(drawn, figdir, labels=["conventional", "optimised"], bounds=bounds,
+                                     friction_loops=lab.friction_loops(plots.friction_loop_designs(drawn, True, bounds)))
     figures["force_characteristics"], figures["design_variables"] = fc
     # the designs the Pareto figure shows, simulated here unless they are the two already simulated
     simulated = (conventional, optimised)
+    designs = [p for _, p in plots.pareto_figure_designs(pareto, parameters)]
     shown = [next((r for r in simulated if r.parameters == p), None) or simulate(p, excitation, timestep=timestep)
-             for _, p in plots.pareto_figure_designs(pareto, parameters)]
-    figures["pareto_front"], figures["pareto"], *hv_figure = plots.pareto_figures(pareto, parameters, shown, figdir)
+             for p in designs]
+    figures["pareto_front"], figures["pareto"], *hv_figure = plots.pareto_figures(
+        pareto, parameters, shown, figdir, friction_loops=lab.friction_loops(designs))
     if hv_figure:
         figures["pareto_hypervolume"] = hv_figure[0]
     figures["comparison"] = plots.comparison_figure(conventional, optimised, figdir / "comparison.png")
