@@ -78,11 +78,11 @@ def test_vdv_search_minimises_the_vdv_ratio_and_repeats_with_one_and_two_workers
     assert by_vdv.vdv_ratio < by_tfe.vdv_ratio  # each wins its own criterion
     assert by_tfe.tfe < by_vdv.tfe
     # the objective of every candidate is its VDV ratio (plus the penalty)
-    assert all(r["objective"] == pytest.approx(r["vdv_ratio"] + 10.0 * r["violation"]) for r in by_vdv.records)
+    assert all(r.objective == pytest.approx(r.vdv_ratio + 10.0 * r.violation) for r in by_vdv.records)
     with executors.local(2) as pool:
         again = optimize(PARAMS, shocks, SHOCK_LIMIT, budget=32, seed=1, criterion="vdv", executor=pool)
     assert again.design == by_vdv.design and again.vdv_ratio == by_vdv.vdv_ratio
-    assert [r["design"] for r in again.records] == [r["design"] for r in by_vdv.records]
+    assert [r.design for r in again.records] == [r.design for r in by_vdv.records]
 
 
 def test_resume_with_another_criterion_is_refused_in_one_line(short, tmp_path):
@@ -109,10 +109,10 @@ def test_the_default_search_is_the_tfe_search_and_the_vdv_ratio_does_not_steer_i
     scrambled = optimize(PARAMS, shocks, SHOCK_LIMIT, budget=32, seed=1, evaluate=_vdv_scrambled)
     for r in (explicit, scrambled):
         assert r.design == default.design and r.tfe == default.tfe and r.travel == default.travel
-        assert [x["design"] for x in r.records] == [x["design"] for x in default.records]
+        assert [x.design for x in r.records] == [x.design for x in default.records]
     for x in default.records:  # what pycma was told: the TFE with the travel penalty, nothing else
-        violation = max(0.0, x["travel"] / SHOCK_LIMIT - 1.0)
-        assert x["objective"] == pytest.approx(x["tfe"] + PENALTY_WEIGHT * violation, rel=1e-12)
+        violation = max(0.0, x.travel / SHOCK_LIMIT - 1.0)
+        assert x.objective == pytest.approx(x.tfe + PENALTY_WEIGHT * violation, rel=1e-12)
 
 
 EXPOSURE_KEYS = {"a_w", "mtvv", "vdv", "crest_factor", "a8", "vdv_exposure", "hours_to_eav", "hours_to_elv"}
@@ -135,7 +135,7 @@ def test_results_carry_exposure_of_the_answer_and_the_nominal(short, tmp_path):
     assert saved["exposure"]["seat_percent"] == pytest.approx(100 * again.tfe)
     assert saved["vdv_ratio"] == pytest.approx(again.vdv_ratio) and saved["criterion"] == "tfe"
     assert saved["max_deflection"] == pytest.approx(float(np.max(np.abs(again.u))))
-    assert all("exposure" not in rec for rec in r.records)
+    assert all(rec.exposure is None and "exposure" not in rec.to_record() for rec in r.records)
 
 
 def test_pareto_points_carry_exposure_and_the_criterion(short, tmp_path):

@@ -7,6 +7,7 @@ Dask, and on Dask while a worker dies in the middle of an evaluation.
 from __future__ import annotations
 
 import concurrent.futures
+import dataclasses
 import functools
 import os
 import sys
@@ -27,7 +28,7 @@ BUDGET = 24
 
 def _same(a, b) -> bool:
     """Equal evaluations (designs, criteria, objectives, order), wall times aside."""
-    strip = lambda records: [{k: v for k, v in r.items() if k != "wall_time_s"} for r in records]
+    strip = lambda records: [dataclasses.replace(r, wall_time_s=None) for r in records]
     return strip(a) == strip(b)
 
 

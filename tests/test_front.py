@@ -20,6 +20,7 @@ from seatrig.excitation import band_limited_noise
 from seatrig.optimisation import OptimisationInterrupted, pareto_study
 from seatrig.optimisation.front import FrontArchive, hypervolume, reference_point
 from seatrig.optimisation.gap_filling import gaps
+from seatrig.optimisation.records import Evaluation
 from seatrig.optimisation.stopping import HypervolumeStopping
 
 PARAMS = Parameters.nominal()
@@ -51,15 +52,14 @@ def test_hypervolume_of_a_hand_made_front():
 
 
 def _brute_force_front(records):
-    ok = [r for r in records if r.get("tfe") is not None and r.get("travel") is not None]
+    ok = [r for r in records if r.tfe is not None and r.travel is not None]
     front = []
     for i, r in enumerate(ok):
-        dominated = any(q["tfe"] <= r["tfe"] and q["travel"] <= r["travel"]
-                        and (q["tfe"] < r["tfe"] or q["travel"] < r["travel"]) for q in ok)
-        repeated = any(q["tfe"] == r["tfe"] and q["travel"] == r["travel"] for q in ok[:i])
+        dominated = any(q.tfe <= r.tfe and q.travel <= r.travel and (q.tfe < r.tfe or q.travel < r.travel) for q in ok)
+        repeated = any(q.tfe == r.tfe and q.travel == r.travel for q in ok[:i])
         if not dominated and not repeated:
             front.append(r)
-    return sorted(front, key=lambda r: r["travel"])
+    return sorted(front, key=lambda r: r.travel)
 
 
 def test_archive_keeps_exactly_the_non_dominated_feasible_evaluations():
@@ -67,32 +67,32 @@ def test_archive_keeps_exactly_the_non_dominated_feasible_evaluations():
     records = []
     for i in range(400):
         if rng.random() < 0.1:  # a failed evaluation: no numbers
-            records.append({"i": i, "tfe": None, "travel": None})
+            records.append(Evaluation({}, candidate=i))
             continue
         travel = rng.choice([rng.uniform(0.002, 0.03), round(rng.uniform(0.002, 0.03), 3)])  # ties too
-        records.append({"i": i, "travel": travel, "tfe": round(1.0 - 8 * travel + rng.uniform(0, 0.2), 2)})
+        records.append(Evaluation({}, candidate=i, travel=travel, tfe=round(1.0 - 8 * travel + rng.uniform(0, 0.2), 2)))
     archive = FrontArchive()
     archive.extend(records)
     assert len(archive) == 400
-    assert [r["i"] for r in archive.front] == [r["i"] for r in _brute_force_front(records)]
+    assert [r.candidate for r in archive.front] == [r.candidate for r in _brute_force_front(records)]
     # HV after n evaluations is the HV of the first n evaluations' front, at every n
     reference = (0.03, 1.0)
     curve = archive.attainment(reference, step=1)
     assert [n for n, _ in curve] == list(range(1, 401))
     for n in (1, 17, 200, 400):
         front = _brute_force_front(records[:n])
-        assert curve[n - 1][1] == pytest.approx(hypervolume([(r["travel"], r["tfe"]) for r in front], reference),
+        assert curve[n - 1][1] == pytest.approx(hypervolume([(r.travel, r.tfe) for r in front], reference),
                                                 rel=1e-12, abs=1e-15)
     # the best within a limit is the lowest TFE at or below it
     for limit in (0.002, 0.01, 0.02, None):
-        within = [r for r in records if r["tfe"] is not None and (limit is None or r["travel"] <= limit)]
+        within = [r for r in records if r.tfe is not None and (limit is None or r.travel <= limit)]
         best = archive.best_within(limit)
-        assert (best["tfe"] if best else None) == (min(r["tfe"] for r in within) if within else None)
+        assert (best.tfe if best else None) == (min(r.tfe for r in within) if within else None)
 
 
 def test_gaps_are_the_staircase_rectangles_inside_the_reference_box():
-    front = [{"travel": 0.002, "tfe": 1.1}, {"travel": 0.004, "tfe": 0.9}, {"travel": 0.005, "tfe": 0.66},
-             {"travel": 0.009, "tfe": 0.62}, {"travel": 0.012, "tfe": 0.6}]
+    front = [Evaluation({}, travel=travel, tfe=tfe)
+             for travel, tfe in ((0.002, 1.1), (0.004, 0.9), (0.005, 0.66), (0.009, 0.62), (0.012, 0.6))]
     found = gaps(front, "tfe", (0.010, 1.0))
     # pair 0: TFE clipped at 1.0 -> 2 mm x 0.1; pair 1: 1 mm x 0.24; pair 2: 4 mm x 0.04;
     # pair 3: travel clipped at 10 mm -> 1 mm x 0.02; largest first
@@ -112,13 +112,15 @@ def test_hv_stopping_rule():
     assert HypervolumeStopping(fraction=0.0).reason(stalled, reference, 0) is None  # off
     assert rule.reason(stalled, None, 0) is None  # no reference point (the nominal design failed)
     # a limit's search stops only once its own best within the limit has settled as well
-    settled = [{"feasible": True, "tfe": 0.9}] * 4 + [{"feasible": True, "tfe": 0.8995}] * 4
-    still_gaining = [{"feasible": True, "tfe": 0.9}] * 4 + [{"feasible": True, "tfe": 0.85}] * 4
-    first_within_late = [{"feasible": False, "tfe": 0.7}] * 4 + [{"feasible": True, "tfe": 0.9}] * 4
+    def judged(feasible, tfe):
+        return Evaluation({}, tfe=tfe, feasible=feasible)
+    settled = [judged(True, 0.9)] * 4 + [judged(True, 0.8995)] * 4
+    still_gaining = [judged(True, 0.9)] * 4 + [judged(True, 0.85)] * 4
+    first_within_late = [judged(False, 0.7)] * 4 + [judged(True, 0.9)] * 4
     assert "this limit's best improved by 0.0556 %" in rule.limit_also_settled(settled, "tfe", "HV rested")
     assert rule.limit_also_settled(still_gaining, "tfe", "HV rested") is None
     assert rule.limit_also_settled(first_within_late, "tfe", "HV rested") is None
-    assert rule.limit_also_settled([{"feasible": False, "tfe": 0.7}] * 8, "tfe", "HV rested") is None
+    assert rule.limit_also_settled([judged(False, 0.7)] * 8, "tfe", "HV rested") is None
     for bad in ({"fraction": 1.0}, {"fraction": -0.1}, {"window": 0}, {"fraction": float("nan")}):
         with pytest.raises(Exception, match="not allowed"):
             HypervolumeStopping(**bad)
@@ -137,9 +139,9 @@ def test_study_front_is_the_archive_of_every_feasible_evaluation(short, tmp_path
     d = study.to_dict()
     rows = _rows(tmp_path / "evaluations.csv")
     assert len(rows) == d["evaluations"]
-    records = [{"travel": float(r["travel"]), "tfe": float(r["tfe"])} if r["tfe"] else {"tfe": None, "travel": None}
+    records = [Evaluation({}, travel=float(r["travel"]), tfe=float(r["tfe"])) if r["tfe"] else Evaluation({})
                for r in rows]
-    assert [(r["travel"], r["tfe"]) for r in d["front"]] == [(r["travel"], r["tfe"]) for r in _brute_force_front(records)]
+    assert [(r["travel"], r["tfe"]) for r in d["front"]] == [(r.travel, r.tfe) for r in _brute_force_front(records)]
     front_csv = _rows(tmp_path / "front.csv")
     assert [float(r["travel"]) for r in front_csv] == [r["travel"] for r in d["front"]]
     hv = d["hypervolume"]

@@ -40,8 +40,8 @@ def test_two_case_optimisation_never_breaks_the_limit_in_either_case(two_cases):
     result = optimize(two_cases[0].parameters, two_cases[0].excitation, limit, budget=24, seed=2, evaluate=objective)
     assert result.feasible
     assert all(c["travel"] <= limit for c in result.cases) and len(result.cases) == 2
-    feasible = [r for r in result.records if r["feasible"]]
-    assert feasible and all(max(c["travel"] for c in r["cases"]) <= limit for r in feasible)
+    feasible = [r for r in result.records if r.feasible]
+    assert feasible and all(max(c["travel"] for c in r.cases) <= limit for r in feasible)
 
 
 def test_cli_optimize_with_cases_reports_the_single_case_optimum(tmp_path):

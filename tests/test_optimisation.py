@@ -16,6 +16,8 @@ from seatrig.errors import SeatrigError
 from seatrig.excitation import band_limited_noise
 from seatrig.optimisation import (FAILED_OBJECTIVE, SIGMA0, OptimisationInterrupted, SearchSettings, evaluate_design,
                                   non_dominated, optimize, pareto_study, penalised, to_unit)
+from seatrig.optimisation.records import Evaluation
+from seatrig.optimisation.results import NamedPoint
 from seatrig.optimisation.stopping import HypervolumeStopping
 
 BOUNDS = DesignBounds()
@@ -45,15 +47,31 @@ def short():
 
 
 def test_penalty_marks_feasibility_and_grows_with_the_excess():
-    ok = penalised({"tfe": 0.9, "travel": 0.010}, 0.010)
-    assert ok["feasible"] and ok["violation"] == 0 and ok["objective"] == 0.9
-    over = penalised({"tfe": 0.8, "travel": 0.011}, 0.010)
-    assert not over["feasible"] and over["violation"] == pytest.approx(0.1)
-    assert over["objective"] == pytest.approx(0.8 + 10 * 0.1)
-    assert penalised({"tfe": 0.8, "travel": 0.012}, 0.010)["objective"] > over["objective"]
-    failed = penalised({"tfe": None, "travel": None, "error": "diverged"}, 0.010)
-    assert not failed["feasible"] and failed["objective"] == FAILED_OBJECTIVE
-    assert penalised({"tfe": 0.7, "travel": 0.5}, None)["feasible"]  # no limit
+    ok = penalised(Evaluation({}, tfe=0.9, travel=0.010), 0.010)
+    assert ok.feasible and ok.violation == 0 and ok.objective == 0.9
+    over = penalised(Evaluation({}, tfe=0.8, travel=0.011), 0.010)
+    assert not over.feasible and over.violation == pytest.approx(0.1)
+    assert over.objective == pytest.approx(0.8 + 10 * 0.1)
+    assert penalised(Evaluation({}, tfe=0.8, travel=0.012), 0.010).objective > over.objective
+    failed = penalised(Evaluation({}, error="diverged"), 0.010)
+    assert not failed.feasible and failed.objective == FAILED_OBJECTIVE
+    assert penalised(Evaluation({}, tfe=0.7, travel=0.5), None).feasible  # no limit
+
+
+def test_an_evaluation_is_written_as_the_record_it_was_read_from_then_judged():
+    record = {"design": dict(PARAMS.design), "tfe": 0.9, "vdv_ratio": 0.88, "travel": 0.01, "diverged": False,
+              "error": None, "exposure": {"seat": {"a8": 0.6}}, "max_deflection": 0.02, "buffer_contact": False,
+              "wall_time_s": 0.5}
+    e = Evaluation.from_record(record)
+    assert e.to_record() == record and list(e.to_record()) == list(record)  # the same keys, in their order
+    judged = penalised(e, 0.02).updated(generation=3, point=None)
+    assert list(judged.to_record()) == [*record, "objective", "violation", "feasible", "generation", "point"]
+    assert e.objective is None and judged.objective == 0.9  # a new value: the one read is unchanged
+    failed = Evaluation.from_record({"design": {}, "tfe": None, "travel": None, "diverged": False, "error": "x",
+                                     "wall_time_s": None})
+    assert "vdv_ratio" not in failed.to_record() and failed.vdv_ratio is None and not failed.evaluated
+    with pytest.raises(ValueError, match="'colour'"):
+        Evaluation.from_record({**record, "colour": "red"})
 
 
 def test_analytic_constrained_optimum_is_found_and_feasible(short):
@@ -63,9 +81,9 @@ def test_analytic_constrained_optimum_is_found_and_feasible(short):
     assert r.travel == pytest.approx(0.010, rel=0.01)
     assert np.allclose(to_unit(r.design, BOUNDS), 0.5, atol=0.06)
     # every reported number is the best feasible evaluation seen (never an infeasible one)
-    feasible = [e for e in r.records if e["feasible"]]
+    feasible = [e for e in r.records if e.feasible]
     assert r.tfe == min(e["tfe"] for e in feasible)
-    assert any(e["tfe"] < r.tfe for e in r.records if not e["feasible"])  # the limit mattered
+    assert any(e.tfe < r.tfe for e in r.records if not e.feasible)  # the limit mattered
 
 
 def test_failing_evaluations_are_infeasible_and_logged(short, tmp_path):
@@ -168,7 +186,7 @@ def test_evaluate_design_reports_divergence_without_raising(short):
 # --- the Pareto study ------------------------------------------------------------------------
 
 def _dominates(a, b):
-    return a["tfe"] <= b["tfe"] and a["travel"] <= b["travel"] and (a["tfe"] < b["tfe"] or a["travel"] < b["travel"])
+    return a.tfe <= b.tfe and a.travel <= b.travel and (a.tfe < b.tfe or a.travel < b.travel)
 
 
 def _without_reuse(study: dict) -> dict:
@@ -179,11 +197,13 @@ def _without_reuse(study: dict) -> dict:
 
 
 def test_non_dominated_filter():
-    pts = [{"tfe": 1.0, "travel": 0.005, "feasible": True}, {"tfe": 0.9, "travel": 0.010, "feasible": True},
-           {"tfe": 0.95, "travel": 0.012, "feasible": True}, {"tfe": 0.5, "travel": 0.02, "feasible": False}]
+    pts = [NamedPoint(i, travel, {}, tfe, travel, feasible, "", {}, 0, {}, {}, {}, 0, {})
+           for i, (tfe, travel, feasible) in enumerate([(1.0, 0.005, True), (0.9, 0.010, True), (0.95, 0.012, True),
+                                                        (0.5, 0.02, False)], start=1)]
     kept, removed = non_dominated(pts)
-    assert [p["travel"] for p in kept] == [0.005, 0.010]
-    assert len(removed) == 2 and all("removed_because" in p for p in removed)
+    assert [p.travel for p in kept] == [0.005, 0.010] and all(p.removed_because is None for p in kept)
+    assert [p.point for p in removed] == [3, 4] and all(p.removed_because for p in removed)
+    assert "dominated by the point at travel 10.000 mm" in removed[0].to_dict()["removed_because"]
 
 
 BUDGET_ONLY = HypervolumeStopping(fraction=0.0)  # the searches run to their budget (or pycma's rules)
@@ -197,16 +217,19 @@ def test_pareto_study_automatic_range_is_non_dominated_and_resumable(short, tmp_
     assert hi == pytest.approx(0.014, abs=3e-4)  # the unconstrained optimum, x = 0.9
     pts = study.points
     assert len(pts) + len(study.dominated) == 4
-    assert [p["travel"] for p in pts] == sorted(p["travel"] for p in pts)
-    assert all(p["feasible"] and p["travel"] <= p["travel_limit"] for p in pts)
+    assert [p.travel for p in pts] == sorted(p.travel for p in pts)
+    assert all(p.feasible and p.travel <= p.travel_limit for p in pts)
     assert not any(_dominates(a, b) for a in pts for b in pts if a is not b)
-    assert pts[0]["tfe"] > pts[-1]["tfe"]  # stiffer costs comfort
+    assert pts[0].tfe > pts[-1].tfe  # stiffer costs comfort
     front = json.loads((tmp_path / "a" / "pareto.json").read_text())
-    assert [p["travel"] for p in front["points"]] == [p["travel"] for p in pts]
+    assert [p["travel"] for p in front["points"]] == [p.travel for p in pts]
+    # each named point is shaped like result.json (here: the limit's own search's), then says which it is
+    own = json.loads((tmp_path / "a" / "points" / "04" / "search_result.json").read_text())
+    assert all(list(p) == [*own, "point", "found_by"] for p in front["points"])
     d = json.loads((tmp_path / "a" / "pareto_study.json").read_text())
     assert d["points"] == front["points"] and d["hypervolume"] == front["hypervolume"]
     rows = list(csv.DictReader(open(tmp_path / "a" / "pareto.csv")))
-    assert [float(r["tfe"]) for r in rows] == [p["tfe"] for p in pts]
+    assert [float(r["tfe"]) for r in rows] == [p.tfe for p in pts]
     evals = list(csv.DictReader(open(tmp_path / "a" / "evaluations.csv")))
     # every evaluation: the nominal, the 16 corners, then each point's candidates
     assert len(evals) == d["evaluations"] and {r["point"] for r in evals} == {"", "1", "2", "3", "4"}
@@ -236,11 +259,11 @@ def test_pareto_study_user_range(short):
     study = pareto_study(PARAMS, short, points=3, travel_range=(0.007, 0.011), budget=400, seed=1, evaluate=analytic,
                          stopping=BUDGET_ONLY)
     assert study.travel_range == (0.007, 0.011) and study.limits == pytest.approx([0.007, 0.009, 0.011])
-    assert all(p["travel"] <= p["travel_limit"] for p in study.points)
+    assert all(p.travel <= p.travel_limit for p in study.points)
     # the analytic optimum at mean(x) = (limit - 5 mm) / 10 mm: TFE = 0.5 + 4 (0.9 - m)^2
     for p in study.points:
-        m = (p["travel_limit"] - 0.005) / 0.01
-        assert p["tfe"] == pytest.approx(0.5 + 4 * (0.9 - m) ** 2, abs=0.01)
+        m = (p.travel_limit - 0.005) / 0.01
+        assert p.tfe == pytest.approx(0.5 + 4 * (0.9 - m) ** 2, abs=0.01)
     with pytest.raises(SeatrigError, match="travel range"):
         pareto_study(PARAMS, short, points=3, travel_range=(0.011, 0.007), evaluate=analytic)
     with pytest.raises(SeatrigError, match="at least 2 points"):

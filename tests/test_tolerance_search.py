@@ -6,6 +6,7 @@ the same answer and refuses other tolerance settings; bad options are one line, 
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 
@@ -17,6 +18,7 @@ from seatrig.errors import SeatrigError
 from seatrig.excitation import band_limited_noise
 from seatrig.optimisation import (OptimisationInterrupted, ToleranceConstraint, evaluate_design, optimize, penalised,
                                   to_unit)
+from seatrig.optimisation.records import Evaluation
 from seatrig.optimisation.tolerance import OVER_THE_LIMIT, largest_excess, measured, screened
 from seatrig import DesignBounds
 from seatrig.simulation import DEFAULT_TIMESTEP_S
@@ -38,9 +40,9 @@ def constraint():
     return ToleranceConstraint.from_text(TOLERANCES, PARAMS, P, samples=SAMPLES, seed=SEED)
 
 
-def timeless(records: list[dict]) -> list[dict]:
-    """The records without their wall times (which differ from run to run)."""
-    return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in records]
+def timeless(records: list) -> list:
+    """The evaluations without their wall times (which differ from run to run)."""
+    return [dataclasses.replace(r, wall_time_s=None) for r in records]
 
 
 def exceedance_by_robustness(design: dict, floor, limit=LIMIT, samples=SAMPLES, seed=SEED) -> dict:
@@ -96,8 +98,8 @@ def test_without_the_screen_every_candidate_gets_its_monte_carlo(floor):
     everyone = ToleranceConstraint.from_text(TOLERANCES, PARAMS, P, samples=SAMPLES, seed=SEED, screen=False)
     result = optimize(PARAMS, floor, LIMIT, budget=16, seed=SEED, tolerance=everyone)
     assert result.tolerance["measured_candidates"] == 16 and result.tolerance["samples_simulated"] == 17 * SAMPLES
-    assert all(r["tolerance"]["screened"] is False for r in result.records)
-    assert all(r["feasible"] == (r["travel"] <= LIMIT and r["tolerance"]["p_exceed"]["count"] <= 2)
+    assert all(r.tolerance["screened"] is False for r in result.records)
+    assert all(r.feasible == (r.travel <= LIMIT and r.tolerance["p_exceed"]["count"] <= 2)
                for r in result.records)
 
 
@@ -160,19 +162,19 @@ def test_the_quantile_travel_decides_the_count_and_the_penalty_grades_it():
     for limit in (7.9, 8.0, 8.5):
         block = measured(travels, c, limit)
         assert (block["p_exceed"]["count"] <= c.allowed) == (block["travel_quantile"] <= limit)
-    record = {"tfe": 0.9, "travel": 6e-3, "tolerance": measured([t and t * 1e-3 for t in travels], c, 8e-3)}
-    assert penalised(record, 8e-3)["feasible"]
+    record = Evaluation({}, tfe=0.9, travel=6e-3, tolerance=measured([t and t * 1e-3 for t in travels], c, 8e-3))
+    assert penalised(record, 8e-3).feasible
     over = penalised(record, 7.5e-3)  # nominal within, quantile 8 mm over 7.5: graded by the quantile's excess
-    assert not over["feasible"] and over["violation"] == pytest.approx(8 / 7.5 - 1)
-    failed = penalised({**record, "tolerance": measured([None] * 3 + [1e-3] * 5, c, 8e-3)}, 8e-3)
-    assert failed["violation"] == math.inf and not failed["feasible"]
+    assert not over.feasible and over.violation == pytest.approx(8 / 7.5 - 1)
+    failed = penalised(record.updated(tolerance=measured([None] * 3 + [1e-3] * 5, c, 8e-3)), 8e-3)
+    assert failed.violation == math.inf and not failed.feasible
     # a screened candidate is never feasible and ranks as if it had the largest measured excess
     excess = largest_excess([record])
     assert excess == pytest.approx(2e-3)
-    shadow = {"tfe": 0.8, "travel": 8.2e-3}
-    shadow["tolerance"] = screened(shadow, excess, 8e-3, OVER_THE_LIMIT)
+    shadow = Evaluation({}, tfe=0.8, travel=8.2e-3)
+    shadow = shadow.updated(tolerance=screened(shadow, excess, 8e-3, OVER_THE_LIMIT))
     ranked = penalised(shadow, 8e-3)
-    assert not ranked["feasible"] and ranked["violation"] == pytest.approx(10.2 / 8 - 1)
+    assert not ranked.feasible and ranked.violation == pytest.approx(10.2 / 8 - 1)
 
 
 def test_a_tolerance_that_leaves_the_allowed_range_within_the_bounds_is_refused_before_anything_runs():

@@ -429,13 +429,13 @@ def _run_pareto(args) -> int:
     print(f"minimised     {'VDV ratio' if args.criterion == 'vdv' else 'TFE'} (--criterion {args.criterion})")
     print(f"{'point':>5s} {'limit':>11s} {'travel':>11s} {'TFE':>7s} {'VDV r':>7s} {'A(8)':>6s}  design")
     for p in study.points:
-        a8 = (p.get("exposure") or {}).get("seat", {}).get("a8")
-        print(f"{p['point']:5d} {_mm(p['travel_limit']):>11s} {_mm(p['travel']):>11s} {p['tfe']:7.4f} "
-              f"{'-' if p.get('vdv_ratio') is None else format(p['vdv_ratio'], '7.4f'):>7s} "
+        a8 = (p.exposure or {}).get("seat", {}).get("a8")
+        print(f"{p.point:5d} {_mm(p.travel_limit):>11s} {_mm(p.travel):>11s} {p.tfe:7.4f} "
+              f"{'-' if p.vdv_ratio is None else format(p.vdv_ratio, '7.4f'):>7s} "
               f"{'-' if a8 is None else format(a8, '6.3f'):>6s}  "
-              + ", ".join(f"{k}={v:.4g}" for k, v in p["design"].items()))
+              + ", ".join(f"{k}={v:.4g}" for k, v in p.design.items()))
     for p in study.dominated:
-        print(f"removed point {p['point']} (limit {_mm(p['travel_limit'])}): {p['removed_because']}")
+        print(f"removed point {p.point} (limit {_mm(p.travel_limit)}): {p.removed_because}")
     if args.resume:
         n = study.reused_evaluations
         print(f"resumed       {n} finished evaluation{'s' if n != 1 else ''} reused from the journals in {args.out} "

@@ -44,6 +44,7 @@ from .interrupts import OptimisationInterrupted, interrupts_deferred
 from .journal import JOURNAL_NAME, Journal, journal_key, run_folder
 from .loop import evaluate_candidates, run_search
 from .protocol import Candidate, SearchMethod, own_generator, pycma_random_options
+from .records import Evaluation, evaluations_of
 from .objective import best_feasible, design_values, from_unit, in_bounds, least_violating, penalised, to_unit
 from .outputs import write_evaluations, write_optimisation_files
 from .results import OptimisationResult
@@ -182,8 +183,8 @@ class CmaesSearch(SearchMethod):
             {"bounds": [0.0, 1.0], **pycma_random_options(own_generator(search.seed + 1)),
              "popsize": search.popsize, "maxfevals": search.budget,
              "tolfun": TOLFUN, "tolx": TOLX, "verbose": -9, "verb_log": 0, "verb_disp": 0})
-        self.records: list[dict] = []
-        self.nominal: dict | None = None
+        self.records: list[Evaluation] = []
+        self.nominal: Evaluation | None = None
         self.generation = 0
         self._asked = None
 
@@ -202,31 +203,31 @@ class CmaesSearch(SearchMethod):
         return [Candidate(from_unit(x, bounds), journal_key("candidate", self.point, x), tuple(float(v) for v in x))
                 for x in self._asked]
 
-    def measure(self, candidates, evaluations, evaluate) -> list[dict]:
-        return self.with_tolerance(evaluations, "sample", [c.x for c in candidates], evaluate)
+    def measure(self, candidates, evaluations, evaluate) -> list[Evaluation]:
+        return self.with_tolerance(evaluations_of(evaluations), "sample", [c.x for c in candidates], evaluate)
 
-    def tell(self, candidates, evaluations) -> None:
+    def tell(self, candidates, evaluations: list[Evaluation]) -> None:
+        """The evaluations `measure` gave, penalised, told to pycma; kept with where they came from."""
         evaluated = [self.penalised(r) for r in evaluations]
-        self.es.tell(self._asked, [r["objective"] for r in evaluated])
+        self.es.tell(self._asked, [r.objective for r in evaluated])
         self.generation += 1
-        for i, (r, c) in enumerate(zip(evaluated, candidates)):
-            r.update(generation=self.generation, candidate=i, point=self.point, x=list(c.x))
-        self.records.extend(evaluated)
+        self.records.extend(r.updated(generation=self.generation, candidate=i, point=self.point, x=list(c.x))
+                            for i, (r, c) in enumerate(zip(evaluated, candidates)))
 
     def progress(self) -> dict:
         search = self.search
         best = best_feasible(self.candidates_seen(), search.criterion_key)
         info = {"generation": self.generation, "evaluations": len(self.records),
-                "budget": search.budget, "best_feasible_tfe": best["tfe"] if best else None,
+                "budget": search.budget, "best_feasible_tfe": best.tfe if best else None,
                 "criterion": search.criterion,
-                "best_feasible_value": best[search.criterion_key] if best else None,
+                "best_feasible_value": best.value(search.criterion_key) if best else None,
                 "point": self.point, "travel_limit": self.travel_limit}
         if self.tolerance is not None:
             info["tolerance_samples"] = _samples_simulated(self.records)
         return info
 
-    def result(self) -> tuple[dict | None, bool]:
-        """(the answer's record, whether it is feasible): the best feasible candidate seen,
+    def result(self) -> tuple[Evaluation | None, bool]:
+        """(the answer's evaluation, whether it is feasible): the best feasible candidate seen,
         else the least-violating one (None when every evaluation failed)."""
         seen, key = self.candidates_seen(), self.search.criterion_key
         answer = best_feasible(seen, key)
@@ -234,17 +235,17 @@ class CmaesSearch(SearchMethod):
             return answer, True
         return least_violating(seen, key), False
 
-    def candidates_seen(self) -> list[dict]:
+    def candidates_seen(self) -> list[Evaluation]:
         """Every evaluated candidate, and the nominal design when it lies in the bounds."""
         nominal = self.nominal
-        in_box = in_bounds(nominal["design"], self.search.bounds) and nominal.get("tfe") is not None
+        in_box = in_bounds(nominal.design, self.search.bounds) and nominal.tfe is not None
         return self.records + ([self.penalised(nominal)] if in_box else [])
 
-    def penalised(self, record: dict) -> dict:
+    def penalised(self, record: Evaluation) -> Evaluation:
         """`record` with the objective of this run's criterion, travel limit and penalty."""
         return penalised(record, self.travel_limit, self.search.penalty, self.search.criterion_key)
 
-    def with_tolerance(self, records: list[dict], kind: str, key_values, evaluate) -> list[dict]:
+    def with_tolerance(self, records: list[Evaluation], kind: str, key_values, evaluate) -> list[Evaluation]:
         """`records` with their `tolerance` block (optimisation.tolerance): each evaluated
         candidate that passes the screen gets its Monte Carlo, all samples of the batch at once
         on the engine (`evaluate(candidates)`), each journaled under (kind, the candidate's key
@@ -254,43 +255,43 @@ class CmaesSearch(SearchMethod):
         if constraint is None:
             return records
         best = best_feasible(self.candidates_seen(), key) if self.nominal is not None else None
-        best = math.inf if best is None else best[key]
-        out = [dict(r) for r in records]
+        best = math.inf if best is None else best.value(key)
+        out = list(records)
         samples, owners, why = [], [], {}
         for i, r in enumerate(out):
-            if r.get("tfe") is None or r.get(key) is None or r.get("travel") is None:
+            if r.tfe is None or r.value(key) is None or r.travel is None:
                 continue  # a failed evaluation: infeasible as it is
             why[i] = screen_reason(r, limit, constraint, best, key)
             if why[i] is not None:
                 continue
             try:
-                drawn = constraint.draw(self.parameters.with_design(**r["design"]))
+                drawn = constraint.draw(self.parameters.with_design(**r.design))
             except SeatrigError as exc:  # a sample the tolerances cannot reach here: no result, not a crash
-                r["tolerance"] = {"screened": False, "travels": None, "travel_quantile": None, "p_exceed": None,
-                                  "travel_limit": limit, "error": str(exc)}
+                out[i] = r.updated(tolerance={"screened": False, "travels": None, "travel_quantile": None,
+                                              "p_exceed": None, "travel_limit": limit, "error": str(exc)})
                 continue
             for j, p in enumerate(drawn):
                 samples.append(Candidate(p.design, journal_key(kind, self.point, [*key_values[i], j]), parameters=p))
                 owners.append(i)
         travels: dict[int, list] = {}
-        for i, r in zip(owners, evaluate(samples) if samples else []):
-            travels.setdefault(i, []).append(r["travel"] if r.get("tfe") is not None else None)
+        for i, r in zip(owners, evaluations_of(evaluate(samples)) if samples else []):
+            travels.setdefault(i, []).append(r.travel if r.tfe is not None else None)
         for i, values in travels.items():
-            out[i]["tolerance"] = measured(values, constraint, limit)
+            out[i] = out[i].updated(tolerance=measured(values, constraint, limit))
         excess = largest_excess(self.records + ([self.nominal] if self.nominal else []) + out)
         for i, reason in why.items():
             if reason is not None:
-                out[i]["tolerance"] = screened(out[i], excess, limit, reason)
+                out[i] = out[i].updated(tolerance=screened(out[i], excess, limit, reason))
         return out
 
 
 def search_limit(parameters: Parameters, excitation: Excitation, evaluator: BatchEvaluator, x_start,
                  search: SearchSettings, settings: dict, *, travel_limit: float | None, margin: float = 0.0,
-                 point: int | None = None, nominal: dict | None = None,
+                 point: int | None = None, nominal: Evaluation | None = None,
                  progress: Callable[[dict], None] | None = None,
-                 stop_rule: Callable[[list[dict]], str | None] | None = None, resimulate: bool = True,
+                 stop_rule: Callable[[list[Evaluation]], str | None] | None = None, resimulate: bool = True,
                  tolerance: ToleranceConstraint | None = None, folder: Path | None = None,
-                 on_generation: Callable[[list[dict]], None] | None = None,
+                 on_generation: Callable[[list[Evaluation]], None] | None = None,
                  new_outputs: files.NewOutputs | None = None) -> OptimisationResult:
     """One ε-constraint search to its answer on `evaluator` (its engine and journal), every
     evaluation through `loop.run_search`: the nominal design (unless `nominal` is given), the
@@ -305,8 +306,8 @@ def search_limit(parameters: Parameters, excitation: Excitation, evaluator: Batc
     if nominal is None:
         design = parameters.design
         values = design_values(design)
-        nominal = evaluate_candidates(evaluator, [Candidate(design, journal_key("nominal", point, values), full=True)],
-                                      folder, 0)[0]
+        nominal, = evaluations_of(evaluate_candidates(
+            evaluator, [Candidate(design, journal_key("nominal", point, values), full=True)], folder, 0))
         nominal = evaluate_with(evaluator, lambda evaluate: method.with_tolerance(
             [nominal], "nominal-sample", [values], evaluate), folder, 0)[0]
     method.nominal = nominal
@@ -323,38 +324,38 @@ def search_limit(parameters: Parameters, excitation: Excitation, evaluator: Batc
     answer, feasible = method.result()
     if answer is None:
         failed = records or [nominal]
-        first = " ".join(str(failed[0].get("error") or "no reason recorded").split())
+        first = " ".join(str(failed[0].error or "no reason recorded").split())
         if new_outputs is not None:  # nothing to resume or keep: the run leaves nothing behind
             new_outputs.discard()
-        if all(r.get("diverged") for r in failed):
+        if all(r.diverged for r in failed):
             raise SimulationDiverged(f"every one of the {len(failed)} evaluations diverged (first: {first}); "
                                      "check the parameters and excitation")
         raise SeatrigError(f"every one of the {len(failed)} evaluations failed (first: {first}); "
                            "check the parameters and excitation")
     if resimulate:  # (the answer's Monte Carlo holds for its re-simulation: the same design)
-        key = journal_key("final", point, design_values(answer["design"]))
-        final = evaluate_candidates(evaluator, [Candidate(answer["design"], key, full=True)], folder,
-                                    method.generation)[0]
-        if "tolerance" in answer:
-            final = {**final, "tolerance": answer["tolerance"]}
+        key = journal_key("final", point, design_values(answer.design))
+        final, = evaluations_of(evaluate_candidates(evaluator, [Candidate(answer.design, key, full=True)], folder,
+                                                    method.generation))
+        if answer.tolerance is not None:
+            final = final.updated(tolerance=answer.tolerance)
         final = method.penalised(final)
     else:
         final = answer
-    if final.get("tfe") is None:
-        raise SeatrigError(f"re-simulating the answer failed: {final['error']}")
-    travels = [r["travel"] for r in method.candidates_seen() if r.get("travel") is not None]
+    if final.tfe is None:
+        raise SeatrigError(f"re-simulating the answer failed: {final.error}")
+    travels = [r.travel for r in method.candidates_seen() if r.travel is not None]
     return OptimisationResult(
-        design=final["design"], tfe=final["tfe"], travel=final["travel"], travel_limit=travel_limit,
+        design=final.design, tfe=final.tfe, travel=final.travel, travel_limit=travel_limit,
         margin=margin, effective_travel_limit=held, tolerance=tolerance_summary(method, final, travel_limit, margin),
-        feasible=bool(feasible and final["feasible"]), evaluations=len(records), seed=search.seed,
+        feasible=bool(feasible and final.feasible), evaluations=len(records), seed=search.seed,
         excitation=excitation.describe(), nominal=nominal_summary(nominal),
         bounds=search.bounds.to_dict(), budget=search.budget, stop=stop, generations=method.generation,
         smallest_travel_seen=min(travels) if travels else None,
-        failed_evaluations=sum(1 for r in records if r.get("tfe") is None), settings=settings,
-        records=records, cases=final.get("cases"), reused_evaluations=evaluator.reused - reused_before,
-        criterion=search.criterion, vdv_ratio=final.get("vdv_ratio"), exposure=final.get("exposure"),
-        max_deflection=final.get("max_deflection"), buffer_contact=final.get("buffer_contact"),
-        parameters=parameters.with_design(**final["design"]).to_dict())
+        failed_evaluations=sum(1 for r in records if r.tfe is None), settings=settings,
+        records=records, cases=final.cases, reused_evaluations=evaluator.reused - reused_before,
+        criterion=search.criterion, vdv_ratio=final.vdv_ratio, exposure=final.exposure,
+        max_deflection=final.max_deflection, buffer_contact=final.buffer_contact,
+        parameters=parameters.with_design(**final.design).to_dict())
 
 
 def evaluate_with(evaluator: BatchEvaluator, stage: Callable, folder: Path | None, generation: int | None):
@@ -366,15 +367,15 @@ def evaluate_with(evaluator: BatchEvaluator, stage: Callable, folder: Path | Non
         raise OptimisationInterrupted(folder, generation) from None
 
 
-def tolerance_summary(method: CmaesSearch, final: dict, stated_limit: float | None, margin: float) -> dict | None:
+def tolerance_summary(method: CmaesSearch, final: Evaluation, stated_limit: float | None, margin: float) -> dict | None:
     """result.json's `tolerance`: the constraint, the answer's P(travel > limit) with its
     Wilson 95 % interval and its samples' travels, the nominal design's, and what the Monte
     Carlo cost (samples simulated, candidates measured and screened)."""
     if method.tolerance is None:
         return None
     from ..robustness import exceedance
-    mine = final.get("tolerance") or {}
-    nominal = method.nominal.get("tolerance") or {}
+    mine = final.tolerance or {}
+    nominal = method.nominal.tolerance or {}
     records = method.records
     out = {**method.tolerance.to_dict(), "travel_limit": method.travel_limit,
            "p_exceed": mine.get("p_exceed"), "travel_quantile": mine.get("travel_quantile"),
@@ -383,26 +384,26 @@ def tolerance_summary(method: CmaesSearch, final: dict, stated_limit: float | No
            "nominal": {"p_exceed": nominal.get("p_exceed"), "screened": nominal.get("screened"),
                        "why": nominal.get("why")},
            "samples_simulated": _samples_simulated(records + [method.nominal]),
-           "measured_candidates": sum(1 for r in records if (r.get("tolerance") or {}).get("screened") is False),
-           "screened_candidates": {why: sum(1 for r in records if (r.get("tolerance") or {}).get("why") == why)
+           "measured_candidates": sum(1 for r in records if (r.tolerance or {}).get("screened") is False),
+           "screened_candidates": {why: sum(1 for r in records if (r.tolerance or {}).get("why") == why)
                                    for why in (OVER_THE_LIMIT, NOT_BETTER)}}
     if margin and mine.get("travels"):  # also against the limit as stated
         out["p_exceed_stated_limit"] = {**exceedance(mine["travels"], stated_limit), "travel_limit": stated_limit}
     return out
 
 
-def _samples_simulated(records: list[dict]) -> int:
+def _samples_simulated(records: list[Evaluation]) -> int:
     """Monte Carlo samples behind `records` (those with a measured tolerance block)."""
-    return sum(len(r["tolerance"]["travels"]) for r in records if (r.get("tolerance") or {}).get("travels"))
+    return sum(len(r.tolerance["travels"]) for r in records if (r.tolerance or {}).get("travels"))
 
 
-def nominal_summary(nominal: dict) -> dict:
+def nominal_summary(nominal: Evaluation) -> dict:
     """The nominal evaluation as results report it: design, TFE, VDV ratio, travel and
     exposure, and the error when it failed (its TFE and travel are then None)."""
-    out = {"design": nominal["design"], "tfe": nominal.get("tfe"), "vdv_ratio": nominal.get("vdv_ratio"),
-           "travel": nominal.get("travel"), "exposure": nominal.get("exposure")}
-    if nominal.get("tolerance") is not None:
-        out["p_exceed"] = nominal["tolerance"].get("p_exceed")
-    if nominal.get("tfe") is None:
-        out["error"] = nominal.get("error") or "the nominal design could not be evaluated"
+    out = {"design": nominal.design, "tfe": nominal.tfe, "vdv_ratio": nominal.vdv_ratio,
+           "travel": nominal.travel, "exposure": nominal.exposure}
+    if nominal.tolerance is not None:
+        out["p_exceed"] = nominal.tolerance.get("p_exceed")
+    if nominal.tfe is None:
+        out["error"] = nominal.error or "the nominal design could not be evaluated"
     return out

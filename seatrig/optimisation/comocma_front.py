@@ -32,6 +32,7 @@ from .journal import journal_key
 from .loop import run_search
 from .objective import from_unit
 from .protocol import Candidate, SearchMethod, own_generator, pycma_random_options
+from .records import Evaluation, evaluations_of
 from .settings import SearchSettings
 from .stopping import HypervolumeStopping
 
@@ -46,14 +47,14 @@ SIGMA0 = 0.25
 FAILED_POINT = (10.0, 10.0)
 
 
-def search_box(nominal: dict, corners: list[dict], key: str, travel_hi: float | None) -> tuple[float, float]:
+def search_box(nominal: Evaluation, corners: list[Evaluation], key: str, travel_hi: float | None) -> tuple[float, float]:
     """The box (travel m, criterion) the kernels spread in: the given upper end of the travel
     range, else the largest travel of the nominal and corner designs; the largest criterion
     of those designs (the stiff end of the front has a criterion above the nominal design's,
     so the HV reference point itself would leave it out)."""
     done = [r for r in [nominal] + corners if simulated(r, key)]
-    travel = travel_hi if travel_hi is not None else max(r["travel"] for r in done)
-    return float(travel), float(max(r[key] for r in done))
+    travel = travel_hi if travel_hi is not None else max(r.travel for r in done)
+    return float(travel), float(max(r.value(key) for r in done))
 
 
 class ComoSearch(SearchMethod):
@@ -102,21 +103,21 @@ class ComoSearch(SearchMethod):
     def tell(self, candidates, evaluations) -> None:
         X, keys = self._asked
         key = self.search.criterion_key
-        for c, record in zip(candidates, evaluations):
-            record.update(method="comocma", iteration=self.generation + 1, x=list(c.x))
+        for c, record in zip(candidates, evaluations_of(evaluations)):
+            record = record.updated(method="comocma", iteration=self.generation + 1, x=list(c.x))
             self.seen[c.key] = record
             self.archive.add(record)
         travel_box, value_box = self.box
         F = []
         for k in keys:
             r = self.seen[k]
-            F.append([r["travel"] / travel_box, r[key] / value_box] if simulated(r, key) else list(FAILED_POINT))
+            F.append([r.travel / travel_box, r.value(key) / value_box] if simulated(r, key) else list(FAILED_POINT))
         self.moes.tell(X, F)
         self.generation += 1
 
     def progress(self) -> dict:
         key = self.search.criterion_key
-        best = min((r[key] for r in self.archive.front), default=None)
+        best = min((r.value(key) for r in self.archive.front), default=None)
         return {"generation": self.generation, "evaluations": self.evaluations, "budget": self.search.budget,
                 "best_feasible_tfe": best if key == "tfe" else None, "criterion": self.search.criterion,
                 "best_feasible_value": best, "point": None, "travel_limit": None}

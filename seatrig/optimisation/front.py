@@ -22,6 +22,8 @@ from __future__ import annotations
 import math
 from typing import Iterable
 
+from .records import Evaluation
+
 #: The attainment curve is saved as HV after every this many evaluations (and after the last).
 ATTAINMENT_STEP = 8
 
@@ -53,10 +55,10 @@ def reference_point(travel_range_hi: float, nominal_value: float | None) -> tupl
     return float(travel_range_hi), float(nominal_value)
 
 
-def simulated(record: dict, key: str) -> bool:
-    """Whether an evaluation record belongs in the front: it simulated (finite travel and
+def simulated(record: Evaluation, key: str) -> bool:
+    """Whether an evaluation belongs in the front: it simulated (finite travel and
     criterion `key`)."""
-    travel, value = record.get("travel"), record.get(key)
+    travel, value = record.travel, record.value(key)
     return travel is not None and value is not None and math.isfinite(travel) and math.isfinite(value)
 
 
@@ -79,34 +81,34 @@ class FrontArchive:
         """The number of evaluations added (failed ones included)."""
         return len(self.sequence)
 
-    def add(self, record: dict) -> bool:
+    def add(self, record: Evaluation) -> bool:
         """Count `record` as an evaluation; keep it when it is feasible and not dominated
         (nor equal to a kept one). True when it was kept."""
         if not simulated(record, self.key):
             self.sequence.append(None)
             return False
-        pair = (float(record["travel"]), float(record[self.key]))
+        pair = (float(record.travel), float(record.value(self.key)))
         self.sequence.append(pair)
         return self._front.add(list(pair), info=record) is not None
 
-    def extend(self, records: Iterable[dict]) -> None:
+    def extend(self, records: Iterable[Evaluation]) -> None:
         for record in records:
             self.add(record)
 
     @property
-    def front(self) -> list[dict]:
+    def front(self) -> list[Evaluation]:
         """The non-dominated feasible records, by increasing travel (so decreasing criterion)."""
         return list(self._front.infos)
 
-    def best_within(self, travel_limit: float | None) -> dict | None:
+    def best_within(self, travel_limit: float | None) -> Evaluation | None:
         """The record of lowest criterion whose travel is at most `travel_limit` m (None: any
         travel), or None when no feasible record meets the limit. On a non-dominated front,
         that is the one of largest travel within the limit."""
-        within = [r for r in self.front if travel_limit is None or r["travel"] <= travel_limit]
+        within = [r for r in self.front if travel_limit is None or r.travel <= travel_limit]
         return within[-1] if within else None
 
     def hypervolume(self, reference: tuple[float, float]) -> float:
-        return hypervolume([(r["travel"], r[self.key]) for r in self.front], reference)
+        return hypervolume([(r.travel, r.value(self.key)) for r in self.front], reference)
 
     def attainment(self, reference: tuple[float, float], step: int = ATTAINMENT_STEP) -> list[tuple[int, float]]:
         """[(n, HV of the first n evaluations)] every `step` evaluations and at the last one."""

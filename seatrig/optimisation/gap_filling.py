@@ -24,6 +24,7 @@ from .journal import journal_key
 from .loop import run_search
 from .objective import from_unit, to_unit
 from .protocol import Candidate, SearchMethod
+from .records import Evaluation, evaluations_of
 from .settings import SearchSettings
 from .stopping import HypervolumeStopping
 
@@ -32,16 +33,16 @@ from .stopping import HypervolumeStopping
 DEFAULT_FILL_BUDGET = 96
 
 
-def gaps(front: list[dict], key: str, reference: tuple[float, float] | None) -> list[tuple[float, int]]:
+def gaps(front: list[Evaluation], key: str, reference: tuple[float, float] | None) -> list[tuple[float, int]]:
     """(HV the staircase leaves out between front[i] and front[i + 1] inside the reference box,
     i) for every neighbouring pair with a positive gap, largest first."""
     found = []
     for i, (a, c) in enumerate(zip(front, front[1:])):
         if reference is None:
-            width, height = c["travel"] - a["travel"], a[key] - c[key]
+            width, height = c.travel - a.travel, a.value(key) - c.value(key)
         else:
-            width = min(c["travel"], reference[0]) - a["travel"]
-            height = min(a[key], reference[1]) - c[key]
+            width = min(c.travel, reference[0]) - a.travel
+            height = min(a.value(key), reference[1]) - c.value(key)
         if width > 0 and height > 0:
             found.append((width * height, i))
     return sorted(found, key=lambda g: (-g[0], g[1]))
@@ -74,7 +75,7 @@ class GapFilling(SearchMethod):
         front = self.archive.front
         pairs = []
         for _, i in gaps(front, key, self.reference()):
-            pair = (tuple(front[i]["design"].values()), tuple(front[i + 1]["design"].values()))
+            pair = (tuple(front[i].design.values()), tuple(front[i + 1].design.values()))
             if pair not in self.tried:
                 pairs.append((i, pair))
             if len(pairs) == min(self.search.popsize, left):
@@ -85,20 +86,20 @@ class GapFilling(SearchMethod):
         candidates = []
         for i, pair in pairs:
             self.tried.add(pair)
-            x = (to_unit(front[i]["design"], bounds) + to_unit(front[i + 1]["design"], bounds)) / 2
+            x = (to_unit(front[i].design, bounds) + to_unit(front[i + 1].design, bounds)) / 2
             candidates.append(Candidate(from_unit(x, bounds), journal_key("fill", None, x), tuple(float(v) for v in x)))
         return candidates
 
     def tell(self, candidates, evaluations) -> None:
         self.generation += 1
-        for record, c in zip(evaluations, candidates):
-            record.update(kind="fill", generation=self.generation, x=list(c.x))
+        for record, c in zip(evaluations_of(evaluations), candidates):
+            record = record.updated(kind="fill", generation=self.generation, x=list(c.x))
             self.records.append(record)
             self.archive.add(record)
 
     def progress(self) -> dict:
         key = self.search.criterion_key
-        best = min((r[key] for r in self.archive.front), default=None)
+        best = min((r.value(key) for r in self.archive.front), default=None)
         return {"generation": self.generation, "evaluations": self.evaluations, "budget": self.budget,
                 "best_feasible_tfe": best if key == "tfe" else None, "criterion": self.search.criterion,
                 "best_feasible_value": best, "point": "fill", "travel_limit": None}

@@ -20,44 +20,43 @@ import math
 import numpy as np
 
 from ..parameters import DESIGN_VARIABLES, DesignBounds
+from .records import Evaluation
 from .settings import PENALTY_WEIGHT
 
 #: Objective of a diverged or failed evaluation (far above any TFE + penalty of a run).
 FAILED_OBJECTIVE = 1e3
 
 
-def penalised(record: dict, travel_limit: float | None, weight: float = PENALTY_WEIGHT, key: str = "tfe") -> dict:
-    """The record with objective (record[key] plus the penalty), violation (relative travel
-    excess) and feasible added.
+def penalised(record: Evaluation, travel_limit: float | None, weight: float = PENALTY_WEIGHT,
+              key: str = "tfe") -> Evaluation:
+    """The evaluation with objective (its criterion `key` plus the penalty), violation
+    (relative travel excess) and feasible set.
 
-    A record with a `tolerance` block (`optimisation.tolerance`) is held to the limit twice:
-    its nominal travel and its Monte Carlo's quantile travel (measured, or estimated for a
-    screened candidate, which is never feasible); the violation is the larger excess. A
+    An evaluation with a `tolerance` block (`optimisation.tolerance`) is held to the limit
+    twice: its nominal travel and its Monte Carlo's quantile travel (measured, or estimated
+    for a screened candidate, which is never feasible); the violation is the larger excess. A
     quantile of None (more samples failed than may exceed) is a failed evaluation."""
-    out = dict(record)
-    tolerance = record.get("tolerance")
-    if record.get("tfe") is None or record.get(key) is None or record.get("travel") is None \
+    tolerance = record.tolerance
+    if record.tfe is None or record.value(key) is None or record.travel is None \
             or (tolerance is not None and tolerance.get("travel_quantile") is None):
-        out.update(objective=FAILED_OBJECTIVE, violation=math.inf, feasible=False)
-        return out
-    violation = 0.0 if travel_limit is None else max(0.0, record["travel"] / travel_limit - 1.0)
+        return record.updated(objective=FAILED_OBJECTIVE, violation=math.inf, feasible=False)
+    violation = 0.0 if travel_limit is None else max(0.0, record.travel / travel_limit - 1.0)
     if tolerance is not None and travel_limit is not None:
         violation = max(violation, tolerance["travel_quantile"] / travel_limit - 1.0)
     feasible = violation == 0.0 and not (tolerance or {}).get("screened")
-    out.update(objective=record[key] + weight * violation, violation=violation, feasible=feasible)
-    return out
+    return record.updated(objective=record.value(key) + weight * violation, violation=violation, feasible=feasible)
 
 
-def best_feasible(records: list[dict], key: str = "tfe") -> dict | None:
-    """The feasible record of lowest record[key] (TFE by default; first one on ties), or None."""
-    feasible = [r for r in records if r.get("feasible")]
-    return min(feasible, key=lambda r: r[key]) if feasible else None
+def best_feasible(records: list[Evaluation], key: str = "tfe") -> Evaluation | None:
+    """The feasible evaluation of lowest criterion `key` (TFE by default; first one on ties), or None."""
+    feasible = [r for r in records if r.feasible]
+    return min(feasible, key=lambda r: r.value(key)) if feasible else None
 
 
-def least_violating(records: list[dict], key: str = "tfe") -> dict | None:
-    """The evaluated record closest to feasibility (then lowest record[key]), or None if all failed."""
-    ok = [r for r in records if r.get("tfe") is not None and r.get(key) is not None]
-    return min(ok, key=lambda r: (r["violation"], r[key])) if ok else None
+def least_violating(records: list[Evaluation], key: str = "tfe") -> Evaluation | None:
+    """The evaluated one closest to feasibility (then lowest criterion `key`), or None if all failed."""
+    ok = [r for r in records if r.tfe is not None and r.value(key) is not None]
+    return min(ok, key=lambda r: (r.violation, r.value(key))) if ok else None
 
 
 def to_unit(design: dict, bounds: DesignBounds) -> np.ndarray:

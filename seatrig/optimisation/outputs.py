@@ -16,19 +16,20 @@ from pathlib import Path
 from .. import files
 from ..engineering import KEYS as ENGINEERING_KEYS
 from ..parameters import DESIGN_VARIABLES
+from .records import Evaluation
 
 EVALUATION_COLUMNS = ("point", "generation", "candidate", *DESIGN_VARIABLES, "tfe", "travel", "objective",
                       "violation", "feasible", "diverged", "error", "wall_time_s", "vdv_ratio", "kind",
                       "p_exceed", "travel_quantile", "screened")
 
 
-def write_evaluations(path: Path, records: list[dict]) -> None:
+def write_evaluations(path: Path, records: list[Evaluation]) -> None:
     """Every evaluation as CSV (one row each; design in SI units, travel in m), atomically."""
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(EVALUATION_COLUMNS)
     for r in records:
-        row = {**r, **r["design"], **_tolerance_cells(r.get("tolerance"))}
+        row = {**r.to_record(), **r.design, **_tolerance_cells(r.tolerance)}
         cells = []
         for c in EVALUATION_COLUMNS:
             v = row.get(c)
@@ -95,7 +96,7 @@ def write_design_file(path: Path, result: dict, what: str) -> None:
     parameter_files.write(path, result["parameters"], header)
 
 
-def write_optimisation_files(folder: Path, records: list[dict], result: dict) -> None:
+def write_optimisation_files(folder: Path, records: list[Evaluation], result: dict) -> None:
     """evaluations.csv, result.json and design.toml of one optimisation."""
     write_evaluations(folder / "evaluations.csv", records)
     files.write_json(folder / "result.json", result)
@@ -106,7 +107,7 @@ def write_optimisation_files(folder: Path, records: list[dict], result: dict) ->
 PARETO_SCHEMA = "seatrig-pareto/2"
 
 
-def write_study_files(folder: Path, records: list[dict], points: list[dict], study: dict,
+def write_study_files(folder: Path, records: list[Evaluation], points: list[dict], study: dict,
                       searches: dict | None = None) -> None:
     """evaluations.csv (every search evaluation), pareto.json (the named points, each shaped
     like result.json, with the front's hypervolume and the archive's non-dominated front),

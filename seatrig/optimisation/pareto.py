@@ -39,11 +39,12 @@ from .cmaes import nominal_summary, run_settings, search_limit, start_point
 from .journal import JOURNAL_NAME, Journal, run_folder
 from .loop import evaluate_candidates
 from .protocol import designs_as_candidates
+from .records import Evaluation, evaluations_of
 from .front import FrontArchive, simulated, reference_point
 from .gap_filling import DEFAULT_FILL_BUDGET, fill_gaps
 from .objective import design_values, in_bounds, to_unit
 from .outputs import write_study_files
-from .results import OptimisationResult, ParetoResult
+from .results import NamedPoint, OptimisationResult, ParetoResult, PointSearch
 from .settings import DEFAULT_POINTS, SIGMA0, WARM_SIGMA0, SearchSettings
 from .stopping import HypervolumeStopping
 
@@ -65,32 +66,32 @@ def corner_designs(bounds: DesignBounds) -> list[dict]:
             for corner in itertools.product((0, 1), repeat=len(DESIGN_VARIABLES))]
 
 
-def non_dominated(points: list[dict], key: str = "tfe") -> tuple[list[dict], list[dict]]:
-    """Split feasible result dicts into (non-dominated sorted by travel, removed).
+def non_dominated(points: list[NamedPoint], key: str = "tfe") -> tuple[list[NamedPoint], list[NamedPoint]]:
+    """Split named points into (non-dominated feasible ones sorted by travel, removed).
 
-    Lower point[key] (TFE, or "vdv_ratio") and lower travel are both better; a point is
+    Lower criterion `key` (TFE, or "vdv_ratio") and lower travel are both better; a point is
     dominated when another is no worse in both and better in one. Infeasible points are
-    removed too. Each removed point gets `removed_because`.
+    removed too. Each removed point has its `removed_because`.
     """
     label = "TFE" if key == "tfe" else "VDV ratio"
     keep, removed = [], []
     for p in points:
-        if not p.get("feasible"):
-            removed.append({**p, "removed_because": "no design met its travel limit"})
+        if not p.feasible:
+            removed.append(dataclasses.replace(p, removed_because="no design met its travel limit"))
             continue
-        better = [q for q in points if q is not p and q.get("feasible") and q[key] <= p[key]
-                  and q["travel"] <= p["travel"] and (q[key] < p[key] or q["travel"] < p["travel"])]
+        better = [q for q in points if q is not p and q.feasible and q.value(key) <= p.value(key)
+                  and q.travel <= p.travel and (q.value(key) < p.value(key) or q.travel < p.travel)]
         if better:
-            q = min(better, key=lambda q: q[key])
-            removed.append({**p, "removed_because": f"dominated by the point at travel {q['travel'] * 1e3:.3f} mm, "
-                                                    f"{label} {q[key]:.4f}"})
+            q = min(better, key=lambda q: q.value(key))
+            removed.append(dataclasses.replace(p, removed_because=f"dominated by the point at travel "
+                                                                  f"{q.travel * 1e3:.3f} mm, {label} {q.value(key):.4f}"))
         else:
             keep.append(p)
-    keep.sort(key=lambda p: (p["travel"], p[key]))
+    keep.sort(key=lambda p: (p.travel, p.value(key)))
     unique = []
     for p in keep:  # identical answers of two limits: keep one
-        if unique and unique[-1]["travel"] == p["travel"] and unique[-1][key] == p[key]:
-            removed.append({**p, "removed_because": "same design as the neighbouring point"})
+        if unique and unique[-1].travel == p.travel and unique[-1].value(key) == p.value(key):
+            removed.append(dataclasses.replace(p, removed_because="same design as the neighbouring point"))
         else:
             unique.append(p)
     return unique, removed
@@ -185,7 +186,7 @@ class _Study:
     stopping: HypervolumeStopping = HypervolumeStopping()
     fill: int = DEFAULT_FILL_BUDGET
     new_outputs: files.NewOutputs | None = None  # what a fresh study creates, taken back when it is refused
-    nominal: dict | None = None  # its evaluation, once made
+    nominal: Evaluation | None = None  # its evaluation, once made
 
     def point_progress(self, i: int | None) -> Callable[[dict], None] | None:
         """`progress` with the point's number and the study's point count added."""
@@ -193,7 +194,7 @@ class _Study:
             return None
         return lambda info: self.progress({**info, "point": i, "points": self.points})
 
-    def optimise_point(self, i: int, limit: float | None, x0: dict, sigma0: float, nominal: dict,
+    def optimise_point(self, i: int, limit: float | None, x0: dict, sigma0: float, nominal: Evaluation,
                        archive: FrontArchive) -> OptimisationResult:
         """The ε-constraint search of point `i` (`cmaes.search_limit`) on the study's evaluator,
         under the study's HV rule; its answer is not re-simulated (the named points are)."""
@@ -210,16 +211,16 @@ class _Study:
     @property
     def nominal_value(self) -> float | None:
         """The nominal design's criterion value (None when it failed)."""
-        return self.nominal.get(self.search.criterion_key) if self.nominal else None
+        return self.nominal.value(self.search.criterion_key) if self.nominal else None
 
-    def nominal_and_corners(self) -> tuple[dict, list[dict]]:
+    def nominal_and_corners(self) -> tuple[Evaluation, list[Evaluation]]:
         """The nominal design's evaluation (in full: its exposure is written out) and the 16
         corners' (cheaply)."""
         design = self.parameters.design
-        nominal, = evaluate_candidates(self.evaluator, designs_as_candidates("nominal", None, [design], design_values,
-                                                                             full=True), self.folder, 0)
-        corners = evaluate_candidates(self.evaluator, designs_as_candidates(
-            "corner", None, corner_designs(self.search.bounds), design_values), self.folder, 0)
+        nominal, = evaluations_of(evaluate_candidates(self.evaluator, designs_as_candidates(
+            "nominal", None, [design], design_values, full=True), self.folder, 0))
+        corners = evaluations_of(evaluate_candidates(self.evaluator, designs_as_candidates(
+            "corner", None, corner_designs(self.search.bounds), design_values), self.folder, 0))
         return nominal, corners
 
     def refused(self, error: Exception) -> Exception:
@@ -229,13 +230,13 @@ class _Study:
             self.new_outputs.discard()
         return error
 
-    def check_corners(self, corners: list[dict]) -> None:
+    def check_corners(self, corners: list[Evaluation]) -> None:
         """Refuse a study none of whose corner designs simulates (exit 3 when they diverged),
         or whose travel range lies below every corner's travel (no design could meet it)."""
-        travels = [c["travel"] for c in corners if c.get("travel") is not None]
+        travels = [c.travel for c in corners if c.travel is not None]
         if not travels:
-            first = " ".join(str(corners[0].get("error") or "no reason recorded").split())
-            if all(c.get("diverged") for c in corners):
+            first = " ".join(str(corners[0].error or "no reason recorded").split())
+            if all(c.diverged for c in corners):
                 raise self.refused(SimulationDiverged(f"every corner design of the bounds diverged (first: {first}); "
                                                       "check the bounds and parameters"))
             raise self.refused(SeatrigError(f"every corner design of the bounds failed to simulate (first: {first}); "
@@ -254,7 +255,7 @@ class _Study:
         self.check_corners(corners)
         archive = FrontArchive(key)
         # (a nominal design outside the bounds counts as an evaluation but is no design of the front)
-        archive.add(nominal if in_bounds(nominal["design"], self.search.bounds) else {**nominal, key: None})
+        archive.add(nominal if in_bounds(nominal.design, self.search.bounds) else nominal.updated(**{key: None}))
         archive.extend(corners)
         if self.method == "epsilon":
             search = self.epsilon_constraint(archive, nominal, corners)
@@ -278,7 +279,7 @@ class _Study:
                                        f"{'TFE' if key == 'tfe' else 'VDV ratio'}: the nominal design's"),
                   "units": f"m x {'TFE' if key == 'tfe' else 'VDV ratio'}",
                   "attainment": [[n, v] for n, v in archive.attainment(reference)]}
-        front = [{"travel": r["travel"], "tfe": r["tfe"], "vdv_ratio": r.get("vdv_ratio"), "design": r["design"]}
+        front = [{"travel": r.travel, "tfe": r.tfe, "vdv_ratio": r.vdv_ratio, "design": r.design}
                  for r in archive.front]
         out = ParetoResult(points=kept, dominated=removed, travel_range=(lo, hi), nominal=nominal_summary(nominal),
                            limits=limits, range_source=search["range_source"], excitation=self.excitation.describe(),
@@ -286,9 +287,10 @@ class _Study:
                            method=self.method, hypervolume=hv, front=front, evaluations=len(archive),
                            search=search["summary"])
         if self.folder is not None:  # evaluations.csv: every evaluation, in the order of the attainment curve
-            records = [{**nominal, "kind": "nominal"}] + [{**c, "kind": "corner"} for c in corners] + \
-                [{**r, "kind": r.get("kind", "candidate")} for r in search["records"]]
-            write_study_files(self.folder, records, kept, out.to_dict(), search.get("point_results", {}))
+            records = [nominal.updated(kind="nominal")] + [c.updated(kind="corner") for c in corners] + \
+                [r.updated(kind=r.kind or "candidate") for r in search["records"]]
+            study = out.to_dict()
+            write_study_files(self.folder, records, study["points"], study, search.get("point_results", {}))
         return out
 
     def reference(self, sequence, travel_hi: float | None = None) -> tuple[float, float] | None:
@@ -311,25 +313,25 @@ class _Study:
         before = list(archive.sequence)
         key = self.search.criterion_key
 
-        def rule(records: list[dict]) -> str | None:
-            sequence = before + [(r["travel"], r[key]) if simulated(r, key) else None for r in records]
+        def rule(records: list[Evaluation]) -> str | None:
+            sequence = before + [(r.travel, r.value(key)) if simulated(r, key) else None for r in records]
             reason = self.stopping.reason(sequence, self.reference(sequence), len(before))
             return reason and self.stopping.limit_also_settled(records, key, reason)
         rule.settings = {**self.stopping.to_dict(), "per_limit": "also the limit's own best"}
         return rule
 
-    def epsilon_constraint(self, archive: FrontArchive, nominal: dict, corners: list[dict]) -> dict:
+    def epsilon_constraint(self, archive: FrontArchive, nominal: Evaluation, corners: list[Evaluation]) -> dict:
         """The ε-constraint method: one CMA-ES per travel limit, from the loosest down, each
         warm-started at the archive's best design within its limit (found by the searches of
         the looser limits, or a corner); every evaluation goes into `archive`."""
         key = self.search.criterion_key
-        corner_travels = [c["travel"] for c in corners if c.get("travel") is not None]
+        corner_travels = [c.travel for c in corners if c.travel is not None]
         points = self.points
         results: dict[int, OptimisationResult] = {}
         if self.travel_range is None:
             # The soft end: the unconstrained optimum, started at the corner or nominal of lowest TFE.
-            starts = [c for c in [nominal] + corners if c.get(key) is not None]
-            x0 = min(starts, key=lambda c: c[key])["design"]
+            starts = [c for c in [nominal] + corners if c.value(key) is not None]
+            x0 = min(starts, key=lambda c: c.value(key)).design
             top = self.optimise_point(points, None, x0, SIGMA0, nominal, archive)
             archive.extend(top.records)
             lo, hi = RANGE_LOW_MARGIN * min(corner_travels), top.travel
@@ -353,32 +355,31 @@ class _Study:
             limit = limits[i - 1]
             best = archive.best_within(limit)
             if previous is None:
-                starts = [c for c in [nominal] + corners if c.get(key) is not None and c["travel"] <= limit]
-                x0 = min(starts, key=lambda c: c[key])["design"] if starts else self.parameters.design
+                starts = [c for c in [nominal] + corners if c.value(key) is not None and c.travel <= limit]
+                x0 = min(starts, key=lambda c: c.value(key)).design if starts else self.parameters.design
                 sigma = SIGMA0
             else:  # warm: the best design evaluated so far within this limit (the neighbour's
                 # search usually made it; measured: a corner can beat it, on another branch of the front)
-                x0, sigma = (best or {"design": previous.design})["design"], WARM_SIGMA0
+                x0, sigma = (best.design if best is not None else previous.design), WARM_SIGMA0
             result = self.optimise_point(i, limit, x0, sigma, nominal, archive)
             archive.extend(result.records)
             results[i] = result
             previous = result if result.feasible else previous
-        per_point = {i: {"evaluations": r.evaluations, "stop": r.stop, "generations": r.generations,
-                         "own_design": r.design} for i, r in results.items()}
+        per_point = {i: PointSearch(r.evaluations, r.stop, r.generations, r.design) for i, r in results.items()}
         order = list(range(points, 0, -1))  # the order the searches ran in (the soft end first)
         return {"lo": lo, "hi": hi, "limits": limits, "range_source": range_source, "per_point": per_point,
                 "records": [r for i in order for r in results[i].records],
                 "point_results": {i: r.to_dict() for i, r in results.items()},
                 "summary": {"method": "epsilon", "points_searched": points,
-                            "evaluations_per_point": {str(i): per_point[i]["evaluations"] for i in sorted(per_point)},
-                            "stops": {str(i): per_point[i]["stop"] for i in sorted(per_point)}}}
+                            "evaluations_per_point": {str(i): per_point[i].evaluations for i in sorted(per_point)},
+                            "stops": {str(i): per_point[i].stop for i in sorted(per_point)}}}
 
-    def comocma(self, archive: FrontArchive, nominal: dict, corners: list[dict]) -> dict:
+    def comocma(self, archive: FrontArchive, nominal: Evaluation, corners: list[Evaluation]) -> dict:
         """COMO-CMA-ES over the whole front (`comocma_front`); the limits are then spread over
         the range the front spans (or the given one)."""
         from .comocma_front import comocma_search, search_box
         key = self.search.criterion_key
-        corner_travels = [c["travel"] for c in corners if c.get("travel") is not None]
+        corner_travels = [c.travel for c in corners if c.travel is not None]
         given_hi = self.travel_range[1] if self.travel_range is not None else None
         box = search_box(nominal, corners, key, given_hi)
         x0 = np.clip(to_unit(self.parameters.design, self.search.bounds), 0.0, 1.0)
@@ -387,7 +388,7 @@ class _Study:
                                  lambda: self.reference(archive.sequence), progress, folder=self.folder)
         if self.travel_range is None:
             lo = RANGE_LOW_MARGIN * min(corner_travels)
-            hi = archive.best_within(None)["travel"]
+            hi = archive.best_within(None).travel
             range_source = (f"lo: {RANGE_LOW_MARGIN:g} x the smallest travel of the bounds' corner designs; "
                             "hi: travel of the lowest-criterion design found")
             if hi <= lo:
@@ -402,8 +403,9 @@ class _Study:
                             "evaluations": outcome["evaluations"], "stop": outcome["stop"],
                             "hv_window": outcome["hv_window"]}}
 
-    def named_points(self, archive: FrontArchive, limits: list[float], nominal: dict, per_point: dict) -> list[dict]:
-        """One result dict per travel limit: the archive's best design within it, simulated once
+    def named_points(self, archive: FrontArchive, limits: list[float], nominal: Evaluation,
+                     per_point: dict[int, PointSearch]) -> list[NamedPoint]:
+        """One named point per travel limit: the archive's best design within it, simulated once
         more in full (exposure, max |u|, end-stop contact); a limit no design met gets the
         least-violating evaluation's numbers with `feasible: false`."""
         chosen = {}
@@ -411,47 +413,40 @@ class _Study:
             best = archive.best_within(limit)
             chosen[i] = (best, best is not None)
             if best is None:  # nothing meets it: the smallest travel seen, flagged infeasible
-                best = min(archive.front, key=lambda r: r["travel"])
+                best = min(archive.front, key=lambda r: r.travel)
                 chosen[i] = (best, False)
-        designs = list({tuple(design_values(r["design"])): r["design"] for r, _ in chosen.values()}.values())
-        evaluated = evaluate_candidates(self.evaluator, designs_as_candidates("final", None, designs, design_values,
-                                                                             full=True), self.folder)
+        designs = list({tuple(design_values(r.design)): r.design for r, _ in chosen.values()}.values())
+        evaluated = evaluations_of(evaluate_candidates(self.evaluator, designs_as_candidates(
+            "final", None, designs, design_values, full=True), self.folder))
         finals = dict(zip((tuple(design_values(d)) for d in designs), evaluated))
         summary = nominal_summary(nominal)
         points = []
         for i, limit in enumerate(limits, start=1):
             record, feasible = chosen[i]
-            final = finals[tuple(design_values(record["design"]))]
-            if final.get("tfe") is None:  # (the search's own evaluation of it succeeded)
+            final = finals[tuple(design_values(record.design))]
+            if final.tfe is None:  # (the search's own evaluation of it succeeded)
                 final = record
-            info = per_point.get(i, {})
-            own = info.get("own_design")
-            result = OptimisationResult(
-                design=final["design"], tfe=final["tfe"], travel=final["travel"], travel_limit=limit,
-                effective_travel_limit=limit, feasible=bool(feasible and final["travel"] <= limit),
-                evaluations=info.get("evaluations", 0),
-                seed=self.search.seed, excitation=self.excitation.describe(), nominal=summary,
-                bounds=self.search.bounds.to_dict(), budget=self.search.budget, stop=info.get("stop", ""),
-                generations=info.get("generations", 0), smallest_travel_seen=None, failed_evaluations=0,
-                settings=self.settings, records=[], cases=final.get("cases"), reused_evaluations=0,
-                criterion=self.search.criterion, vdv_ratio=final.get("vdv_ratio"), exposure=final.get("exposure"),
-                max_deflection=final.get("max_deflection"), buffer_contact=final.get("buffer_contact"),
-                parameters=self.parameters.with_design(**final["design"]).to_dict())
-            d = result.to_dict()
-            d["point"] = i
-            d["found_by"] = ("this limit's own search" if own is not None and design_values(own) ==
-                             design_values(record["design"]) else _found_by(record))
-            points.append(d)
+            search = per_point.get(i)
+            own = search is not None and design_values(search.design) == design_values(record.design)
+            points.append(NamedPoint(
+                point=i, travel_limit=limit, design=final.design, tfe=final.tfe, travel=final.travel,
+                feasible=bool(feasible and final.travel <= limit),
+                found_by="this limit's own search" if own else _found_by(record),
+                parameters=self.parameters.with_design(**final.design).to_dict(), seed=self.search.seed,
+                excitation=self.excitation.describe(), nominal=summary, bounds=self.search.bounds.to_dict(),
+                budget=self.search.budget, settings=self.settings, criterion=self.search.criterion,
+                vdv_ratio=final.vdv_ratio, max_deflection=final.max_deflection,
+                buffer_contact=final.buffer_contact, exposure=final.exposure, cases=final.cases, search=search))
         return points
 
 
-def _found_by(record: dict) -> str:
+def _found_by(record: Evaluation) -> str:
     """Which search evaluated `record` first: a point's ε-constraint search, COMO-CMA-ES, or
     the study's nominal/corner designs."""
-    if record.get("kind") == "fill":
+    if record.kind == "fill":
         return "the gap filling"
-    if record.get("method") == "comocma":
+    if record.method == "comocma":
         return "COMO-CMA-ES"
-    if record.get("point") is not None:
-        return f"point {record['point']}'s search"
+    if record.point is not None:
+        return f"point {record.point}'s search"
     return "the nominal or a corner design"

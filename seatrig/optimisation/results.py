@@ -1,5 +1,6 @@
-"""What a search answers: `OptimisationResult` (one travel limit; `to_dict()` is result.json)
-and `ParetoResult` (the study; `to_dict()` is pareto_study.json)."""
+"""What a search answers: `OptimisationResult` (one travel limit; `to_dict()` is result.json),
+`ParetoResult` (the study; `to_dict()` is pareto_study.json) and its `NamedPoint`s (each
+limit's answer; `to_dict()` is its entry in pareto.json)."""
 
 from __future__ import annotations
 
@@ -21,7 +22,7 @@ class OptimisationResult:
     and `smallest_travel_seen` says how close the search came). `travel_limit` is the limit
     as given, `effective_travel_limit` = travel_limit - `margin` the one the search held;
     `tolerance` (None without one): the tolerance constraint and the answer's Monte Carlo
-    (`_CmaesRun.tolerance_summary`).
+    (`cmaes.tolerance_summary`).
     """
 
     design: dict
@@ -40,6 +41,8 @@ class OptimisationResult:
     smallest_travel_seen: float | None
     failed_evaluations: int
     settings: dict
+    #: every candidate's `records.Evaluation`, in the order evaluated (not in result.json:
+    #: evaluations.csv has them)
     records: list = dataclasses.field(default_factory=list, repr=False)
     cases: list | None = None  # each load case's TFE and travel for the answer (CasesObjective)
     #: evaluations of this call taken from the run's journal instead of simulated (a resume)
@@ -60,21 +63,9 @@ class OptimisationResult:
     def engineering(self) -> dict | None:
         """What the answer's design variables stand for (`seatrig.engineering`: spring rate,
         damper force at -/+0.1 m/s, breakaway and sliding friction), or None without `parameters`."""
-        if self.parameters is None:
-            return None
-        from ..engineering import engineering_figures
-        from ..parameters import Parameters
-        return engineering_figures(Parameters.from_dict(self.parameters))
+        return _engineering(self.parameters)
 
     def to_dict(self) -> dict:
-        nominal_tfe, nominal_travel = self.nominal.get("tfe"), self.nominal.get("travel")
-        change = {}
-        if nominal_tfe and nominal_travel:
-            change = {"tfe_percent": 100.0 * (self.tfe / nominal_tfe - 1.0),
-                      "travel_percent": 100.0 * (self.travel / nominal_travel - 1.0)}
-            nominal_vdv = self.nominal.get("vdv_ratio")
-            if nominal_vdv and self.vdv_ratio is not None:
-                change["vdv_ratio_percent"] = 100.0 * (self.vdv_ratio / nominal_vdv - 1.0)
         return {"design": dict(self.design), "parameters": self.parameters, "engineering": self.engineering,
                 "criterion": self.criterion, "tfe": self.tfe,
                 "vdv_ratio": self.vdv_ratio, "travel": self.travel,
@@ -84,22 +75,133 @@ class OptimisationResult:
                 "effective_travel_limit": self.effective_travel_limit, "tolerance": self.tolerance,
                 "feasible": self.feasible,
                 "evaluations": self.evaluations, "seed": self.seed, "excitation": self.excitation,
-                "nominal": dict(self.nominal), "change_vs_nominal": change,
+                "nominal": dict(self.nominal),
+                "change_vs_nominal": change_vs_nominal(self.tfe, self.travel, self.vdv_ratio, self.nominal),
                 "bounds": self.bounds, "budget": self.budget, "stop": self.stop,
                 "generations": self.generations, "smallest_travel_seen": self.smallest_travel_seen,
                 "failed_evaluations": self.failed_evaluations, "reused_evaluations": self.reused_evaluations,
                 **({"cases": self.cases} if self.cases is not None else {}),
                 "penalty_weight": self.settings.get("penalty"), "popsize": self.settings.get("popsize"),
                 "sigma0": self.settings.get("sigma0"), "timestep": self.settings.get("timestep"),
-                "units": {"travel": "m", "travel_limit": "m", "margin": "m", "effective_travel_limit": "m",
-                          "max_deflection": "m", "vdv_ratio": "-", "d_s": "m", "d_o": "m", "l_o": "m", "delta_f": "-"},
-                "versions": _versions()}
+                "units": dict(UNITS), "versions": _versions()}
+
+
+#: The units of result.json's (and a named point's) numbers that have one.
+UNITS = {"travel": "m", "travel_limit": "m", "margin": "m", "effective_travel_limit": "m",
+         "max_deflection": "m", "vdv_ratio": "-", "d_s": "m", "d_o": "m", "l_o": "m", "delta_f": "-"}
+
+
+def change_vs_nominal(tfe: float, travel: float, vdv_ratio: float | None, nominal: dict) -> dict:
+    """An answer's TFE, travel and VDV ratio against the nominal design's (`nominal`, as
+    `cmaes.nominal_summary` gives it), in percent; {} when the nominal design failed."""
+    nominal_tfe, nominal_travel = nominal.get("tfe"), nominal.get("travel")
+    if not (nominal_tfe and nominal_travel):
+        return {}
+    change = {"tfe_percent": 100.0 * (tfe / nominal_tfe - 1.0), "travel_percent": 100.0 * (travel / nominal_travel - 1.0)}
+    nominal_vdv = nominal.get("vdv_ratio")
+    if nominal_vdv and vdv_ratio is not None:
+        change["vdv_ratio_percent"] = 100.0 * (vdv_ratio / nominal_vdv - 1.0)
+    return change
+
+
+def _engineering(parameters: dict | None) -> dict | None:
+    """What a seat's design variables stand for (`seatrig.engineering`), or None without `parameters`."""
+    if parameters is None:
+        return None
+    from ..engineering import engineering_figures
+    from ..parameters import Parameters
+    return engineering_figures(Parameters.from_dict(parameters))
+
+
+@dataclasses.dataclass(frozen=True)
+class PointSearch:
+    """The ε-constraint search of one travel limit of a study: its evaluations, why it
+    stopped, its generations, and its own answer's design (SI units)."""
+
+    evaluations: int
+    stop: str
+    generations: int
+    design: dict
+
+
+@dataclasses.dataclass(frozen=True)
+class NamedPoint:
+    """One named point of a Pareto study: the archive's best design within `travel_limit` (m),
+    simulated once more in full; `to_dict()` is what pareto.json holds for it (and
+    points/NN/result.json), shaped like result.json.
+
+    `tfe`, `vdv_ratio`, `travel` (m), `max_deflection` (m), `buffer_contact`, `exposure`,
+    `cases`: the final simulation's; `feasible`: it meets the limit (False: no design did,
+    and this is the smallest travel seen); `found_by`: which search evaluated the design
+    first; `search`: the limit's own ε-constraint search (None with COMO-CMA-ES, or a limit
+    that had none); `removed_because`: why the study removed it (dominated, a repeat), None for
+    a kept one. `seed`, `excitation`, `nominal` (`cmaes.nominal_summary`), `bounds`, `budget`,
+    `settings` (the journal's header) and `criterion` are the study's."""
+
+    point: int
+    travel_limit: float
+    design: dict
+    tfe: float
+    travel: float
+    feasible: bool
+    found_by: str
+    parameters: dict
+    seed: int
+    excitation: dict
+    nominal: dict
+    bounds: dict
+    budget: int
+    settings: dict
+    criterion: str = "tfe"
+    vdv_ratio: float | None = None
+    max_deflection: float | None = None
+    buffer_contact: bool | None = None
+    exposure: dict | None = None
+    cases: list | None = None
+    search: PointSearch | None = None
+    removed_because: str | None = None
+
+    def value(self, key: str):
+        """The criterion `key` ("tfe" or "vdv_ratio")."""
+        if key not in ("tfe", "vdv_ratio"):
+            raise ValueError(f"criterion key {key!r} is not one of tfe, vdv_ratio")
+        return getattr(self, key)
+
+    @property
+    def engineering(self) -> dict | None:
+        """What the point's design variables stand for (as `OptimisationResult.engineering`)."""
+        return _engineering(self.parameters)
+
+    def to_dict(self) -> dict:
+        """The point as pareto.json has it: result.json's keys, in its order (the margin is 0,
+        the effective limit the limit itself; no tolerance; the counts of evaluations and
+        generations, the stop and the smallest travel are the limit's own search's, 0, "" and
+        None without one; nothing was reused for the point), then the point's number,
+        `found_by` and, for a removed point, `removed_because`."""
+        search = self.search
+        return {"design": dict(self.design), "parameters": self.parameters, "engineering": self.engineering,
+                "criterion": self.criterion, "tfe": self.tfe, "vdv_ratio": self.vdv_ratio, "travel": self.travel,
+                "max_deflection": self.max_deflection, "buffer_contact": self.buffer_contact,
+                "exposure": self.exposure, "travel_limit": self.travel_limit, "margin": 0.0,
+                "effective_travel_limit": self.travel_limit, "tolerance": None, "feasible": self.feasible,
+                "evaluations": search.evaluations if search else 0, "seed": self.seed, "excitation": self.excitation,
+                "nominal": dict(self.nominal),
+                "change_vs_nominal": change_vs_nominal(self.tfe, self.travel, self.vdv_ratio, self.nominal),
+                "bounds": self.bounds, "budget": self.budget, "stop": search.stop if search else "",
+                "generations": search.generations if search else 0, "smallest_travel_seen": None,
+                "failed_evaluations": 0, "reused_evaluations": 0,
+                **({"cases": self.cases} if self.cases is not None else {}),
+                "penalty_weight": self.settings.get("penalty"), "popsize": self.settings.get("popsize"),
+                "sigma0": self.settings.get("sigma0"), "timestep": self.settings.get("timestep"),
+                "units": dict(UNITS), "versions": _versions(), "point": self.point, "found_by": self.found_by,
+                **({"removed_because": self.removed_because} if self.removed_because is not None else {})}
 
 
 @dataclasses.dataclass
 class ParetoResult:
-    """The Pareto study: `points` (non-dominated result dicts, sorted by travel), `dominated`
-    (removed points, each with `removed_because`), `travel_range` (lo, hi) in m, `nominal`."""
+    """The Pareto study: `points` (the non-dominated `NamedPoint`s, sorted by travel),
+    `dominated` (the removed ones, each with `removed_because`), `travel_range` (lo, hi) in m,
+    `nominal`; `to_dict()` is pareto_study.json."""
 
     points: list
     dominated: list
@@ -109,6 +211,7 @@ class ParetoResult:
     range_source: str
     excitation: dict
     settings: dict
+    #: the bounds' 16 corner designs' `records.Evaluation`s
     corners: list = dataclasses.field(default_factory=list)
     #: evaluations taken from the study's journals instead of simulated (a resume)
     reused_evaluations: int = 0
@@ -124,9 +227,10 @@ class ParetoResult:
     search: dict = dataclasses.field(default_factory=dict)
 
     def to_dict(self) -> dict:
-        return {"points": self.points, "dominated": self.dominated, "travel_range": list(self.travel_range),
+        return {"points": [p.to_dict() for p in self.points], "dominated": [p.to_dict() for p in self.dominated],
+                "travel_range": list(self.travel_range),
                 "travel_limits": list(self.limits), "range_source": self.range_source, "nominal": self.nominal,
-                "excitation": self.excitation, "corners": self.corners,
+                "excitation": self.excitation, "corners": [c.to_record() for c in self.corners],
                 "method": self.method, "hypervolume": self.hypervolume, "front": self.front,
                 "search": self.search, "stopping": self.settings.get("stopping"),
                 "evaluations": self.evaluations,

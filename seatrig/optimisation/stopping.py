@@ -58,13 +58,13 @@ class HypervolumeStopping:
                     f"evaluations (rule: at most {100 * self.fraction:g} %)")
         return None
 
-    def limit_also_settled(self, records: list[dict], key: str, reason: str) -> str | None:
-        """For one travel limit's search (records with `feasible` for its limit): `reason`
+    def limit_also_settled(self, records: list, key: str, reason: str) -> str | None:
+        """For one travel limit's search (its `records.Evaluation`s, `feasible` for its limit): `reason`
         with a note when the limit's own best feasible `key` also improved by at most
         `fraction` (relative) over the last `window` evaluations, else None (go on). The
         front's HV alone would stop a stiff limit early: its part of the HV is small (TFE near
         the nominal's), so its optimum would be left unconverged."""
-        values = [r[key] if r.get("feasible") and r.get(key) is not None else math.inf for r in records]
+        values = [r.value(key) if r.feasible and r.value(key) is not None else math.inf for r in records]
         now, before = min(values, default=math.inf), min(values[:len(values) - self.window], default=math.inf)
         if not (math.isfinite(now) and math.isfinite(before)) or before - now > self.fraction * now:
             return None  # (no design within the limit yet, or the first came inside the window)

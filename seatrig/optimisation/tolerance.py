@@ -33,6 +33,7 @@ import math
 
 from ..errors import SeatrigError
 from ..parameters import DESIGN_VARIABLES, DesignBounds, Parameters
+from .records import Evaluation
 
 #: Monte Carlo samples per candidate by default. Each costs a simulation, so a candidate costs
 #: 1 + N simulations where it gets one (see the screen above); 16 samples resolve P down to
@@ -152,30 +153,30 @@ OVER_THE_LIMIT = "nominal travel over the limit"
 NOT_BETTER = "not better than the best feasible design"
 
 
-def screened(record: dict, excess: float, travel_limit: float, why: str) -> dict:
+def screened(record: Evaluation, excess: float, travel_limit: float, why: str) -> dict:
     """The tolerance record of a candidate the screen gave no Monte Carlo (`why`): its
     quantile travel estimated as the nominal one plus `excess` (m), the largest measured so far."""
-    travel = record.get("travel")
+    travel = record.travel
     return {"screened": True, "why": why, "travels": None, "failed_samples": None, "p_exceed": None,
             "travel_quantile": None if travel is None else travel + excess, "travel_limit": travel_limit}
 
 
-def largest_excess(records: list[dict]) -> float:
+def largest_excess(records: list[Evaluation]) -> float:
     """The largest measured (quantile travel - nominal travel), m, of `records`, 0 if none is
     above 0 (a failed quantile does not count)."""
-    excesses = [r["tolerance"]["travel_quantile"] - r["travel"] for r in records
-                if (r.get("tolerance") or {}).get("screened") is False and r["tolerance"]["travel_quantile"] is not None
-                and r.get("travel") is not None]
+    excesses = [r.tolerance["travel_quantile"] - r.travel for r in records
+                if (r.tolerance or {}).get("screened") is False and r.tolerance["travel_quantile"] is not None
+                and r.travel is not None]
     return max([0.0, *excesses])
 
 
-def screen_reason(record: dict, travel_limit: float, constraint: ToleranceConstraint, best: float,
+def screen_reason(record: Evaluation, travel_limit: float, constraint: ToleranceConstraint, best: float,
                   key: str = "tfe") -> str | None:
     """Why an evaluated candidate gets no Monte Carlo (None: it gets one): with the screen on,
-    its nominal travel exceeds the limit, or its record[key] (the criterion) is not below
+    its nominal travel exceeds the limit, or its criterion `key` is not below
     `best`, the best feasible value so far (inf: none yet)."""
     if not constraint.screen:
         return None
-    if record["travel"] > travel_limit:
+    if record.travel > travel_limit:
         return OVER_THE_LIMIT
-    return None if record[key] < best else NOT_BETTER
+    return None if record.value(key) < best else NOT_BETTER
