@@ -5,6 +5,7 @@ The package, one concern per module:
 - `settings`: `SearchSettings` (bounds, budget, seed, penalty, popsize, sigma0, timestep),
   checked once, and the defaults;
 - `objective`: the penalised objective, the choice of the answer, the unit-box scaling;
+- `records`: one evaluated design (`Evaluation`), typed; dicts only at the files' edge;
 - `protocol`: the ask/tell protocol every search implements (`SearchMethod`, `Candidate`);
 - `loop`: the one loop that runs a search (`run_search`): evaluation on the engine with the
   journal, the stopping rule, progress, Ctrl-C;
@@ -17,7 +18,8 @@ The package, one concern per module:
   `comocma_front` (COMO-CMA-ES), `gap_filling`, `front` (the archive and its hypervolume),
   `stopping` (the hypervolume rule);
 - `interrupts`: Ctrl-C handling (`OptimisationInterrupted`);
-- `results`: `OptimisationResult` and `ParetoResult`; `outputs`: the CSV, JSON and TOML files.
+- `results`: `OptimisationResult`, `ParetoResult` and its `NamedPoint`s; `outputs`: the CSV,
+  JSON and TOML files.
 
 Interruptions: Ctrl-C (SIGINT) stops after the evaluations in flight have finished and been
 journaled (`OptimisationInterrupted`); a kill (SIGKILL, power loss) loses at most the
