@@ -82,7 +82,7 @@ def test_analytic_constrained_optimum_is_found_and_feasible(short):
     assert np.allclose(to_unit(r.design, BOUNDS), 0.5, atol=0.06)
     # every reported number is the best feasible evaluation seen (never an infeasible one)
     feasible = [e for e in r.records if e.feasible]
-    assert r.tfe == min(e["tfe"] for e in feasible)
+    assert r.tfe == min(e.tfe for e in feasible)
     assert any(e.tfe < r.tfe for e in r.records if not e.feasible)  # the limit mattered
 
 
