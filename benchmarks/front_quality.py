@@ -38,6 +38,7 @@ from seatrig import files
 from seatrig.excitation import Excitation, band_limited_noise, shock_noise
 from seatrig.optimisation import pareto_study
 from seatrig.optimisation.front import FrontArchive, hypervolume, reference_point
+from seatrig.optimisation.records import Evaluation
 from seatrig.optimisation.gap_filling import DEFAULT_FILL_BUDGET
 from seatrig.optimisation.stopping import HypervolumeStopping
 from seatrig.parameters import Parameters
@@ -162,12 +163,12 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
             timing = r["timing"]
             curve_time = [[_time_of(n, timing["generations"], timing["wall_s"]), f] for n, f in curve]
             archive = FrontArchive()
-            archive.extend({"travel": p[0], "tfe": p[1]} for p in r["sequence"] if p is not None)
+            archive.extend(Evaluation({}, travel=p[0], tfe=p[1]) for p in r["sequence"] if p is not None)
             excess = []
             for i, limit in enumerate(limits, start=1):
                 best = archive.best_within(limit)
                 if i in ref_points and best is not None:
-                    excess.append(100 * (best["tfe"] - ref_points[i]["tfe"]) / ref_points[i]["tfe"])
+                    excess.append(100 * (best.tfe - ref_points[i]["tfe"]) / ref_points[i]["tfe"])
             rows.append({"name": r["name"], "config": r["config"], "seed": r["seed"], "folder": r["folder"],
                          "evaluations": len(r["sequence"]), "wall_s": timing["wall_s"],
                          "resumed": timing.get("resumed", False),
