@@ -237,7 +237,7 @@ def front_quality_figure(report: dict, path) -> Path:
 
 def _front_size(pairs) -> int:
     archive = FrontArchive()
-    archive.extend({"travel": p[0], "tfe": p[1]} for p in pairs)
+    archive.extend(Evaluation({}, travel=p[0], tfe=p[1]) for p in pairs)
     return len(archive.front)
 
 
