@@ -332,7 +332,7 @@ def test_pareto_ctrl_c_in_the_corners_and_in_a_point_repeats_nothing(short, tmp_
     named = {tuple(p["design"].values()) for p in d["points"] + d["dominated"]}
     # nominal, corners, the searches' candidates and the gap filling, one final re-simulation per named design
     assert total + rest.finished == full_count.finished == 1 + 16 + searched + len(named)
-    assert without_reuse(again.points) == without_reuse(full.points)
+    assert again.points == full.points  # (a named point carries no reuse count)
     assert again.to_dict()["front"] == d["front"] and again.to_dict()["hypervolume"] == d["hypervolume"]
     assert again.reused_evaluations > 0
 
