@@ -84,7 +84,7 @@ def compare(designs: Sequence[str | Path], excitation: Excitation | None = None,
 
 def identify(records: Sequence, base: Parameters | None = None):
     """The suspension (spring, damper, friction) fitted to laboratory records
-    (`identification.Record`s, or paths with their kind: `[("spring.csv", "spring"), ...]`),
+    (each an `identification.Record`, or a path with its kind: `[("spring.csv", "spring"), ...]`),
     the rest of the seat from `base`: an `identification.SuspensionFit`. (The seated-body fit
     is `seatrig.identification.body.fit_body`.)"""
     from .identification import Record, fit_suspension, read_record

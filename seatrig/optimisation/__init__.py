@@ -18,7 +18,7 @@ The package, one concern per module:
   `comocma_front` (COMO-CMA-ES), `gap_filling`, `front` (the archive and its hypervolume),
   `stopping` (the hypervolume rule);
 - `interrupts`: Ctrl-C handling (`OptimisationInterrupted`);
-- `results`: `OptimisationResult`, `ParetoResult` and its `NamedPoint`s; `outputs`: the CSV,
+- `results`: `OptimisationResult`, `ParetoResult` and its named points (`NamedPoint`); `outputs`: the CSV,
   JSON and TOML files.
 
 Interruptions: Ctrl-C (SIGINT) stops after the evaluations in flight have finished and been

@@ -211,7 +211,7 @@ class ParetoResult:
     range_source: str
     excitation: dict
     settings: dict
-    #: the bounds' 16 corner designs' `records.Evaluation`s
+    #: the evaluation (`records.Evaluation`) of each of the bounds' 16 corner designs
     corners: list = dataclasses.field(default_factory=list)
     #: evaluations taken from the study's journals instead of simulated (a resume)
     reused_evaluations: int = 0
