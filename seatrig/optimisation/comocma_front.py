@@ -27,7 +27,7 @@ from typing import Callable
 import dataclasses
 
 from .batch import BatchEvaluator
-from .front import FrontArchive, simulated
+from .front import FrontArchive, front_progress, simulated
 from .journal import journal_key
 from .loop import run_search
 from .objective import from_unit
@@ -116,11 +116,7 @@ class ComoSearch(SearchMethod):
         self.generation += 1
 
     def progress(self) -> dict:
-        key = self.search.criterion_key
-        best = min((r.value(key) for r in self.archive.front), default=None)
-        return {"generation": self.generation, "evaluations": self.evaluations, "budget": self.search.budget,
-                "best_feasible_tfe": best if key == "tfe" else None, "criterion": self.search.criterion,
-                "best_feasible_value": best, "point": None, "travel_limit": None}
+        return front_progress(self.archive, self.search, self.generation, self.evaluations, self.search.budget, None)
 
     def result(self) -> dict:
         return {"evaluations": self.evaluations, "iterations": self.generation, "records": list(self.seen.values()),

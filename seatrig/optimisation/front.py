@@ -122,3 +122,13 @@ class FrontArchive:
             if n % step == 0 or n == len(self.sequence):
                 curve.append((n, float(running.hypervolume)))
         return curve
+
+
+def front_progress(archive: "FrontArchive", search, generation: int, evaluations: int, budget: int, point) -> dict:
+    """The progress line's information for a search of the whole front (COMO-CMA-ES, the gap
+    filling): its round, evaluations and budget, and the front's best criterion value so far."""
+    key = search.criterion_key
+    best = min((r.value(key) for r in archive.front), default=None)
+    return {"generation": generation, "evaluations": evaluations, "budget": budget,
+            "best_feasible_tfe": best if key == "tfe" else None, "criterion": search.criterion,
+            "best_feasible_value": best, "point": point, "travel_limit": None}

@@ -19,7 +19,7 @@ from __future__ import annotations
 from typing import Callable
 
 from .batch import BatchEvaluator
-from .front import FrontArchive
+from .front import FrontArchive, front_progress
 from .journal import journal_key
 from .loop import run_search
 from .objective import from_unit, to_unit
@@ -98,11 +98,7 @@ class GapFilling(SearchMethod):
             self.archive.add(record)
 
     def progress(self) -> dict:
-        key = self.search.criterion_key
-        best = min((r.value(key) for r in self.archive.front), default=None)
-        return {"generation": self.generation, "evaluations": self.evaluations, "budget": self.budget,
-                "best_feasible_tfe": best if key == "tfe" else None, "criterion": self.search.criterion,
-                "best_feasible_value": best, "point": "fill", "travel_limit": None}
+        return front_progress(self.archive, self.search, self.generation, self.evaluations, self.budget, "fill")
 
     def result(self) -> dict:
         return {"evaluations": self.evaluations, "rounds": self.generation, "records": self.records}
