@@ -26,6 +26,7 @@ import tomllib
 from pathlib import Path
 
 from .errors import SeatrigError, finite, shown
+from .files import read_input_text
 from .excitation import GENERATORS, Excitation, default_excitation, load_csv
 from .parameters import Parameters
 
@@ -88,12 +89,9 @@ def load_cases(path: str | Path, parameters: Parameters | None = None) -> list[L
     """
     path = Path(path)
     base = parameters or Parameters.nominal()
+    text = read_input_text(path, "cases file")
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise SeatrigError(f"cases file {path} does not exist") from None
-    except UnicodeDecodeError:
-        raise SeatrigError(f"cases file {path} is not UTF-8 text") from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SeatrigError(f"cases file {path} is not valid TOML: {exc}") from None
     where = f"cases file {path}"

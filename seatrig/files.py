@@ -140,6 +140,23 @@ def _check_creatable_folder(folder: Path, refusal: str) -> None:
         raise SeatrigError(f"{refusal}: {probe} is not writable (permission denied)")
 
 
+def read_input_text(path: str | os.PathLike, what: str, hint: str = "") -> str:
+    """The text of a file the user gave (UTF-8, a byte-order mark allowed), or a one-line
+    SeatrigError naming `what` it is ("parameters file") and why it cannot be read; `hint`
+    ends the message of a file that is not UTF-8 text (what to save it as)."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise SeatrigError(f"{what} {path} does not exist") from None
+    except OSError as exc:
+        raise SeatrigError(f"{what} {path} cannot be read: {exc.strerror or exc}") from None
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise SeatrigError(f"{what} {path} is not UTF-8 text (byte {exc.start}){hint}") from None
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)

@@ -34,16 +34,9 @@ from .parameters import DESIGN_VARIABLES, OPTION_CHOICES, Parameters
 def read_values(path: str | Path) -> dict[str, Any]:
     """The `name: value` pairs of a parameters file, each checked for its name and type."""
     path = Path(path)
+    text = files.read_input_text(path, "parameters file")
     try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise SeatrigError(f"parameters file {path} does not exist") from None
-    except OSError as exc:
-        raise SeatrigError(f"parameters file {path} cannot be read: {exc.strerror or exc}") from None
-    try:
-        data = tomllib.loads(raw.decode("utf-8-sig"))
-    except UnicodeDecodeError as exc:
-        raise SeatrigError(f"parameters file {path} is not UTF-8 text (byte {exc.start})") from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SeatrigError(f"parameters file {path} is not valid TOML: {exc}") from None
     names = Parameters.names()

@@ -15,17 +15,16 @@ from pathlib import Path
 
 from . import __version__
 from .errors import SeatrigError, one_line
+from .files import read_input_text
 from .parameters import DESIGN_VARIABLES
 
 
 def read_json(path: str | os.PathLike, what: str = "file"):
     """The JSON content of `path`, or a one-line SeatrigError saying why it cannot be read."""
-    path = Path(path)
+    text = read_input_text(path, what)
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise SeatrigError(f"{what} {path} does not exist") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
         raise SeatrigError(f"cannot read {what} {path}: {one_line(exc)}") from None
 
 

@@ -156,3 +156,6 @@ def test_missing_and_binary_files(tmp_path):
     (tmp_path / "b.toml").write_bytes(b"\xff\xfe\x00")
     with pytest.raises(SeatrigError, match="not UTF-8"):
         cases.load_cases(tmp_path / "b.toml")
+    # a folder given as the file: one line naming it (it was an IsADirectoryError traceback)
+    with pytest.raises(SeatrigError, match=r"cases file .* cannot be read: Is a directory"):
+        cases.load_cases(tmp_path)

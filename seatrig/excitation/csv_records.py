@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import SeatrigError
+from ..files import read_input_text
 from .motion import MIN_DURATION_S
 
 #: Allowed deviation of a CSV's sampling intervals from their median (relative).
@@ -281,17 +282,7 @@ def read_record(path: str | Path, columns: dict | None = None, units: dict | Non
     """
     path = Path(path)
     columns, units = dict(columns or {}), dict(units or {})
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise SeatrigError(f"{what} {path} does not exist") from None
-    except OSError as exc:
-        raise SeatrigError(f"{what} {path} cannot be read: {exc.strerror or exc}") from None
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise SeatrigError(f"{what} {path} is not UTF-8 text (byte {exc.start}): "
-                           f"save it as a plain CSV with a header row {quantities.plain_header}") from None
+    text = read_input_text(path, what, f": save it as a plain CSV with a header row {quantities.plain_header}")
     comments = tuple(ln.lstrip()[1:].strip() for ln in text.splitlines() if ln.lstrip().startswith("#"))
     lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
     if not lines:
