@@ -259,12 +259,18 @@ def scaled_to_floor_level(excitation, floor_a_w: float):
     """The excitation scaled (x, v, a alike) so that its W_d-weighted floor RMS (k = 1) is
     `floor_a_w` m/s^2, e.g. `TR25398_FORE_AFT_M_S2["dozing"]`. The seat must be simulated
     again on it: friction and end stops make the seat's response non-linear in the level."""
-    from .excitation import Excitation
     if not (isinstance(floor_a_w, (int, float)) and finite(floor_a_w) and floor_a_w > 0):
         raise SeatrigError(f"floor level {shown(floor_a_w)} m/s^2 is not allowed: must be finite and > 0")
     now = iso2631.weighted_rms(excitation.a, excitation.sample_rate, "Wd")
     if not now > 0:
         raise SeatrigError("the excitation's weighted acceleration is zero: it cannot be scaled to a level")
-    s = floor_a_w / now
-    source = {"kind": "scaled", "floor_a_w": floor_a_w, "scale": s, "of": dict(excitation.source)}
-    return Excitation(excitation.x * s, excitation.v * s, excitation.a * s, excitation.sample_rate, source)
+    return scaled_by(excitation, floor_a_w / now, floor_a_w)
+
+
+def scaled_by(excitation, scale: float, floor_a_w: float | None = None):
+    """The excitation with x, v and a multiplied by `scale` (what `scaled_to_floor_level` gives
+    for the level `floor_a_w` m/s^2, once its scale is known)."""
+    from .excitation import Excitation
+    source = {"kind": "scaled", "floor_a_w": floor_a_w, "scale": scale, "of": dict(excitation.source)}
+    return Excitation(excitation.x * scale, excitation.v * scale, excitation.a * scale, excitation.sample_rate,
+                      source)

@@ -55,13 +55,13 @@ def simulated_row(parameters, excitation, timestep: float) -> dict:
 
 
 def row_at_floor_level(parameters, excitation, job: dict, timestep: float) -> dict:
-    """`simulated_row` of `parameters` on `excitation` scaled to the floor level
-    job["floor_a_w"] (m/s^2), in the signature of every batch evaluation
+    """`simulated_row` of `parameters` on `excitation` scaled by job["scale"] (to the floor
+    level job["floor_a_w"] m/s^2), in the signature of every batch evaluation
     (`optimisation.batch.BatchEvaluator`); the scaling runs in the worker, so the one
     excitation shared with the workers serves every level."""
     if hasattr(excitation, "resolve"):
         excitation = excitation.resolve()
-    return simulated_row(parameters, exposure.scaled_to_floor_level(excitation, job["floor_a_w"]), timestep)
+    return simulated_row(parameters, exposure.scaled_by(excitation, job["scale"], job["floor_a_w"]), timestep)
 
 
 def operator_exposure(conventional: tuple, optimised: tuple, excitation, timestep: float, executor=None) -> dict:
@@ -71,9 +71,10 @@ def operator_exposure(conventional: tuple, optimised: tuple, excitation, timeste
     from ..optimisation.batch import BatchEvaluator
     own = exposure.evaluate(excitation.a, excitation.sample_rate).a_w
     scaled = [exposure.scaled_to_floor_level(excitation, level) for _, level in FLOOR_LEVELS]
-    jobs = [(designs[0], level) for _, level in FLOOR_LEVELS for designs in (conventional, optimised)]
+    jobs = [(designs[0], {"floor_a_w": floor.source["floor_a_w"], "scale": floor.source["scale"]})
+            for floor in scaled for designs in (conventional, optimised)]
     evaluator = BatchEvaluator.on(executor, row_at_floor_level, conventional[0], excitation, timestep)
-    rows = evaluator([{"floor_a_w": level} for _, level in jobs], parameters=[p for p, _ in jobs])
+    rows = evaluator([job for _, job in jobs], parameters=[p for p, _ in jobs])
     levels = [{"name": "this run's floor", "target_floor_a_w": None, "scale": 1.0, "floor_a_w": own,
                "designs": {"conventional": design_row(conventional[1]), "optimised": design_row(optimised[1])}}]
     for i, ((name, level), floor) in enumerate(zip(FLOOR_LEVELS, scaled)):
