@@ -306,10 +306,10 @@ def search_limit(parameters: Parameters, excitation: Excitation, evaluator: Batc
     if nominal is None:
         design = parameters.design
         values = design_values(design)
-        nominal, = evaluations_of(evaluate_candidates(
-            evaluator, [Candidate(design, journal_key("nominal", point, values), full=True)], folder, 0))
-        nominal = evaluate_with(evaluator, lambda evaluate: method.with_tolerance(
-            [nominal], "nominal-sample", [values], evaluate), folder, 0)[0]
+        nominal, = evaluate_candidates(
+            evaluator, [Candidate(design, journal_key("nominal", point, values), full=True)], folder, 0,
+            measure=lambda _, evaluated, evaluate: method.with_tolerance(evaluations_of(evaluated), "nominal-sample",
+                                                                         [values], evaluate))
     method.nominal = nominal
 
     def step(info: dict) -> None:
@@ -356,15 +356,6 @@ def search_limit(parameters: Parameters, excitation: Excitation, evaluator: Batc
         criterion=search.criterion, vdv_ratio=final.vdv_ratio, exposure=final.exposure,
         max_deflection=final.max_deflection, buffer_contact=final.buffer_contact,
         parameters=parameters.with_design(**final.design).to_dict())
-
-
-def evaluate_with(evaluator: BatchEvaluator, stage: Callable, folder: Path | None, generation: int | None):
-    """`stage(evaluate)` (a method's second evaluation stage, such as the nominal design's
-    tolerance Monte Carlo) with Ctrl-C handled as the loop handles it."""
-    try:
-        return stage(evaluator.evaluate)
-    except KeyboardInterrupt:
-        raise OptimisationInterrupted(folder, generation) from None
 
 
 def tolerance_summary(method: CmaesSearch, final: Evaluation, stated_limit: float | None, margin: float) -> dict | None:

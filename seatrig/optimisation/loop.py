@@ -51,9 +51,10 @@ def run_search(method: SearchMethod, evaluator, *, stop_rule: Callable[[], str |
 
 
 def evaluate_candidates(evaluator, candidates: list[Candidate], folder: Path | None = None,
-                        generation: int | None = None) -> list[dict]:
-    """The evaluations of a fixed list of candidates, through the loop (one round)."""
-    method = FixedDesigns(candidates)
+                        generation: int | None = None, measure=None) -> list:
+    """The evaluations of a fixed list of candidates, through the loop (one round; `measure`:
+    its second stage, as `SearchMethod.measure`)."""
+    method = FixedDesigns(candidates, measure)
     method.generation = generation
     run_search(method, evaluator, folder=folder)
     return method.result()

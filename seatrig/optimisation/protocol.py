@@ -77,9 +77,13 @@ class FixedDesigns(SearchMethod):
     designs, the named points' final simulations): so that every evaluation of seatrig, also
     a single one, goes through the one loop."""
 
-    def __init__(self, candidates: list[Candidate]):
+    def __init__(self, candidates: list[Candidate], measure=None):
         self.candidates = list(candidates)
-        self.evaluations: list[dict] | None = None
+        self.evaluations: list | None = None
+        self._measure = measure  # a second stage (the nominal design's tolerance Monte Carlo), or None
+
+    def measure(self, candidates, evaluations, evaluate):
+        return self._measure(candidates, evaluations, evaluate) if self._measure else evaluations
 
     def stop(self) -> str | None:
         return "evaluated" if self.evaluations is not None or not self.candidates else None
