@@ -200,7 +200,7 @@ def test_interrupted_study_resumes_to_the_same_front(short, tmp_path, method, bu
     if method == "comocma":  # three iterations, each one kernel's incumbent and its 8 candidates
         assert again.reused_evaluations == 1 + 16 + 3 * (1 + 8)
     else:  # the soft end's search (point 3) and point 2's first two generations of 8
-        assert again.reused_evaluations == 1 + 16 + again.search["evaluations_per_point"]["3"] + 2 * 8
+        assert again.reused_evaluations == 1 + 16 + again.search.evaluations_per_point[3] + 2 * 8
     assert _without_reuse(again.to_dict()) == _without_reuse(reference)
 
 

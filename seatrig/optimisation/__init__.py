@@ -18,7 +18,8 @@ The package, one concern per module:
   `comocma_front` (COMO-CMA-ES), `gap_filling`, `front` (the archive and its hypervolume),
   `stopping` (the hypervolume rule);
 - `interrupts`: Ctrl-C handling (`OptimisationInterrupted`);
-- `results`: `OptimisationResult`, `ParetoResult` and its named points (`NamedPoint`); `outputs`: the CSV,
+- `results`: `OptimisationResult`, `ParetoResult`, its named points (`NamedPoint`) and what its
+  searches did (`EpsilonSummary`, `ComoSummary`, `GapFillingSummary`); `outputs`: the CSV,
   JSON and TOML files.
 
 Interruptions: Ctrl-C (SIGINT) stops after the evaluations in flight have finished and been
@@ -34,7 +35,7 @@ from .journal import Journal, journal_key, resumable
 from .objective import FAILED_OBJECTIVE, best_feasible, from_unit, in_bounds, least_violating, penalised, to_unit
 from .outputs import EVALUATION_COLUMNS, PARETO_COLUMNS, write_evaluations, write_pareto_csv
 from .pareto import RANGE_LOW_MARGIN, corner_designs, non_dominated, pareto_study
-from .results import OptimisationResult, ParetoResult
+from .results import ComoSummary, EpsilonSummary, GapFillingSummary, OptimisationResult, ParetoResult
 from .tolerance import DEFAULT_SAMPLES, ToleranceConstraint
 from .settings import (CRITERIA, DEFAULT_BUDGET, DEFAULT_POINTS, PENALTY_WEIGHT, SIGMA0, WARM_SIGMA0,
                        SearchSettings, check_timestep)
@@ -44,5 +45,6 @@ from .protocol import Candidate, SearchMethod
 
 #: The package's public names; the others it imports are its modules' own, for those modules.
 __all__ = ["optimize", "pareto_study", "SearchSettings", "OptimisationResult", "ParetoResult",
+           "EpsilonSummary", "ComoSummary", "GapFillingSummary",
            "OptimisationInterrupted", "ToleranceConstraint", "CasesObjective", "resumable",
            "SearchMethod", "Candidate", "run_search", "DEFAULT_BUDGET", "DEFAULT_POINTS"]

@@ -33,6 +33,7 @@ from .loop import run_search
 from .objective import from_unit
 from .protocol import Candidate, SearchMethod, own_generator, pycma_random_options
 from .records import Evaluation, evaluations_of
+from .results import ComoSummary
 from .settings import SearchSettings
 from .stopping import HypervolumeStopping
 
@@ -118,21 +119,27 @@ class ComoSearch(SearchMethod):
     def progress(self) -> dict:
         return front_progress(self.archive, self.search, self.generation, self.evaluations, self.search.budget, None)
 
-    def result(self) -> dict:
-        return {"evaluations": self.evaluations, "iterations": self.generation, "records": list(self.seen.values()),
-                "kernels": self.kernels}
+    def result(self) -> list[Evaluation]:
+        return list(self.seen.values())
+
+
+@dataclasses.dataclass(frozen=True)
+class ComoOutcome:
+    """COMO-CMA-ES's `summary` and every evaluation it made (`records`, in order)."""
+
+    summary: ComoSummary
+    records: list[Evaluation]
 
 
 def comocma_search(evaluator: BatchEvaluator, archive: FrontArchive, search: SearchSettings, x_start,
                    box: tuple[float, float], stopping: HypervolumeStopping,
                    reference: Callable[[], tuple[float, float] | None],
                    progress: Callable[[dict], None] | None = None, kernels: int = KERNELS,
-                   folder=None) -> dict:
+                   folder=None) -> ComoOutcome:
     """Run COMO-CMA-ES (`ComoSearch`) through the loop until it stops; every evaluation goes
     into `archive`. `x_start`: the kernels' start in the unit box; `box`: `search_box`;
     `reference()`: the study's present HV reference point (for the stopping rule);
-    `search.budget` caps the evaluations of this search, `search.seed` seeds it. Returns
-    {evaluations, iterations, stop, records, kernels, hv_window}."""
+    `search.budget` caps the evaluations of this search, `search.seed` seeds it."""
     method = ComoSearch(archive, search, x_start, box, kernels)
     # COMO-CMA-ES moves one kernel per iteration: the front can rest for a few iterations while
     # the kernels spread (measured: a 24-evaluation window stopped it after 54-216 evaluations
@@ -140,4 +147,5 @@ def comocma_search(evaluator: BatchEvaluator, archive: FrontArchive, search: Sea
     stopping = dataclasses.replace(stopping, window=max(stopping.window, 2 * kernels * (search.popsize + 1)))
     stop = run_search(method, evaluator, progress=progress, folder=folder,
                       stop_rule=lambda: stopping.reason(archive.sequence, reference(), method.since))
-    return {**method.result(), "stop": stop, "hv_window": stopping.window}
+    return ComoOutcome(ComoSummary(kernels=method.kernels, iterations=method.generation, evaluations=method.evaluations,
+                                   stop=stop, hv_window=stopping.window), method.result())

@@ -16,6 +16,7 @@ stiffer pair), so a resume replays it from the journal without simulating again.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Callable
 
 from .batch import BatchEvaluator
@@ -25,6 +26,7 @@ from .loop import run_search
 from .objective import from_unit, to_unit
 from .protocol import Candidate, SearchMethod
 from .records import Evaluation, evaluations_of
+from .results import GapFillingSummary
 from .settings import SearchSettings
 from .stopping import HypervolumeStopping
 
@@ -100,17 +102,24 @@ class GapFilling(SearchMethod):
     def progress(self) -> dict:
         return front_progress(self.archive, self.search, self.generation, self.evaluations, self.budget, "fill")
 
-    def result(self) -> dict:
-        return {"evaluations": self.evaluations, "rounds": self.generation, "records": self.records}
+    def result(self) -> list[Evaluation]:
+        return self.records
+
+
+@dataclasses.dataclass(frozen=True)
+class FillOutcome:
+    """The gap filling's `summary` and every evaluation it made (`records`, in order)."""
+
+    summary: GapFillingSummary
+    records: list[Evaluation]
 
 
 def fill_gaps(evaluator: BatchEvaluator, archive: FrontArchive, search: SearchSettings, budget: int,
               stopping: HypervolumeStopping, reference: Callable[[], tuple[float, float] | None],
-              progress: Callable[[dict], None] | None = None, folder=None) -> dict:
+              progress: Callable[[dict], None] | None = None, folder=None) -> FillOutcome:
     """Spend up to `budget` evaluations on the midpoints of the front's largest gaps
-    (`GapFilling` through the loop, under the study's HV rule `stopping`); returns
-    {evaluations, rounds, stop, records}."""
+    (`GapFilling` through the loop, under the study's HV rule `stopping`)."""
     method = GapFilling(archive, search, budget, reference)
     stop = run_search(method, evaluator, progress=progress, folder=folder,
                       stop_rule=lambda: stopping.reason(archive.sequence, reference(), method.since))
-    return {**method.result(), "stop": stop}
+    return FillOutcome(GapFillingSummary(method.evaluations, method.generation, stop), method.result())

@@ -44,7 +44,7 @@ from .front import FrontArchive, simulated, reference_point
 from .gap_filling import DEFAULT_FILL_BUDGET, fill_gaps
 from .objective import design_values, in_bounds, to_unit
 from .outputs import write_study_files
-from .results import NamedPoint, OptimisationResult, ParetoResult, PointSearch
+from .results import ComoSummary, EpsilonSummary, NamedPoint, OptimisationResult, ParetoResult, PointSearch
 from .settings import DEFAULT_POINTS, SIGMA0, WARM_SIGMA0, SearchSettings
 from .stopping import HypervolumeStopping
 
@@ -261,15 +261,15 @@ class _Study:
             search = self.epsilon_constraint(archive, nominal, corners)
         else:
             search = self.comocma(archive, nominal, corners)
-        lo, hi, limits = search["lo"], search["hi"], search["limits"]
+        lo, hi, limits = search.lo, search.hi, search.limits
         if self.fill > 0:
             filled = fill_gaps(self.evaluator, archive, self.search, self.fill, self.stopping,
                                lambda: self.reference(archive.sequence, hi), self.point_progress("fill"),
                                folder=self.folder)
-            search["records"] = search["records"] + filled["records"]
-            search["summary"]["gap_filling"] = {k: filled[k] for k in ("evaluations", "rounds", "stop")}
+            search.records = search.records + filled.records
+            search.summary = dataclasses.replace(search.summary, gap_filling=filled.summary)
         reference = self.reference(archive.sequence, hi)
-        named = self.named_points(archive, limits, nominal, search.get("per_point", {}))
+        named = self.named_points(archive, limits, nominal, search.per_point)
         kept, removed = non_dominated(named, key)
         hv = None
         if reference is not None:
@@ -282,15 +282,15 @@ class _Study:
         front = [{"travel": r.travel, "tfe": r.tfe, "vdv_ratio": r.vdv_ratio, "design": r.design}
                  for r in archive.front]
         out = ParetoResult(points=kept, dominated=removed, travel_range=(lo, hi), nominal=nominal_summary(nominal),
-                           limits=limits, range_source=search["range_source"], excitation=self.excitation.describe(),
+                           limits=limits, range_source=search.range_source, excitation=self.excitation.describe(),
                            settings=self.settings, corners=corners, reused_evaluations=self.evaluator.reused,
                            method=self.method, hypervolume=hv, front=front, evaluations=len(archive),
-                           search=search["summary"])
+                           search=search.summary)
         if self.folder is not None:  # evaluations.csv: every evaluation, in the order of the attainment curve
             records = [nominal.updated(kind="nominal")] + [c.updated(kind="corner") for c in corners] + \
-                [r.updated(kind=r.kind or "candidate") for r in search["records"]]
+                [r.updated(kind=r.kind or "candidate") for r in search.records]
             study = out.to_dict()
-            write_study_files(self.folder, records, study["points"], study, search.get("point_results", {}))
+            write_study_files(self.folder, records, study["points"], study, search.point_results)
         return out
 
     def reference(self, sequence, travel_hi: float | None = None) -> tuple[float, float] | None:
@@ -320,7 +320,7 @@ class _Study:
         rule.settings = {**self.stopping.to_dict(), "per_limit": "also the limit's own best"}
         return rule
 
-    def epsilon_constraint(self, archive: FrontArchive, nominal: Evaluation, corners: list[Evaluation]) -> dict:
+    def epsilon_constraint(self, archive: FrontArchive, nominal: Evaluation, corners: list[Evaluation]) -> FrontSearch:
         """The ε-constraint method: one CMA-ES per travel limit, from the loosest down, each
         warm-started at the archive's best design within its limit (found by the searches of
         the looser limits, or a corner); every evaluation goes into `archive`."""
@@ -367,14 +367,13 @@ class _Study:
             previous = result if result.feasible else previous
         per_point = {i: PointSearch(r.evaluations, r.stop, r.generations, r.design) for i, r in results.items()}
         order = list(range(points, 0, -1))  # the order the searches ran in (the soft end first)
-        return {"lo": lo, "hi": hi, "limits": limits, "range_source": range_source, "per_point": per_point,
-                "records": [r for i in order for r in results[i].records],
-                "point_results": {i: r.to_dict() for i, r in results.items()},
-                "summary": {"method": "epsilon", "points_searched": points,
-                            "evaluations_per_point": {str(i): per_point[i].evaluations for i in sorted(per_point)},
-                            "stops": {str(i): per_point[i].stop for i in sorted(per_point)}}}
+        summary = EpsilonSummary(points_searched=points,
+                                 evaluations_per_point={i: s.evaluations for i, s in per_point.items()},
+                                 stops={i: s.stop for i, s in per_point.items()})
+        return FrontSearch(lo, hi, limits, range_source, [r for i in order for r in results[i].records], summary,
+                           per_point, {i: r.to_dict() for i, r in results.items()})
 
-    def comocma(self, archive: FrontArchive, nominal: Evaluation, corners: list[Evaluation]) -> dict:
+    def comocma(self, archive: FrontArchive, nominal: Evaluation, corners: list[Evaluation]) -> FrontSearch:
         """COMO-CMA-ES over the whole front (`comocma_front`); the limits are then spread over
         the range the front spans (or the given one)."""
         from .comocma_front import comocma_search, search_box
@@ -398,10 +397,7 @@ class _Study:
             (lo, hi), range_source = self.travel_range, "given by the user"
         limits = [float(v) for v in np.linspace(lo, hi, self.points)]
         limits[-1] = hi
-        return {"lo": lo, "hi": hi, "limits": limits, "range_source": range_source, "records": outcome["records"],
-                "summary": {"method": "comocma", "kernels": outcome["kernels"], "iterations": outcome["iterations"],
-                            "evaluations": outcome["evaluations"], "stop": outcome["stop"],
-                            "hv_window": outcome["hv_window"]}}
+        return FrontSearch(lo, hi, limits, range_source, outcome.records, outcome.summary)
 
     def named_points(self, archive: FrontArchive, limits: list[float], nominal: Evaluation,
                      per_point: dict[int, PointSearch]) -> list[NamedPoint]:
@@ -450,3 +446,21 @@ def _found_by(record: Evaluation) -> str:
     if record.point is not None:
         return f"point {record.point}'s search"
     return "the nominal or a corner design"
+
+
+@dataclasses.dataclass
+class FrontSearch:
+    """What a study's search over the front (the ε-constraint searches or COMO-CMA-ES)
+    leaves for the named points: the travel range `lo`, `hi` (m) and its `range_source`, the
+    travel `limits` (m), every evaluation in the order made (`records`), the `summary`
+    pareto_study.json reports; with the ε-constraint method also each limit's own search
+    (`per_point`) and answer (`point_results`, its result.json), keyed by point number."""
+
+    lo: float
+    hi: float
+    limits: list[float]
+    range_source: str
+    records: list[Evaluation]
+    summary: EpsilonSummary | ComoSummary
+    per_point: dict[int, PointSearch] = dataclasses.field(default_factory=dict)
+    point_results: dict[int, dict] = dataclasses.field(default_factory=dict)

@@ -125,6 +125,55 @@ class PointSearch:
 
 
 @dataclasses.dataclass(frozen=True)
+class GapFillingSummary:
+    """The gap filling after a study's searches: its evaluations, rounds and why it stopped."""
+
+    evaluations: int
+    rounds: int
+    stop: str
+
+    def to_dict(self) -> dict:
+        return {"evaluations": self.evaluations, "rounds": self.rounds, "stop": self.stop}
+
+
+@dataclasses.dataclass(frozen=True)
+class EpsilonSummary:
+    """What the ε-constraint searches of a study did: the evaluations and the reason to stop
+    of each travel limit's search (keyed by the point's number, 1 = the tightest limit)."""
+
+    points_searched: int
+    evaluations_per_point: dict[int, int]
+    stops: dict[int, str]
+    gap_filling: GapFillingSummary | None = None
+    method: str = dataclasses.field(default="epsilon", init=False)
+
+    def to_dict(self) -> dict:
+        out = {"method": self.method, "points_searched": self.points_searched,
+               "evaluations_per_point": {str(i): n for i, n in sorted(self.evaluations_per_point.items())},
+               "stops": {str(i): s for i, s in sorted(self.stops.items())}}
+        return out if self.gap_filling is None else {**out, "gap_filling": self.gap_filling.to_dict()}
+
+
+@dataclasses.dataclass(frozen=True)
+class ComoSummary:
+    """What COMO-CMA-ES did over a study's front: its kernels, iterations, evaluations, why it
+    stopped and the HV rule's window (evaluations) it stopped under."""
+
+    kernels: int
+    iterations: int
+    evaluations: int
+    stop: str
+    hv_window: int
+    gap_filling: GapFillingSummary | None = None
+    method: str = dataclasses.field(default="comocma", init=False)
+
+    def to_dict(self) -> dict:
+        out = {"method": self.method, "kernels": self.kernels, "iterations": self.iterations,
+               "evaluations": self.evaluations, "stop": self.stop, "hv_window": self.hv_window}
+        return out if self.gap_filling is None else {**out, "gap_filling": self.gap_filling.to_dict()}
+
+
+@dataclasses.dataclass(frozen=True)
 class NamedPoint:
     """One named point of a Pareto study: the archive's best design within `travel_limit` (m),
     simulated once more in full; `to_dict()` is what pareto.json holds for it (and
@@ -223,8 +272,9 @@ class ParetoResult:
     front: list = dataclasses.field(default_factory=list)
     #: every simulation of the searches (nominal and corners included; not the final re-simulations)
     evaluations: int = 0
-    #: what the search method did (evaluations per point and why each stopped, or COMO's iterations)
-    search: dict = dataclasses.field(default_factory=dict)
+    #: what the search method did (`EpsilonSummary`: evaluations per point and why each stopped;
+    #: `ComoSummary`: COMO-CMA-ES's iterations), with the gap filling's `GapFillingSummary`
+    search: EpsilonSummary | ComoSummary | None = None
 
     def to_dict(self) -> dict:
         return {"points": [p.to_dict() for p in self.points], "dominated": [p.to_dict() for p in self.dominated],
@@ -232,7 +282,7 @@ class ParetoResult:
                 "travel_limits": list(self.limits), "range_source": self.range_source, "nominal": self.nominal,
                 "excitation": self.excitation, "corners": [c.to_record() for c in self.corners],
                 "method": self.method, "hypervolume": self.hypervolume, "front": self.front,
-                "search": self.search, "stopping": self.settings.get("stopping"),
+                "search": self.search.to_dict() if self.search is not None else {}, "stopping": self.settings.get("stopping"),
                 "evaluations": self.evaluations,
                 "reused_evaluations": self.reused_evaluations,
                 "criterion": self.settings.get("criterion", "tfe"),
