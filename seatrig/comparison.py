@@ -164,6 +164,12 @@ MAX_COLUMN = 26
 MIN_COLUMN = 12
 
 
+def cell_text(summary: dict, value, fmt) -> str:
+    """One design's cell of a ROWS row (`value`, `fmt`) as the table shows it."""
+    v = value(summary)
+    return "-" if v is None else (_hours(v) if fmt is None else fmt.format(v))
+
+
 def _heading(label: str, width: int) -> str:
     return label if len(label) <= width else "..." + label[-(width - 3):]
 
@@ -180,10 +186,7 @@ def table_lines(designs: Sequence[ComparedDesign], hours: float) -> list[str]:
     lines.append(f"{'(' + format(hours, 'g') + ' h of exposure)':{LABEL_WIDTH}s}"
                  + "".join(f" {_heading(d.label, width):>{width}s}" for d in designs))
     for label, value, fmt in ROWS:
-        cells = []
-        for d in designs:
-            v = value(d.summary)
-            cells.append("-" if v is None else (_hours(v) if fmt is None else fmt.format(v)))
+        cells = [cell_text(d.summary, value, fmt) for d in designs]
         lines.append(f"{label:{LABEL_WIDTH}s}" + "".join(f" {c:>{width}s}" for c in cells))
     floor = designs[0].summary["exposure"]["floor"]
     lines.append(f"floor (the same for every design): a_w {floor['a_w']:.4f} m/s^2, A(8) {floor['a8']:.4f} m/s^2, "

@@ -60,7 +60,8 @@ def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float
              search: SearchSettings | None = None, *, executor: concurrent.futures.Executor | None = None,
              out_dir=None, resume: bool = False, progress: Callable[[dict], None] | None = None,
              x0: dict | None = None, evaluate: Callable = evaluate_design, margin: float = 0.0,
-             tolerance: ToleranceConstraint | None = None, **search_options) -> OptimisationResult:
+             tolerance: ToleranceConstraint | None = None,
+             stop_rule: Callable[[list[Evaluation]], str | None] | None = None, **search_options) -> OptimisationResult:
     """Minimise TFE (or the VDV ratio: `criterion="vdv"`) over the design variables subject
     to travel <= `travel_limit` - `margin` (m: the effective limit; `margin` 0 by default).
 
@@ -79,6 +80,8 @@ def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float
     effective limit and its seeded Monte Carlo over the tolerances gives P(travel > effective
     limit) <= its max_exceedance (see `optimisation.tolerance`; the samples run on
     `executor` and are journaled; `budget` counts the candidates, not them).
+    `stop_rule(records)`: asked before each generation with the evaluations so far; a reason
+    (a string) ends the search there with the best design found (its `stop`), e.g. a cancel.
 
     With `out_dir`, every finished evaluation is journaled as it completes (`Journal`,
     out_dir/journal.jsonl), and the journal is all a resume needs: the run starts again and
@@ -106,7 +109,7 @@ def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float
     on_generation = None if folder is None else (lambda records: write_evaluations(folder / "evaluations.csv", records))
     result = search_limit(parameters, excitation, evaluator, x_start, search, settings, travel_limit=travel_limit,
                           margin=margin, progress=progress, tolerance=tolerance, folder=folder,
-                          on_generation=on_generation, new_outputs=new_outputs)
+                          on_generation=on_generation, new_outputs=new_outputs, stop_rule=stop_rule)
     if folder is not None:
         try:
             with interrupts_deferred():

@@ -1,0 +1,139 @@
+"""The page's live seat: what one design shows (`SeatView`: the numbers `seatrig compare`
+prints and the curves the plots draw), and the worker that simulates the newest request off
+the server's event loop.
+
+A slider drag asks for many designs in a row; the worker keeps only the newest request
+waiting (each carries a generation number) and the page applies a finished view only if no
+newer request was made meanwhile, so a slower older simulation never shows last.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+from typing import Callable
+
+import numpy as np
+
+from .. import comparison, iso2631
+from ..errors import SeatrigError, SimulationDiverged, one_line
+from ..excitation import Excitation
+from ..exposure import REFERENCE_HOURS
+from ..parameter_files import LoadedParameters
+from ..parameters import Parameters
+from ..plots.characteristics import buffer_curve, damper_curve, spring_curve
+from ..plots.responses import EXCITED_FRACTION, PSD_DYNAMIC_RANGE, SPECTRUM_MAX_HZ
+from ..simulation import simulate
+
+#: Points of the deflection history sent to the browser: a min/max envelope over this many
+#: bins keeps every peak of a 60 s record at 1 kHz (60 000 samples) in a few kB.
+HISTORY_BINS = 1500
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class SeatView:
+    """What the page shows for one seat: `summary` (`comparison.design_summary`, the numbers
+    of `seatrig compare` and `simulate --json`) and `curves`, {plot: {column: array}}
+    in the plots' units (Hz, mm, N, m/s)."""
+
+    parameters: Parameters
+    label: str
+    summary: dict
+    curves: dict
+
+
+def _envelope(t: np.ndarray, u: np.ndarray, bins: int = HISTORY_BINS) -> tuple[np.ndarray, np.ndarray]:
+    """(t, u) reduced to each bin's minimum and maximum, in time order."""
+    if u.size <= 2 * bins:
+        return t, u
+    edges = np.linspace(0, u.size, bins + 1).astype(int)
+    lo = np.minimum.reduceat(u, edges[:-1])
+    hi = np.maximum.reduceat(u, edges[:-1])
+    mid = t[(edges[:-1] + edges[1:]) // 2]
+    return np.repeat(mid, 2), np.column_stack([lo, hi]).ravel()
+
+
+def curves_of(result, p: Parameters) -> dict:
+    """The plots' data of one simulation: transmissibility |H1| where the floor is excited,
+    seat and floor PSDs, the deflection history (mm) and the force characteristics."""
+    f, H, _ = result.transmissibility
+    _, floor_psd = result.psd_floor
+    excited = (f > 0) & (f <= SPECTRUM_MAX_HZ) & (floor_psd >= EXCITED_FRACTION * np.max(floor_psd))
+    f_psd, seat_psd = result.psd_seat
+    shown = (f_psd > 0) & (f_psd <= SPECTRUM_MAX_HZ)
+    # as the PNG figures: six decades below the peak (the floor's roll-off is not of interest)
+    floor_level = PSD_DYNAMIC_RANGE * max(np.max(floor_psd[shown]), np.max(seat_psd[shown]))
+    t, u = _envelope(result.t, result.u)
+    u_spring, F_spring = spring_curve(p)
+    _, F_buffer = buffer_curve(p, u_spring)
+    w, F_damper = damper_curve(p)
+    return {"transmissibility": {"f": f[excited], "h": np.abs(H[excited])},
+            "psd": {"f": f_psd[shown], "seat": np.where(seat_psd >= floor_level, seat_psd, np.nan)[shown],
+                    "floor": np.where(floor_psd >= floor_level, floor_psd, np.nan)[shown]},
+            "deflection": {"t": t, "u": 1e3 * u},
+            "elastic": {"u": 1e3 * u_spring, "F": F_spring + F_buffer},
+            "damper": {"w": w, "F": F_damper}}
+
+
+def weighting_curve() -> dict:
+    """|W_d(f)| over the spectra's range, drawn beside the transmissibility."""
+    f = np.linspace(0.1, SPECTRUM_MAX_HZ, 400)
+    return {"f": f, "h": np.abs(iso2631.frequency_response("Wd", f))}
+
+
+def seat_view(p: Parameters, excitation: Excitation, timestep: float, label: str = "current",
+              hours: float = REFERENCE_HOURS) -> SeatView:
+    """Simulate `p` on `excitation` at `timestep` (s) and assess it as `seatrig compare` does."""
+    result = simulate(p, excitation, timestep=timestep)
+    loaded = LoadedParameters(p, "explore", "the design studio's seat", tuple(p.differences()))
+    summary = comparison.design_summary("explore", label, loaded, result, hours)
+    return SeatView(p, label, summary, curves_of(result, p))
+
+
+class LiveWorker:
+    """Computes `compute(parameters)` for the newest request on a thread of its own and hands
+    `deliver(generation, view or error message)` the outcome; requests made while one runs
+    replace each other, so a drag costs at most one simulation more than its last position."""
+
+    def __init__(self, compute: Callable[[Parameters], SeatView], deliver: Callable[[int, object], None]):
+        self._compute, self._deliver = compute, deliver
+        self._wake = threading.Condition()
+        self._pending: tuple[int, Parameters] | None = None
+        self._closed = False
+        self.generation = 0  # the newest request's number
+        self._thread = threading.Thread(target=self._loop, name="seatrig-explore-live", daemon=True)
+        self._thread.start()
+
+    def request(self, p: Parameters) -> int:
+        """Ask for `p`'s view; returns its generation (what `deliver` is called with)."""
+        with self._wake:
+            self.generation += 1
+            self._pending = (self.generation, p)
+            self._wake.notify()
+            return self.generation
+
+    def is_current(self, generation: int) -> bool:
+        return generation == self.generation
+
+    def close(self) -> None:
+        with self._wake:
+            self._closed = True
+            self._wake.notify()
+
+    def _loop(self) -> None:
+        while True:
+            with self._wake:
+                while self._pending is None and not self._closed:
+                    self._wake.wait()
+                if self._closed:
+                    return
+                generation, p = self._pending
+                self._pending = None
+            try:
+                outcome = self._compute(p)
+            except (SeatrigError, SimulationDiverged) as exc:
+                outcome = one_line(exc)
+            except Exception as exc:  # shown on the page in one line, never a traceback
+                outcome = f"{type(exc).__name__}: {one_line(exc)}"
+            if self.is_current(generation):  # (the page checks again when it applies it)
+                self._deliver(generation, outcome)

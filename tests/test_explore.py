@@ -1,0 +1,370 @@
+"""`seatrig explore`: the page's numbers against `seatrig.simulate`, built as a Bokeh document
+without a browser, then in a real one (Chromium through pytest-playwright) on one server for
+the module, a tiny Pareto study and a 6 s floor record; and the command's refusals.
+
+The tolerances are the display's: TFE is shown with 5 decimals, travel in mm with 3.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import queue
+import re
+import shutil
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from seatrig import Parameters, simulate
+from seatrig import excitation as ex
+from seatrig.parameters import DESIGN_VARIABLES, DesignBounds
+
+from bokeh.document import Document
+
+from seatrig.explore import readout
+from seatrig.explore.app import STEPS, ExploreSettings, Page, to_slider
+from seatrig.explore.live import LiveWorker
+from seatrig.explore.search import CANCELLED, PageSearch
+from seatrig.explore.study import read_study
+
+#: Half a unit of the shown digits, and the float noise of the page's own arithmetic.
+TFE_SHOWN = 0.5 * 10 ** -readout.TFE_DECIMALS + 1e-12
+TRAVEL_SHOWN_MM = 0.5 * 10 ** -readout.TRAVEL_DECIMALS_MM + 1e-9
+#: Generous waits: CI machines are loaded (a simulation of the 6 s record takes ~0.05 s idle).
+WAIT_MS = 30_000
+SERVER_START_S = 120
+CHROMIUM = os.environ.get("SEATRIG_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
+
+
+def seatrig_command(*args, **options):
+    return subprocess.run([sys.executable, "-m", "seatrig.cli", *map(str, args)], capture_output=True, text=True,
+                          timeout=300, **options)
+
+
+@pytest.fixture(scope="module")
+def floor_csv(tmp_path_factory):
+    path = tmp_path_factory.mktemp("floor") / "floor.csv"
+    ex.band_limited_noise(duration=6.0).to_csv(path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory, floor_csv):
+    """A tiny real study: three named points, a few evaluations each, one thread."""
+    folder = tmp_path_factory.mktemp("study") / "study"
+    done = seatrig_command("-q", "pareto", "--points", 3, "--budget", 8, "--fill", 0, "--hv-fraction", 0,
+                           "--workers", 1, "--pool", "threads", "--excitation", floor_csv, "--out", folder)
+    assert done.returncode == 0, done.stderr
+    return folder
+
+
+def _shown(text: str) -> dict:
+    return {k: float(v) for k, v in re.findall(r"(\w+)=(\S+)", text)}
+
+
+def _expected(design: dict, floor_csv) -> object:
+    return simulate(Parameters.nominal().with_design(**design), ex.load_csv(floor_csv))
+
+
+# --- the document, without a browser -----------------------------------------------------
+
+class _Waiter:
+    """Runs the page's document callbacks at once and lets a test wait for the readout."""
+
+    def __init__(self):
+        self.applied = threading.Condition()
+
+    def __call__(self, fn):
+        with self.applied:
+            fn()
+            self.applied.notify_all()
+
+    def until(self, page, predicate):
+        with self.applied:
+            assert self.applied.wait_for(lambda: predicate(page), timeout=WAIT_MS / 1e3), page.readout.text
+
+
+def _page(floor_csv, study=None):
+    waiter = _Waiter()
+    settings = ExploreSettings(Parameters.nominal(), ex.load_csv(floor_csv), 1e-3, study)
+    page = Page(Document(), settings, schedule=waiter)
+    waiter.until(page, lambda p: "seatrig-tfe" in p.readout.text and p.view is not None)
+    return page, waiter
+
+
+def _readout(page) -> tuple[dict, float, float]:
+    text = page.readout.text
+    design = _shown(re.search(r'id="seatrig-design">([^<]*)<', text).group(1))
+    tfe = float(re.search(r'id="seatrig-tfe">([^<]*)<', text).group(1))
+    travel = float(re.search(r'id="seatrig-travel">([^<]*)<', text).group(1))
+    return design, tfe, travel
+
+
+def test_the_document_shows_simulate_s_numbers_and_follows_a_slider(floor_csv):
+    page, waiter = _page(floor_csv)
+    try:
+        design, tfe, travel = _readout(page)
+        assert design == Parameters.nominal().design
+        expected = _expected(design, floor_csv)
+        assert abs(tfe - expected.tfe) <= TFE_SHOWN and abs(travel - 1e3 * expected.travel) <= TRAVEL_SHOWN_MM
+        page.sliders["d_o"].value = 1.2  # mm
+        waiter.until(page, lambda p: _readout(p)[0]["d_o"] == 1.2e-3)
+        design, tfe, travel = _readout(page)
+        expected = _expected(design, floor_csv)
+        assert abs(tfe - expected.tfe) <= TFE_SHOWN and abs(travel - 1e3 * expected.travel) <= TRAVEL_SHOWN_MM
+        # the plots show the same simulation
+        assert max(page.figures.sources["deflection"][0].data["u"]) == pytest.approx(1e3 * expected.u.max())
+        assert "d_o = 0.0012 " in page.export_source.data["text"][0]  # the download's text
+    finally:
+        page.close()
+
+
+def test_pins_list_compare_s_numbers_and_overlay_every_plot(floor_csv, tmp_path):
+    from seatrig import comparison, parameter_files
+    page, waiter = _page(floor_csv)
+    try:
+        page.pin()
+        page.sliders["delta_f"].value = 0.5
+        waiter.until(page, lambda p: _readout(p)[0]["delta_f"] == 0.5)
+        page.pin()
+        assert page.pins[0] is not None and page.pins[1] is not None
+        for sources in page.figures.sources.values():
+            assert len(sources[1].data[next(iter(sources[1].data))]) > 0
+        files = []
+        for i, pinned in enumerate(page.pins[:2]):
+            path = tmp_path / f"{i}.toml"
+            path.write_text(readout.design_toml(pinned, "csv"))
+            files.append(path)
+        compared = comparison.compare(files, ex.load_csv(floor_csv), 1e-3)
+        table = page.pins_div.text
+        for label, value, fmt in comparison.ROWS:
+            for d in compared:
+                assert comparison.cell_text(d.summary, value, fmt) in table, label
+        assert parameter_files.load_any(files[1]) == page.pins[1].parameters
+        page.unpin(1)
+        assert page.pins[0] is None and len(page.figures.sources["psd"][1].data["f"]) == 0
+    finally:
+        page.close()
+
+
+def test_the_address_opens_a_design_clamped_into_its_bounds():
+    b = DesignBounds()
+    start = Parameters.nominal().design
+    design, messages = readout.opening_design({"d_s": [b"0.0016"], "d_o": [b"0.0011"], "l_o": [b"0.02"],
+                                               "delta_f": [b"0.5"]}, start, b)
+    assert design == {"d_s": 0.0016, "d_o": 0.0011, "l_o": 0.02, "delta_f": 0.5} and not messages
+    design, messages = readout.opening_design({"d_s": [b"1"], "l_o": [b"abc"], "x": [b"1"]}, start, b)
+    assert design["d_s"] == b.upper["d_s"] and design["l_o"] == start["l_o"]
+    assert len(messages) == 3 and "clamped" in messages[0] and "not a number" in messages[1]
+    assert readout.query_string(design).startswith(f"?d_s={b.upper['d_s']!r}&d_o=")
+
+
+def test_a_newer_request_supersedes_a_slower_older_one():
+    release, delivered = threading.Event(), queue.Queue()
+
+    def compute(p):
+        if p.d_s == 1.5e-3:
+            release.wait(WAIT_MS / 1e3)  # the older, slower one
+        return p
+
+    worker = LiveWorker(compute, lambda generation, outcome: delivered.put((generation, outcome)))
+    try:
+        nominal = Parameters.nominal()
+        worker.request(nominal.with_design(d_s=1.5e-3))
+        newest = worker.request(nominal.with_design(d_s=1.6e-3))
+        release.set()
+        generation, outcome = delivered.get(timeout=WAIT_MS / 1e3)
+        assert generation == newest and outcome.d_s == 1.6e-3 and delivered.empty()
+    finally:
+        worker.close()
+
+
+def test_a_search_from_the_page_stops_cleanly_when_cancelled(floor_csv):
+    progress, done = queue.Queue(), queue.Queue()
+    search = PageSearch(lambda n, total: progress.put(n), done.put)
+    search.start(Parameters.nominal(), ex.load_csv(floor_csv), 0.008, 400, 1e-3, DesignBounds())
+    progress.get(timeout=120)  # a generation has been evaluated
+    search.cancel()
+    assert done.get(timeout=120) == CANCELLED and not search.running
+
+
+def test_the_study_reader_takes_the_named_points_whole_seats(study):
+    read = read_study(study)
+    points = json.loads((study / "pareto.json").read_text())["points"]
+    assert [p.number for p in read.points] == [p["point"] for p in points]
+    assert [p.parameters.design for p in read.points] == [p["design"] for p in points]
+    assert read.front and read.nominal is not None
+
+
+# --- the command's refusals --------------------------------------------------------------
+
+def _refused(capsys, *args) -> str:
+    """The one line `seatrig explore ARGS` is refused with (status 2, nothing on stdout)."""
+    from seatrig.cli import main
+    try:
+        status = main(["explore", "--no-browser", *map(str, args)])
+    except SystemExit as exc:  # argparse's refusals
+        status = exc.code
+    assert status == 2
+    out, err = capsys.readouterr()
+    assert not out and len(err.strip().splitlines()) == 1, err
+    return err.strip()
+
+
+@pytest.mark.parametrize("content, args, expected", [
+    (None, ["--study", "."], "is not a Pareto study"),
+    (None, ["--study", "missing"], "is not a folder"),
+    ('{"schema": "other/1"}', ["--study", "."], "is not a seatrig Pareto study"),
+    ("d_s = 'thick'\n", ["--parameters", "in.txt"], "d_s = 'thick' is not allowed"),
+    ("time,x\n0,0\n", ["--excitation", "in.txt"], "no 't' column"),
+    (None, ["--excitation", "missing.csv"], "does not exist"),
+    (None, ["--port", "-1"], "must be >= 0"),
+])
+def test_bad_input_is_refused_in_one_line_exit_2(tmp_path, monkeypatch, capsys, content, args, expected):
+    monkeypatch.chdir(tmp_path)
+    if content is not None:
+        (tmp_path / ("pareto.json" if "schema" in content else "in.txt")).write_text(content)
+    line = _refused(capsys, *args) if "--port" in args else _refused(capsys, "--port", 0, *args)
+    assert expected in line
+
+
+def test_a_port_in_use_is_refused_in_one_line(capsys):
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        line = _refused(capsys, "--port", port)
+    assert line == f"seatrig: error: port {port} on 127.0.0.1 is in use: choose another with --port, or --port 0 " \
+                   "for a free one"
+
+
+def test_without_bokeh_the_command_says_how_to_install_it(monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "bokeh", None)  # what an install without the extra meets
+    assert _refused(capsys, "--port", 0).endswith('pip install "seatrig[explore]"')
+
+
+# --- in a real browser -------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def server(study, floor_csv):
+    """One `seatrig explore` for the module: its address, read from its first line of output."""
+    proc = subprocess.Popen([sys.executable, "-m", "seatrig.cli", "explore", "--no-browser", "--port", "0",
+                             "--study", str(study), "--excitation", str(floor_csv)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines: queue.Queue = queue.Queue()
+    threading.Thread(target=lambda: [lines.put(line) for line in proc.stdout], daemon=True).start()
+    try:
+        line = lines.get(timeout=SERVER_START_S)
+    except queue.Empty:
+        proc.kill()
+        pytest.fail(f"seatrig explore printed no address in {SERVER_START_S} s: {proc.stderr.read()}")
+    assert re.fullmatch(r"http://127\.0\.0\.1:\d+/", line.strip()), line
+    yield line.strip()
+    proc.terminate()
+    proc.wait(timeout=60)
+
+
+@pytest.fixture(scope="session")
+def browser_type_launch_args():
+    """pytest-playwright's launch: the system's Chromium (never a downloaded one)."""
+    if not Path(CHROMIUM).exists():
+        pytest.skip(f"no Chromium at {CHROMIUM} (apt-get install chromium; .ci/run installs it)")
+    return {"executable_path": CHROMIUM, "args": ["--no-sandbox"]}
+
+
+def _open(page, url):
+    from playwright.sync_api import expect
+    page.goto(url)
+    expect(page.locator("#seatrig-tfe")).to_be_visible(timeout=WAIT_MS)
+    return expect
+
+
+def _page_numbers(page) -> tuple[dict, float, float]:
+    return (_shown(page.locator("#seatrig-design").inner_text()), float(page.locator("#seatrig-tfe").inner_text()),
+            float(page.locator("#seatrig-travel").inner_text()))
+
+
+try:  # pytest-playwright (the test extra) gives the `page` fixture; without it the browser tests skip
+    import pytest_playwright  # noqa: F401
+except ImportError:
+    @pytest.fixture
+    def page():
+        pytest.skip("pytest-playwright is not installed (pip install \".[test]\")")
+
+
+def test_a_keyboard_step_shows_simulate_s_numbers_for_the_new_design(server, page, floor_csv):
+    expect = _open(page, server)
+    handles = page.get_by_role("slider")
+    b = DesignBounds()
+    for i, name in enumerate(DESIGN_VARIABLES):  # the design's sliders come first, in this order
+        assert float(handles.nth(i).get_attribute("aria-valuemin")) == pytest.approx(to_slider(name, b.lower[name]))
+    before = page.locator("#seatrig-design").inner_text()
+    handles.nth(0).focus()
+    handles.nth(0).press("ArrowRight")
+    expect(page.locator("#seatrig-design")).not_to_have_text(before, timeout=WAIT_MS)
+    design, tfe, travel = _page_numbers(page)
+    assert design["d_s"] == pytest.approx(_shown(before)["d_s"] + STEPS["d_s"], rel=1e-9)
+    expected = _expected(design, floor_csv)
+    assert abs(tfe - expected.tfe) <= TFE_SHOWN and abs(travel - 1e3 * expected.travel) <= TRAVEL_SHOWN_MM
+    expect(page).to_have_url(re.compile(re.escape(f"d_s={design['d_s']!r}&")), timeout=WAIT_MS)
+
+
+def test_a_named_point_loads_its_design(server, page, study):
+    expect = _open(page, server)
+    points = read_study(study).points
+    buttons = page.locator(".seatrig-point")
+    expect(buttons).to_have_count(len(points), timeout=WAIT_MS)
+    buttons.nth(1).click()
+    expect(page.locator("#seatrig-design")).to_have_text(readout.design_text(points[1].parameters.design),
+                                                         timeout=WAIT_MS)
+
+
+def test_the_export_is_a_parameters_file_simulate_accepts(server, page, floor_csv, tmp_path):
+    _open(page, server + "?d_s=0.0016&d_o=0.0011&l_o=0.02&delta_f=0.5")
+    with page.expect_download(timeout=WAIT_MS) as download:
+        page.get_by_role("button", name="Download design.toml").click()
+    assert download.value.suggested_filename == "design.toml"
+    path = tmp_path / "design.toml"
+    download.value.save_as(path)
+    shown_tfe = float(page.locator("#seatrig-tfe").inner_text())
+    from seatrig.cli import main
+    assert main(["simulate", "--parameters", str(path), "--excitation", str(floor_csv),
+                 "--json", str(tmp_path / "r.json")]) == 0
+    assert abs(json.loads((tmp_path / "r.json").read_text())["tfe"] - shown_tfe) <= TFE_SHOWN
+
+
+def test_the_page_works_offline(server, page):
+    aborted, asked = [], []
+
+    def only_loopback(route):
+        host = re.match(r"\w+://([^/:]+)", route.request.url)
+        asked.append(route.request.url)
+        if host and host.group(1) in ("127.0.0.1", "localhost"):
+            route.continue_()
+        else:
+            aborted.append(route.request.url)
+            route.abort()
+
+    page.route("**/*", only_loopback)
+    expect = _open(page, server)
+    before = page.locator("#seatrig-design").inner_text()
+    page.get_by_role("slider").nth(3).focus()
+    page.get_by_role("slider").nth(3).press("ArrowLeft")  # (delta_f opens at its upper bound, 1)
+    expect(page.locator("#seatrig-design")).not_to_have_text(before, timeout=WAIT_MS)
+    assert asked and aborted == []
+
+
+def test_the_address_sets_the_design_and_out_of_bounds_values_are_clamped_with_a_message(server, page):
+    expect = _open(page, server + "?d_s=0.0016&d_o=0.0011&l_o=0.02&delta_f=0.5")
+    expect(page.locator("#seatrig-design")).to_have_text("d_s=0.0016 d_o=0.0011 l_o=0.02 delta_f=0.5",
+                                                         timeout=WAIT_MS)
+    expect = _open(page, server + "?d_s=0.5&delta_f=0.5")
+    upper = DesignBounds().upper["d_s"]
+    expect(page.locator("#seatrig-design")).to_contain_text(f"d_s={upper!r} ", timeout=WAIT_MS)
+    expect(page.locator("#seatrig-message")).to_contain_text("clamped", timeout=WAIT_MS)
