@@ -4,7 +4,7 @@
 Simulations never run on the server's event loop: the live design on `live.LiveWorker`'s
 thread, a search on `search.PageSearch`'s; each hands its outcome to the document's next tick
 (`doc.add_next_tick_callback`), where a live view is applied only if no newer change was
-made meanwhile. The numbers are applied one tick before the plots, so they show first.
+made meanwhile. The numbers are applied before the plots' curves are computed, so they show first.
 """
 
 from __future__ import annotations
@@ -41,7 +41,8 @@ OPERATOR_MASS_RANGE_KG = (45.0, 120.0)
 #: The static friction force slider F_fs (N).
 FRICTION_RANGE_N = (0.0, 300.0)
 CONTROLS_WIDTH_PX = 420
-#: Designs whose views are kept (all sessions together): reopening or re-pinning one is instant.
+#: Designs whose views are kept (all sessions together): reopening or re-pinning one is instant
+#: (each holds its curves, some 100 kB).
 CACHED_VIEWS = 64
 
 CSS = """
@@ -129,7 +130,8 @@ class Page:
         self.pins: list[SeatView | None] = [None] * MAX_PINS
         self._loading = False
         self.messages: list[str] = []
-        self.worker = LiveWorker(self._compute, lambda g, outcome: self._next_tick(self._apply, g, outcome))
+        self.worker = LiveWorker(self._compute, lambda g, outcome: self._next_tick(self._apply, g, outcome),
+                                 lambda g, view: self._next_tick(self._draw, g, view))
         self.search = PageSearch(lambda done, total: self._next_tick(self._progress, done, total),
                                  self._search_done)
         self.figures = Figures()
@@ -297,7 +299,6 @@ class Page:
         self.view = outcome
         self.readout.text = readout_html(outcome)
         self.export_source.data = {"text": [design_toml(outcome, self.settings.excitation.source.get("kind", "?"))]}
-        self._next_tick(self._draw, generation, outcome)
 
     def _draw(self, generation: int, view: SeatView) -> None:
         if not self.worker.is_current(generation):
@@ -326,7 +327,7 @@ class Page:
             self.say(f"{MAX_PINS} designs are pinned already: unpin one first")
             return
         slot = free[0] + 1
-        pinned = dataclasses.replace(view, label=label or slot_name(slot))
+        pinned = view.relabelled(label or slot_name(slot))
         self.pins[slot - 1] = pinned
         self.figures.show(slot, pinned)
         self.unpin_buttons[slot - 1].visible = True
@@ -339,7 +340,7 @@ class Page:
         self._show_pins()
 
     def _show_pins(self) -> None:
-        views = [dataclasses.replace(self.view, label="current")] if self.view is not None else []
+        views = [self.view.relabelled("current")] if self.view is not None else []
         colours = [COLOURS[0]]
         for slot, pinned in enumerate(self.pins, 1):
             if pinned is not None:
@@ -385,6 +386,7 @@ class Page:
             try:
                 p = Parameters.from_dict(outcome.parameters)
                 view = self.settings.view(p)
+                view.curves  # (computed here, off the event loop)
                 feasible = "" if outcome.feasible else ", limit not met"
                 outcome = (view, f"search ≤ {self._search_limit_mm:g} mm{feasible}")
             except Exception as exc:

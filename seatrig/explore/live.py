@@ -10,6 +10,7 @@ newer request was made meanwhile, so a slower older simulation never shows last.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import threading
 from typing import Callable
 
@@ -34,12 +35,26 @@ HISTORY_BINS = 1500
 class SeatView:
     """What the page shows for one seat: `summary` (`comparison.design_summary`, the numbers
     of `seatrig compare` and `simulate --json`) and `curves`, {plot: {column: array}}
-    in the plots' units (Hz, mm, N, m/s)."""
+    in the plots' units (Hz, mm, N, m/s), computed when first asked for (the numbers are
+    shown before), after which the simulation's record (MB) is let go."""
 
     parameters: Parameters
     label: str
     summary: dict
-    curves: dict
+    result: object = dataclasses.field(default=None, repr=False)
+
+    @functools.cached_property
+    def curves(self) -> dict:
+        curves = curves_of(self.result, self.parameters)
+        object.__setattr__(self, "result", None)
+        return curves
+
+    def relabelled(self, label: str) -> "SeatView":
+        """The same view under another label (a pin's), its curves carried over."""
+        copy = dataclasses.replace(self, label=label)
+        if "curves" in self.__dict__:
+            copy.__dict__["curves"] = self.__dict__["curves"]
+        return copy
 
 
 def _envelope(t: np.ndarray, u: np.ndarray, bins: int = HISTORY_BINS) -> tuple[np.ndarray, np.ndarray]:
@@ -87,16 +102,18 @@ def seat_view(p: Parameters, excitation: Excitation, timestep: float, label: str
     result = simulate(p, excitation, timestep=timestep)
     loaded = LoadedParameters(p, "explore", "the design studio's seat", tuple(p.differences()))
     summary = comparison.design_summary("explore", label, loaded, result, hours)
-    return SeatView(p, label, summary, curves_of(result, p))
+    return SeatView(p, label, summary, result)
 
 
 class LiveWorker:
     """Computes `compute(parameters)` for the newest request on a thread of its own and hands
-    `deliver(generation, view or error message)` the outcome; requests made while one runs
-    replace each other, so a drag costs at most one simulation more than its last position."""
+    `deliver(generation, view or error message)` the outcome, then (for a view still the
+    newest) computes its curves and calls `drawn(generation, view)`; requests made while one
+    runs replace each other, so a drag costs at most one simulation more than its last position."""
 
-    def __init__(self, compute: Callable[[Parameters], SeatView], deliver: Callable[[int, object], None]):
-        self._compute, self._deliver = compute, deliver
+    def __init__(self, compute: Callable[[Parameters], SeatView], deliver: Callable[[int, object], None],
+                 drawn: Callable[[int, SeatView], None] | None = None):
+        self._compute, self._deliver, self._drawn = compute, deliver, drawn
         self._wake = threading.Condition()
         self._pending: tuple[int, Parameters] | None = None
         self._closed = False
@@ -135,5 +152,13 @@ class LiveWorker:
                 outcome = one_line(exc)
             except Exception as exc:  # shown on the page in one line, never a traceback
                 outcome = f"{type(exc).__name__}: {one_line(exc)}"
-            if self.is_current(generation):  # (the page checks again when it applies it)
-                self._deliver(generation, outcome)
+            if not self.is_current(generation):  # (the page checks again when it applies it)
+                continue
+            self._deliver(generation, outcome)
+            if self._drawn is not None and isinstance(outcome, SeatView) and self.is_current(generation):
+                try:
+                    outcome.curves
+                except Exception as exc:  # numbers shown, plots not: say why in one line
+                    self._deliver(generation, f"plots not drawn: {type(exc).__name__}: {one_line(exc)}")
+                    continue
+                self._drawn(generation, outcome)
