@@ -153,6 +153,21 @@ def test_pins_list_compare_s_numbers_and_overlay_every_plot(floor_csv, tmp_path)
         page.close()
 
 
+def test_a_search_started_on_the_page_pins_optimize_s_answer(floor_csv):
+    from seatrig import api
+    page, waiter = _page(floor_csv)
+    try:
+        page.limit.value, page.budget.value = 8.0, 8  # mm; one generation
+        page.start_search()
+        waiter.until(page, lambda p: p.pins[0] is not None)
+        expected = api.optimize(Parameters.nominal(), ex.load_csv(floor_csv), 8e-3, budget=8)
+        assert page.pins[0].parameters.design == expected.design and page.pins[0].label.startswith("search")
+        assert "done" in page.progress_div.text
+        assert not page.search_button.disabled and page.cancel_button.disabled
+    finally:
+        page.close()
+
+
 def test_the_address_opens_a_design_clamped_into_its_bounds():
     b = DesignBounds()
     start = Parameters.nominal().design
