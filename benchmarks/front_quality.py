@@ -28,10 +28,8 @@ import csv
 import dataclasses
 import json
 import statistics
-import sys
 import time
 from pathlib import Path
-
 
 from machine import machine
 from seatrig import files
@@ -275,7 +273,3 @@ def main(argv=None) -> int:
 
 if __name__ == "__main__":
     raise SystemExit(main())
-
-
-if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))

@@ -45,9 +45,10 @@ def _finite_positive(value) -> bool:
 
 @pytest.fixture(scope="module")
 def quick_run(tmp_path_factory):
-    """One quick benchmark through the CLI, its stdout and its JSON."""
+    """One quick benchmark through the CLI, its stdout and its JSON: one repetition of each
+    figure (not the quick default, so that the tests also see --repeats reach every figure)."""
     out = tmp_path_factory.mktemp("bench") / "bench.json"
-    done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench.py"), "--quick", "--repeats", "2",
+    done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench.py"), "--quick", "--repeats", "1",
                            "--json", str(out)], capture_output=True, text=True, cwd=ROOT, timeout=600)
     assert done.returncode == 0, done.stderr
     return done.stdout, json.loads(out.read_text())
@@ -108,7 +109,7 @@ def test_target_verdicts_follow_the_measured_numbers(target, report, met):
 @pytest.mark.subprocess
 def test_quick_benchmark_reports_what_it_ran(quick_run):
     _, report = quick_run
-    assert report["quick"] is True and report["repeats"] == 2
+    assert report["quick"] is True and report["repeats"] == 1 != bench.QUICK_REPEATS
     cores = report["machine"]["cores_usable"]
     assert isinstance(cores, int) and 1 <= cores <= report["machine"]["cores_total"]
     excitation = band_limited_noise(duration=10.0)  # the quick benchmark's excitation
@@ -171,7 +172,7 @@ def test_quick_benchmark_evaluation_cost_times_the_two_evaluations_of_the_same_n
     excitation = band_limited_noise(duration=10.0)
     full = simulate(NOMINAL, excitation, TIMESTEP)  # the nominal design, computed here from the full record
     assert cost["tfe_vdv_ratio_travel"] == [full.tfe, full.vdv_ratio, full.travel] and cost["identical"] is True
-    assert cost["excitation_s"] == excitation.duration and cost["repeats"] == 2
+    assert cost["excitation_s"] == excitation.duration and cost["repeats"] == 1
     for key in ("criteria_only_s", "full_record_s"):
         assert 1e-4 < cost[key] < 60, key
     assert cost["saving_vs_full"] == pytest.approx(1 - cost["criteria_only_s"] / cost["full_record_s"])

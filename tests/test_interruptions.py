@@ -199,9 +199,11 @@ class DamageAfterKills:
         return None
 
 
+# One engine each: optimize on a worker process (the default pool), pareto on a worker thread
+# (no process to spawn per attempt; a thread's evaluation in flight ends with the kill too).
 OPTIMIZE = ["optimize", "--travel-limit", "0.009", "--budget", "80", "--seed", "1", "--workers", "1"]
 PARETO = ["pareto", "--points", "3", "--travel-range", "0.006", "0.010", "--budget", "16", "--seed", "2",
-          "--workers", "1", "--format", "png"]
+          "--workers", "1", "--pool", "threads", "--format", "png"]
 
 
 @pytest.mark.slow
