@@ -9,6 +9,7 @@ import math
 import numpy as np
 
 from ..errors import SeatrigError, finite, shown
+from .classes import seat_test_input
 from .motion import DESCRIBED_KEYS, MAX_SAMPLE_RATE_HZ, MIN_DURATION_S, Excitation
 
 
@@ -239,7 +240,7 @@ def default_excitation(sample_rate: float = 1000.0) -> Excitation:
 
 
 GENERATORS = {"band_limited_noise": band_limited_noise, "sine": sine, "triangle": triangle,
-              "swept_sine": swept_sine, "shock_noise": shock_noise}
+              "swept_sine": swept_sine, "shock_noise": shock_noise, "seat_test_input": seat_test_input}
 
 
 def from_description(description: dict) -> Excitation:
