@@ -25,7 +25,7 @@ from .errors import SeatrigError, SimulationDiverged
 COMMANDS = ("seatrig.commands.simulate", "seatrig.commands.optimize", "seatrig.commands.lab",
             "seatrig.commands.report", "seatrig.commands.render",
             "seatrig.commands.robustness", "seatrig.commands.assess", "seatrig.commands.identify",
-            "seatrig.commands.compare", "seatrig.commands.explore")
+            "seatrig.commands.compare", "seatrig.commands.explore", "seatrig.commands.excitation")
 
 
 class _Parser(argparse.ArgumentParser):
