@@ -3,7 +3,7 @@ machinery, EM1-EM9), EN 13490:2001 (industrial trucks, IT1-IT4) and ISO 5007:200
 tractors, AG1-AG3), as reproduced by the HVLab toolbox (the standards themselves were not
 available here; later editions, ISO 7096:2020 say, may differ).
 
-Each class is a target acceleration PSD Gs |HP(f)|^2 |LP(f)|^2, with HP and LP Butterworth
+Each class is a target acceleration PSD Gs HP(f)^2 LP(f)^2 (squared magnitudes), with HP and LP Butterworth
 magnitudes (corner in Hz, number of poles), and an RMS: the record is scaled so that its
 unweighted acceleration RMS inside the band 0.89 Hz - f_up (an 8-pole Butterworth high-pass
 and low-pass magnitude) is the class's. `seat_test_input` generates a record of a class:
@@ -55,13 +55,13 @@ class InputClass:
     same_as: str = ""     #: the other standard's name for the same input ("EM4" for IT3)
 
     def target_psd(self, f) -> np.ndarray:
-        """Gs |HP(f)|^2 |LP(f)|^2 in (m/s^2)^2/Hz at `f` (Hz): Butterworth magnitudes."""
+        """Gs HP(f)^2 LP(f)^2 (squared magnitudes) in (m/s^2)^2/Hz at `f` (Hz): Butterworth magnitudes."""
         f = np.asarray(f, float)
         return self.gs * butterworth_power(f, self.hp_hz, self.hp_poles, "high") \
             * butterworth_power(f, self.lp_hz, self.lp_poles, "low")
 
     def band_power(self, f) -> np.ndarray:
-        """|B(f)|^2 of the band 0.89 Hz - f_up the RMS is measured in (8 poles each side)."""
+        """The squared magnitude B(f)^2 of the band 0.89 Hz - f_up the RMS is measured in (8 poles each side)."""
         return band_power(np.asarray(f, float), self.f_up_hz)
 
     @property
@@ -88,7 +88,7 @@ class InputClass:
 
 
 def butterworth_power(f: np.ndarray, corner_hz: float, poles: int, kind: str) -> np.ndarray:
-    """|H(f)|^2 of an analog Butterworth filter with `poles` poles: 1 / (1 + (f/fc)^(2n)) for
+    """The squared magnitude H(f)^2 of an analog Butterworth filter with `poles` poles: 1 / (1 + (f/fc)^(2n)) for
     a low-pass, 1 / (1 + (fc/f)^(2n)) for a high-pass (0 at f = 0)."""
     f = np.abs(np.asarray(f, float))
     with np.errstate(divide="ignore", over="ignore"):
@@ -97,7 +97,7 @@ def butterworth_power(f: np.ndarray, corner_hz: float, poles: int, kind: str) ->
 
 
 def band_power(f: np.ndarray, f_up_hz: float) -> np.ndarray:
-    """|B(f)|^2 of the RMS band: 8-pole Butterworth high-pass at 0.89 Hz and low-pass at f_up."""
+    """The squared magnitude B(f)^2 of the RMS band: 8-pole Butterworth high-pass at 0.89 Hz and low-pass at f_up."""
     return butterworth_power(f, BAND_LOW_HZ, BAND_POLES, "high") * butterworth_power(f, f_up_hz, BAND_POLES, "low")
 
 
@@ -139,7 +139,7 @@ def input_class(name: str) -> InputClass:
 
 def band_rms(a: np.ndarray, sample_rate: float, f_up_hz: float) -> float:
     """Unweighted RMS (m/s^2) of the acceleration `a` inside the band 0.89 Hz - f_up: the
-    record (zero-padded, so the filter's tail is kept) through the band's magnitude |B(f)|,
+    record (zero-padded, so the filter's tail is kept) through the band's magnitude B(f),
     its whole energy over the record's samples."""
     a = np.asarray(a, float)
     n = a.size
@@ -208,7 +208,7 @@ def seat_test_input(name: str, duration: float = 60.0, seed: int = 1, sample_rat
 def record_figures(excitation: Excitation, cls: InputClass | None = None) -> dict:
     """What every written record reports: its unweighted acceleration RMS (m/s^2, whole
     record), its band RMS (m/s^2, with a class), the platform's peak-to-peak displacement
-    (m), and the largest |v| (m/s) and |a| (m/s^2)."""
+    (m), and the largest absolute v (m/s) and a (m/s^2)."""
     figures = {"rms_acceleration": float(np.sqrt(np.mean(excitation.a ** 2))),
                "peak_to_peak_displacement": float(np.ptp(excitation.x)),
                "max_abs_velocity": float(np.max(np.abs(excitation.v))),
