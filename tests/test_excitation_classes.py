@@ -237,3 +237,18 @@ def test_a_refusal_from_the_command_line_is_one_line_without_traceback(tmp_path)
                         "--out", "x.csv"], capture_output=True, text=True, cwd=tmp_path, timeout=300)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
     assert "EM1" in r.stderr and "AG3" in r.stderr and not (tmp_path / "x.csv").exists()
+
+
+def test_the_docs_table_of_60_s_records_is_what_the_builder_gives():
+    """docs/file_formats.md's figures for 60 s at seed 1, 1000 Hz, recomputed: the band RMS by
+    this file's filters, the unweighted RMS and the peak-to-peak displacement from the record."""
+    from pathlib import Path
+    text = (Path(__file__).resolve().parents[1] / "docs" / "file_formats.md").read_text()
+    rows = re.findall(r"^\| (\w+)(?: = \w+)? \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|$", text, flags=re.M)
+    assert {name for name, *_ in rows} == set(TABLE) - {"IT2", "IT3"}
+    for name, band, unweighted, peak_to_peak_mm in rows:
+        record = ex.seat_test_input(name, duration=60, seed=1, sample_rate=1000.0)
+        # each shown to its last digit (half a unit, and the band filters' 1e-3 of the RMS test)
+        assert band_rms(record.a, 1000.0, TABLE[name][5]) == pytest.approx(float(band), rel=1e-3, abs=5e-5), name
+        assert np.sqrt(np.mean(record.a ** 2)) == pytest.approx(float(unweighted), rel=0, abs=5.01e-5), name
+        assert np.ptp(record.x) * 1e3 == pytest.approx(float(peak_to_peak_mm), rel=0, abs=0.0501), name
