@@ -504,9 +504,45 @@ def test_a_sigint_inside_a_held_block_is_raised_at_its_end(block_thread):
     finished = False
     with pytest.raises(KeyboardInterrupt):
         with sigint_held(block_thread=block_thread):
-            os.kill(os.getpid(), signal.SIGINT)
+            # to this thread (raise(3)), not the process: the kernel may hand a process-directed
+            # signal to another thread (a test plugin's, a timer's), whose C handler can then run
+            # after the block has ended, and the KeyboardInterrupt escapes this test. Sent to a
+            # thread that blocks it, it waits for the unblock at the block's end.
+            signal.raise_signal(signal.SIGINT)
             for _ in range(1000):  # bytecode boundaries, where Python runs its signal handlers
                 pass
             finished = True
     assert finished
     assert signal.getsignal(signal.SIGINT) is handler and signal.pthread_sigmask(signal.SIG_BLOCK, set()) == mask
+
+
+def test_a_sigint_another_thread_takes_inside_a_held_block_is_raised_at_its_end():
+    """A Ctrl-C goes to the process: with the main thread blocking SIGINT (block_thread), the
+    kernel hands it to another thread, where the C handler runs; the main thread's Python handler
+    must still only record it until the block's end. The wakeup fd says when that C handler has
+    run, so the test waits for the signal itself, not for a time."""
+    import socket
+    import threading
+    from seatrig.sigint import sigint_held
+    receiver, sender = socket.socketpair()
+    sender.setblocking(False)
+    stop = threading.Event()
+    other = threading.Thread(target=stop.wait, daemon=True)  # started before the block: SIGINT unblocked
+    other.start()
+    previous_fd = signal.set_wakeup_fd(sender.fileno())
+    finished = False
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with sigint_held(block_thread=True):
+                signal.pthread_kill(other.ident, signal.SIGINT)
+                receiver.settimeout(ATTEMPT_TIMEOUT_S)  # bounds a hang only
+                assert receiver.recv(1) == bytes([signal.SIGINT])  # the other thread's C handler ran
+                for _ in range(1000):  # bytecode boundaries: the main thread runs the Python handler
+                    pass
+                finished = True
+    finally:
+        signal.set_wakeup_fd(previous_fd)
+        stop.set()
+        receiver.close()
+        sender.close()
+    assert finished
