@@ -89,9 +89,9 @@ class _Waiter:
             assert self.applied.wait_for(lambda: predicate(page), timeout=WAIT_MS / 1e3), page.readout.text
 
 
-def _page(floor_csv, study=None):
+def _page(floor_csv, study=None, engine=None):
     waiter = _Waiter()
-    settings = ExploreSettings(Parameters.nominal(), ex.load_csv(floor_csv), 1e-3, study)
+    settings = ExploreSettings(Parameters.nominal(), ex.load_csv(floor_csv), 1e-3, study, engine=engine)
     page = Page(Document(), settings, schedule=waiter)
     waiter.until(page, lambda p: "seatrig-tfe" in p.readout.text and p.view is not None)
     return page, waiter
@@ -165,6 +165,34 @@ def test_a_search_started_on_the_page_pins_optimize_s_answer(floor_csv):
         assert not page.search_button.disabled and page.cancel_button.disabled
     finally:
         page.close()
+
+
+def test_a_search_from_the_page_evaluates_on_the_command_s_engine(floor_csv):
+    """`explore --workers/--pool/--scheduler/--dask-local`: the page's searches run on that
+    engine (started by the first search), with the same answer as `optimize` on it."""
+    from seatrig import api, executors
+    from seatrig.cli import build_parser
+    from seatrig.commands.engine_options import engine_from
+
+    args = build_parser().parse_args(["explore", "--workers", "1", "--pool", "threads"])
+    engine = engine_from(args)
+    submitted = []
+    real_submit = engine.submit
+    engine.submit = lambda fn, *a, **kw: submitted.append(fn) or real_submit(fn, *a, **kw)
+    started = []
+    page, waiter = _page(floor_csv, engine=lambda: started.append(engine) or engine)
+    try:
+        assert not started  # no engine until a search asks for one
+        page.limit.value, page.budget.value = 8.0, 8
+        page.start_search()
+        waiter.until(page, lambda p: p.pins[0] is not None)
+        assert started == [engine] and len(submitted) >= 8
+        with executors.local(1, pool="threads") as other:
+            expected = api.optimize(Parameters.nominal(), ex.load_csv(floor_csv), 8e-3, budget=8, executor=other)
+        assert page.pins[0].parameters.design == expected.design
+    finally:
+        page.close()
+        engine.shutdown()
 
 
 def test_the_address_opens_a_design_clamped_into_its_bounds():

@@ -5,6 +5,7 @@ from __future__ import annotations
 from ..errors import SeatrigError
 from ..parameters import DesignBounds
 from .common import add_model_options, check_timestep, excitation_from, parameters_from, whole_number
+from .engine_options import add_engine_options, check_engine_options, engine_from
 
 DEFAULT_PORT = 5006
 _port = whole_number(0, "0 picks a free port")
@@ -23,6 +24,7 @@ def register(sub) -> None:
     p.add_argument("--study", metavar="DIR", help="a `seatrig pareto --out` folder: draw its front and list its "
                                                   "named points (selecting one loads its seat)")
     add_model_options(p)
+    add_engine_options(p)  # where the page's searches evaluate, as for optimize
     p.add_argument("--host", default="127.0.0.1", help="address to serve on (default 127.0.0.1, this machine only)")
     p.add_argument("--port", type=_port, default=DEFAULT_PORT,
                    help=f"port to serve on (default {DEFAULT_PORT}; 0: a free port)")
@@ -37,13 +39,25 @@ def run(args) -> int:
         raise SeatrigError(BOKEH_MISSING) from None
     from ..explore.study import read_study
     check_timestep(args)
+    check_engine_options(args)
     study = read_study(args.study) if args.study else None
     parameters = parameters_from(args)
     excitation = excitation_from(args)
     from ..explore.app import ExploreSettings
     from ..explore.server import serve
+    engines = []  # the searches' engine, started by the first search (a page may never search)
+
+    def engine():
+        if not engines:
+            engines.append(engine_from(args))
+        return engines[0]
+
     settings = ExploreSettings(parameters, excitation, args.timestep, study,
-                               study.bounds if study is not None else DesignBounds())
-    # the first view compiles the kernel and refuses a seat that cannot run, before any page opens
-    serve(settings, args.host, args.port, browser=not args.no_browser, ready=lambda: settings.view(parameters))
+                               study.bounds if study is not None else DesignBounds(), engine=engine)
+    try:
+        # the first view compiles the kernel and refuses a seat that cannot run, before any page opens
+        serve(settings, args.host, args.port, browser=not args.no_browser, ready=lambda: settings.view(parameters))
+    finally:
+        for started in engines:
+            started.shutdown(wait=False, cancel_futures=True)
     return 0

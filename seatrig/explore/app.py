@@ -84,13 +84,17 @@ setTimeout(() => URL.revokeObjectURL(a.href), 10000);
 @dataclasses.dataclass(frozen=True, eq=False)
 class ExploreSettings:
     """What every page of one `seatrig explore` shows: the seat it opens with, the excitation
-    and step (s) it simulates on, the study (or None) and the sliders' design bounds."""
+    and step (s) it simulates on, the study (or None) and the sliders' design bounds;
+    `engine()`: the engine searches from the page evaluate on (the command's `--workers`,
+    `--pool`, `--scheduler` or `--dask-local`, started at the first search; None: in the
+    search's own thread)."""
 
     parameters: Parameters
     excitation: Excitation
     timestep: float
     study: Study | None = None
     bounds: DesignBounds = DesignBounds()
+    engine: Callable[[], object] | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "view", functools.lru_cache(CACHED_VIEWS)(self._view))
@@ -366,8 +370,9 @@ class Page:
         try:
             limit_mm = float(self.limit.value)
             budget = int(self.budget.value)
+            engine = self.settings.engine() if self.settings.engine is not None else None
             self.search.start(self.seat(), self.settings.excitation, limit_mm * 1e-3, budget,
-                              self.settings.timestep, self.bounds)
+                              self.settings.timestep, self.bounds, executor=engine)
         except (SeatrigError, TypeError, ValueError) as exc:
             self.say(f"search not started: {one_line(exc)}")
             return

@@ -33,26 +33,28 @@ class PageSearch:
         return self._thread is not None and self._thread.is_alive()
 
     def start(self, parameters: Parameters, excitation: Excitation, travel_limit: float, budget: int,
-              timestep: float, bounds: DesignBounds) -> None:
+              timestep: float, bounds: DesignBounds, executor=None) -> None:
         """Search the design of `parameters`' seat under `travel_limit` (m), starting at its
-        design, with `budget` evaluations; SeatrigError if one is running already."""
+        design, with `budget` evaluations, on `executor` (an engine of `seatrig.executors`, as
+        `optimize` takes it; None: in this search's thread); SeatrigError if one is running already."""
         if self.running:
             raise SeatrigError("a search is running: cancel it first")
         self._cancel.clear()
         self._thread = threading.Thread(target=self._run, name="seatrig-explore-search", daemon=True,
-                                        args=(parameters, excitation, travel_limit, budget, timestep, bounds))
+                                        args=(parameters, excitation, travel_limit, budget, timestep, bounds,
+                                              executor))
         self._thread.start()
 
     def cancel(self) -> None:
         self._cancel.set()
 
-    def _run(self, parameters, excitation, travel_limit, budget, timestep, bounds) -> None:
+    def _run(self, parameters, excitation, travel_limit, budget, timestep, bounds, executor) -> None:
         def progress(info: dict) -> None:
             self._on_progress(int(info.get("evaluations", 0)), int(info.get("budget", budget)))
 
         try:
             result = api.optimize(parameters, excitation, travel_limit, budget=budget, timestep=timestep,
-                                  bounds=bounds, progress=progress,
+                                  bounds=bounds, progress=progress, executor=executor,
                                   stop_rule=lambda records: CANCELLED if self._cancel.is_set() else None)
             outcome = CANCELLED if result.stop == CANCELLED else result
         except (SeatrigError, SimulationDiverged) as exc:
