@@ -81,6 +81,8 @@ class Figures:
             _small_legend(plot)
             plot.legend.click_policy = "hide"
         self.deflection.legend.location = "bottom_right"
+        # below the spectra's low-frequency part, where the curves are highest
+        self.psd.legend.location = "bottom_left"
         self.legend_items = [{item.label.value: item for item in plot.legend.items}
                              for plot in (self.transmissibility, self.psd)]
         for slot in range(1, MAX_PINS + 1):
