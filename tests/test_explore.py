@@ -113,7 +113,8 @@ def test_the_document_shows_simulate_s_numbers_and_follows_a_slider(floor_csv):
         expected = _expected(design, floor_csv)
         assert abs(tfe - expected.tfe) <= TFE_SHOWN and abs(travel - 1e3 * expected.travel) <= TRAVEL_SHOWN_MM
         page.sliders["d_o"].value = 1.2  # mm
-        waiter.until(page, lambda p: _readout(p)[0]["d_o"] == 1.2e-3)
+        # the numbers come first, then the plots: wait for both
+        waiter.until(page, lambda p: _readout(p)[0]["d_o"] == 1.2e-3 and p.drawn is p.view)
         design, tfe, travel = _readout(page)
         expected = _expected(design, floor_csv)
         assert abs(tfe - expected.tfe) <= TFE_SHOWN and abs(travel - 1e3 * expected.travel) <= TRAVEL_SHOWN_MM

@@ -130,7 +130,8 @@ class Page:
         self.style = InlineStyleSheet(css=CSS)  # a model belongs to one document: one per page
         self.bounds = settings.bounds
         self.base = settings.parameters
-        self.view: SeatView | None = None
+        self.view: SeatView | None = None  # the design the numbers show
+        self.drawn: SeatView | None = None  # the design the plots show (drawn after the numbers)
         self.pins: list[SeatView | None] = [None] * MAX_PINS
         self._loading = False
         self.messages: list[str] = []
@@ -308,6 +309,7 @@ class Page:
         if not self.worker.is_current(generation):
             return
         self.figures.show(0, view)
+        self.drawn = view
         if self.front is not None:
             self.front.show_current(view)
         self._show_pins()

@@ -10,7 +10,6 @@ newer request was made meanwhile, so a slower older simulation never shows last.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import threading
 from typing import Callable
 
@@ -42,19 +41,27 @@ class SeatView:
     label: str
     summary: dict
     result: object = dataclasses.field(default=None, repr=False)
+    # the live worker draws a view while the page may pin it: the curves are computed once,
+    # under this lock (the record is let go once they are), whichever thread asks first
+    _lock: threading.Lock = dataclasses.field(default_factory=threading.Lock, repr=False)
 
-    @functools.cached_property
+    @property
     def curves(self) -> dict:
-        curves = curves_of(self.result, self.parameters)
-        object.__setattr__(self, "result", None)
-        return curves
+        with self._lock:
+            curves = self.__dict__.get("_curves")
+            if curves is None:
+                curves = curves_of(self.result, self.parameters)
+                object.__setattr__(self, "_curves", curves)
+                object.__setattr__(self, "result", None)
+            return curves
 
     def relabelled(self, label: str) -> "SeatView":
         """The same view under another label (a pin's), its curves carried over."""
-        copy = dataclasses.replace(self, label=label)
-        if "curves" in self.__dict__:
-            copy.__dict__["curves"] = self.__dict__["curves"]
-        return copy
+        with self._lock:
+            copy = dataclasses.replace(self, label=label, _lock=threading.Lock())
+            if "_curves" in self.__dict__:
+                object.__setattr__(copy, "_curves", self.__dict__["_curves"])
+            return copy
 
 
 def _envelope(t: np.ndarray, u: np.ndarray, bins: int = HISTORY_BINS) -> tuple[np.ndarray, np.ndarray]:
