@@ -114,7 +114,8 @@ def to_dict(designs: Sequence[ComparedDesign], excitation: Excitation, timestep:
 
 # --- text output ------------------------------------------------------------------------
 
-def _hours(h) -> str:
+def hours_text(h) -> str:
+    """Hours as compare shows them: 3 significant digits, "never" for none or infinite, "> 10^4" beyond."""
     if h is None or not math.isfinite(h):
         return "never"
     return f"{h:.3g}" if h < 1e4 else "> 10^4"
@@ -167,7 +168,7 @@ MIN_COLUMN = 12
 def cell_text(summary: dict, value, fmt) -> str:
     """One design's cell of a ROWS row (`value`, `fmt`) as the table shows it."""
     v = value(summary)
-    return "-" if v is None else (_hours(v) if fmt is None else fmt.format(v))
+    return "-" if v is None else (hours_text(v) if fmt is None else fmt.format(v))
 
 
 def _heading(label: str, width: int) -> str:

@@ -32,7 +32,9 @@ def query_string(design: Mapping[str, float]) -> str:
 
 
 def _hours(h) -> str:
-    return "never" if h is None or not math.isfinite(h) else f"{h:.2f} h"
+    """As `seatrig compare` shows hours, with the unit."""
+    text = comparison.hours_text(h)
+    return text if text == "never" else f"{text} h"
 
 
 def readout_html(view: SeatView) -> str:
