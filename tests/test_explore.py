@@ -27,7 +27,8 @@ from seatrig.parameters import DESIGN_VARIABLES, DesignBounds
 from bokeh.document import Document
 
 from seatrig.explore import readout
-from seatrig.explore.app import STEPS, ExploreSettings, Page, to_slider
+from seatrig.cases import scale_operator
+from seatrig.explore.app import STEPS, ExploreSettings, Page, operator_mass, to_slider
 from seatrig.explore.live import LiveWorker
 from seatrig.explore.search import CANCELLED, PageSearch
 from seatrig.explore.study import read_study
@@ -206,6 +207,33 @@ def test_the_address_opens_a_design_clamped_into_its_bounds():
     assert design["d_s"] == b.upper["d_s"] and design["l_o"] == start["l_o"]
     assert len(messages) == 3 and "clamped" in messages[0] and "not a number" in messages[1]
     assert readout.query_string(design).startswith(f"?d_s={b.upper['d_s']!r}&d_o=")
+    assert readout.query_string(design, {"F_fs": 40.0}).endswith(f"&delta_f={design['delta_f']!r}&F_fs=40.0")
+    seat, messages = readout.opening_seat({"operator_mass_kg": [b"200"], "F_fs": [b"nan"]},
+                                          {"operator_mass_kg": 75.0, "F_fs": 40.0},
+                                          {"operator_mass_kg": (45.0, 120.0), "F_fs": (0.0, 300.0)})
+    assert seat == {"operator_mass_kg": 120.0, "F_fs": 40.0}
+    assert len(messages) == 2 and "clamped" in messages[0] and "not a number" in messages[1]
+
+
+def test_the_address_carries_the_operators_mass_and_the_friction_where_they_were_changed(floor_csv, monkeypatch):
+    monkeypatch.setattr(Page, "_arguments", lambda self: {"operator_mass_kg": [b"90"], "F_fs": [b"1e6"]})
+    page, waiter = _page(floor_csv)
+    try:
+        friction_end = float(page.friction.end)
+        assert float(page.mass.value) == 90.0 and float(page.friction.value) == friction_end
+        assert any(m.startswith("F_fs=1000000.0 in the address") and "clamped" in m for m in page.messages)
+        nominal = Parameters.nominal()
+        expected = scale_operator(nominal, 90.0 / operator_mass(nominal)).replace(F_fs=friction_end)
+        assert page.view.parameters.to_dict() == expected.to_dict()
+        seat = re.search(r'id="seatrig-seat">([^<]*)<', page.readout.text).group(1)
+        assert _shown(seat) == {"operator_mass_kg": 90.0, "F_fs": friction_end}
+        # back at the opening seat, the link names the design alone
+        page.mass.value = page.opening["operator_mass_kg"]
+        page.friction.value = page.opening["F_fs"]
+        waiter.until(page, lambda p: "seatrig-seat" not in p.readout.text
+                     and p.view.parameters.to_dict() == nominal.to_dict())
+    finally:
+        page.close()
 
 
 def test_a_newer_request_supersedes_a_slower_older_one():
@@ -407,6 +435,10 @@ def test_the_address_sets_the_design_and_out_of_bounds_values_are_clamped_with_a
     expect = _open(page, server + "?d_s=0.0016&d_o=0.0011&l_o=0.02&delta_f=0.5")
     expect(page.locator("#seatrig-design")).to_have_text("d_s=0.0016 d_o=0.0011 l_o=0.02 delta_f=0.5",
                                                          timeout=WAIT_MS)
+    expect(page).to_have_url(re.compile(r"\?d_s=0\.0016&d_o=0\.0011&l_o=0\.02&delta_f=0\.5$"), timeout=WAIT_MS)
+    expect = _open(page, server + "?d_s=0.0016&d_o=0.0011&l_o=0.02&delta_f=0.5&operator_mass_kg=90")
+    expect(page.locator("#seatrig-seat")).to_have_text("operator_mass_kg=90.0", timeout=WAIT_MS)
+    expect(page).to_have_url(re.compile(r"&delta_f=0\.5&operator_mass_kg=90\.0$"), timeout=WAIT_MS)
     expect = _open(page, server + "?d_s=0.5&delta_f=0.5")
     upper = DesignBounds().upper["d_s"]
     expect(page.locator("#seatrig-design")).to_contain_text(f"d_s={upper!r} ", timeout=WAIT_MS)

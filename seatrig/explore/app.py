@@ -24,7 +24,7 @@ from ..optimisation.settings import DEFAULT_BUDGET
 from ..parameters import DESIGN_VARIABLES, DesignBounds, Parameters
 from .figures import COLOURS, MAX_PINS, Figures, FrontFigure, slot_name
 from .live import LiveWorker, SeatView, seat_view
-from .readout import design_toml, opening_design, pins_html, readout_html
+from .readout import SEAT_QUERY, design_toml, opening_design, opening_seat, pins_html, readout_html
 from .search import PageSearch
 from .study import Study
 
@@ -59,11 +59,14 @@ td.note { color: #666; font-size: 12px; }
 .bar > div { height: 10px; background: #1f77b4; border-radius: 3px; }
 """
 
-# The address carries the shown design, so that a link reopens it (no reload, no history entry).
+# The address carries the shown design (and the operator's mass and F_fs where changed), so
+# that a link reopens the seat (no reload, no history entry).
 URL_JS = """
 const m = /id="seatrig-design">([^<]*)</.exec(readout.text);
 if (m) {
-  const query = "?" + m[1].trim().split(/\\s+/).join("&");
+  const seat = /id="seatrig-seat">([^<]*)</.exec(readout.text);
+  const words = (m[1] + " " + (seat ? seat[1] : "")).trim().split(/\\s+/);
+  const query = "?" + words.join("&");
   if (window.location.search !== query)
     window.history.replaceState(null, "", window.location.pathname + query);
 }
@@ -145,8 +148,17 @@ class Page:
         messages: list[str] = []
         start = self._clamped(self.base.design, messages)
         design, asked = opening_design(self._arguments(), start, self.bounds)
-        self.messages += messages + asked
         self._set_sliders(design, self.base)
+        self.opening = {"operator_mass_kg": self.base_mass, "F_fs": self.base.F_fs}
+        seat, asked_seat = opening_seat(self._arguments(), self.opening,
+                                        {"operator_mass_kg": (self.mass.start, self.mass.end),
+                                         "F_fs": (self.friction.start, self.friction.end)})
+        self.messages += messages + asked + asked_seat
+        self._loading = True
+        try:
+            self.mass.value, self.friction.value = seat["operator_mass_kg"], seat["F_fs"]
+        finally:
+            self._loading = False
         doc.add_root(self._layout())
         doc.title = "seatrig explore"
         doc.js_on_event("document_ready", CustomJS(args={"readout": self.readout}, code=URL_JS))
@@ -276,6 +288,11 @@ class Page:
         set_at, exact = self._set_at.get(name, (None, None))
         return exact if value == set_at else from_slider(name, value)
 
+    def _changed_seat(self) -> dict[str, float]:
+        """The sliders of SEAT_QUERY that differ from the seat the page opened with."""
+        shown = {"operator_mass_kg": float(self.mass.value), "F_fs": float(self.friction.value)}
+        return {name: shown[name] for name in SEAT_QUERY if shown[name] != self.opening[name]}
+
     def _changed(self) -> None:
         if not self._loading:
             self.request()
@@ -302,7 +319,7 @@ class Page:
             self.say(f"not simulated: {outcome}")
             return
         self.view = outcome
-        self.readout.text = readout_html(outcome)
+        self.readout.text = readout_html(outcome, self._changed_seat())
         self.export_source.data = {"text": [design_toml(outcome, self.settings.excitation.source.get("kind", "?"))]}
 
     def _draw(self, generation: int, view: SeatView) -> None:
