@@ -23,15 +23,37 @@ _logging.getLogger(__name__).addHandler(_logging.NullHandler())
 # Importing seatrig sets neither MUJOCO_GL nor a matplotlib backend or style: the OpenGL
 # backend is chosen when a video is rendered (seatrig.render), each figure gets its own Agg
 # canvas and style when it is drawn (seatrig.plots).
-from . import excitation, iso2631  # noqa: E402
-from .errors import SeatrigError, SimulationDiverged  # noqa: E402
-from .excitation import Excitation  # noqa: E402
-from .parameters import DESIGN_VARIABLES, DesignBounds, Parameters  # noqa: E402
-from .simulation import SimulationResult, Stepper, simulate  # noqa: E402
-
 __version__ = "0.3.0"
 
-from .api import Assessment, assess, compare, identify, optimize, pareto  # noqa: E402
+# The top level is imported lazily (PEP 562): `import seatrig` and the command line's start
+# (`seatrig --help`, a refused argument) do not pay for MuJoCo, numba and scipy.signal until a
+# name that needs them is used.
+_EXPORTS = {
+    "excitation": (".excitation", None), "iso2631": (".iso2631", None),
+    "SeatrigError": (".errors", "SeatrigError"), "SimulationDiverged": (".errors", "SimulationDiverged"),
+    "Excitation": (".excitation", "Excitation"),
+    "DESIGN_VARIABLES": (".parameters", "DESIGN_VARIABLES"), "DesignBounds": (".parameters", "DesignBounds"),
+    "Parameters": (".parameters", "Parameters"),
+    "SimulationResult": (".simulation", "SimulationResult"), "Stepper": (".simulation", "Stepper"),
+    "simulate": (".simulation", "simulate"),
+    **{name: (".api", name) for name in ("Assessment", "assess", "compare", "identify", "optimize", "pareto")},
+}
+
+
+def __getattr__(name: str):
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'seatrig' has no attribute {name!r}")
+    import importlib
+    module_name, attribute = _EXPORTS[name]
+    module = importlib.import_module(module_name, __name__)
+    value = module if attribute is None else getattr(module, attribute)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))
+
 
 __all__ = ["simulate", "optimize", "pareto", "assess", "compare", "identify",
            "Parameters", "DesignBounds", "DESIGN_VARIABLES", "Excitation", "SimulationResult", "Assessment",

@@ -7,7 +7,8 @@ vectorised, after the stepping loop.
 from __future__ import annotations
 
 import numpy as np
-from scipy import signal
+# scipy.signal is imported inside the functions that use it: importing it is most of seatrig's
+# start-up (about 1.8 s with scipy 1.17), which `seatrig --help` or a refused argument need not pay.
 
 from . import iso2631
 from .errors import SeatrigError
@@ -55,6 +56,7 @@ def _nperseg(n: int, sample_rate: float) -> int:
 
 def psd(x, sample_rate: float):
     """One-sided Welch PSD (Hann, 50 % overlap): (f in Hz, PSD in unit^2/Hz)."""
+    from scipy import signal
     x = np.asarray(x, float)
     return signal.welch(x, fs=sample_rate, nperseg=_nperseg(x.size, sample_rate))
 
@@ -62,6 +64,7 @@ def psd(x, sample_rate: float):
 def transmissibility(floor_acceleration, seat_acceleration, sample_rate: float, nperseg: int | None = None):
     """H1 estimate of the seat/floor transmissibility: (f, H1 = P_fs / P_ff complex, coherence);
     Welch segments of `nperseg` samples (default: WELCH_SEGMENT_S, or the record if shorter)."""
+    from scipy import signal
     x, y = np.asarray(floor_acceleration, float), np.asarray(seat_acceleration, float)
     nper = nperseg or _nperseg(x.size, sample_rate)
     f, pxx = signal.welch(x, fs=sample_rate, nperseg=nper)

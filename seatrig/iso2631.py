@@ -21,7 +21,8 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from scipy import signal
+# scipy.signal is imported inside the functions that use it: importing it is most of seatrig's
+# start-up (about 1.8 s with scipy 1.17), which `seatrig --help` or a refused argument need not pay.
 
 from .errors import SeatrigError
 
@@ -60,6 +61,7 @@ class Weighting:
         return num, den
 
     def zpk(self):
+        from scipy import signal
         return signal.tf2zpk(*self.polynomials())
 
 
@@ -84,6 +86,7 @@ def weighting(curve: str) -> Weighting:
 
 def frequency_response(curve: str, f) -> np.ndarray:
     """Complex analog response of the weighting `curve` ("Wd", "Wk", ...) at frequencies f (Hz)."""
+    from scipy import signal
     f = np.asarray(f, dtype=float)
     z, p, k = weighting(curve).zpk()
     _, h = signal.freqs_zpk(z, p, k, worN=2 * np.pi * np.atleast_1d(f).ravel())
@@ -115,6 +118,7 @@ def digital_filter(curve: str, sample_rate: float) -> np.ndarray:
     This is the filter `weighted` applies from BILINEAR_MIN_RATE_FACTOR x f2 up; below it,
     `weighted` applies it at `oversampling_factor` times the rate (`WeightingFilter`).
     """
+    from scipy import signal
     _check_rate(curve, sample_rate)
     z, p, k = weighting(curve).zpk()
     zd, pd, kd = signal.bilinear_zpk(z, p, k, sample_rate)
@@ -132,6 +136,7 @@ def oversampling_factor(curve: str, sample_rate: float) -> int:
 def _interpolation_phases(factor: int) -> tuple[np.ndarray, ...]:
     """The interpolation FIR (gain `factor`, cut-off at the input's Nyquist) split into its
     `factor` polyphase components: phase p makes the upsampled samples n L + p."""
+    from scipy import signal
     taps = signal.firwin(2 * INTERPOLATION_HALF_LENGTH * factor + 1, 1.0 / factor,
                          window=("kaiser", INTERPOLATION_KAISER_BETA)) * factor
     return tuple(taps[p::factor].copy() for p in range(factor))
@@ -160,6 +165,7 @@ class WeightingFilter:
         self.delay = INTERPOLATION_HALF_LENGTH if self.factor > 1 else 0
 
     def process(self, chunk) -> np.ndarray:
+        from scipy import signal
         x = np.asarray(chunk, float)
         if self.factor == 1:
             out, self._zi = signal.sosfilt(self.sos, x, zi=self._zi)

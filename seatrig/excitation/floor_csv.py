@@ -7,7 +7,8 @@ import math
 from pathlib import Path
 
 import numpy as np
-from scipy import signal
+# scipy.signal is imported inside the functions that use it: importing it is most of seatrig's
+# start-up (about 1.8 s with scipy 1.17), which `seatrig --help` or a refused argument need not pay.
 
 from .csv_records import read_record
 from .motion import Excitation
@@ -66,6 +67,7 @@ def integrate_acceleration(a: np.ndarray, sample_rate: float, highpass_hz: float
                            taper_s: float = 1.0):
     """Consistent (x, v, a) from an acceleration record by band-limited frequency-domain
     integration (see `load_csv`)."""
+    from scipy import signal
     n = a.size
     a = signal.detrend(np.asarray(a, float), type="linear")
     alpha = min(1.0, 2 * taper_s * sample_rate / n)

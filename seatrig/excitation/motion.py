@@ -9,7 +9,8 @@ from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
-from scipy import signal
+# scipy.signal is imported inside the functions that use it: importing it is most of seatrig's
+# start-up (about 1.8 s with scipy 1.17), which `seatrig --help` or a refused argument need not pay.
 
 from .. import files
 from ..errors import SeatrigError, finite, shown
@@ -93,6 +94,7 @@ class Excitation:
         images differ between a signal and its derivative), so prefer records at the rate
         of the simulation.
         """
+        from scipy import signal
         if sample_rate == self.sample_rate:
             return self
         from .signals import GENERATORS

@@ -27,7 +27,8 @@ import io
 from pathlib import Path
 
 import numpy as np
-from scipy import signal
+# scipy.signal is imported inside the functions that use it: importing it is most of seatrig's
+# start-up (about 1.8 s with scipy 1.17), which `seatrig --help` or a refused argument need not pay.
 
 from .. import files
 from ..errors import SeatrigError
@@ -93,6 +94,7 @@ def dominant_frequency(t: np.ndarray, u: np.ndarray) -> float:
 def smoothed_motion(t: np.ndarray, u: np.ndarray):
     """(u smoothed, w = du/dt, sign of d2u/dt2) by a Savitzky-Golay filter over
     SMOOTHING_PERIOD_FRACTION of the record's period."""
+    from scipy import signal
     dt = float(np.median(np.diff(t)))
     f = dominant_frequency(t, u)
     length = SMOOTHING_PERIOD_FRACTION / f if f > 0 else 0.0
