@@ -193,3 +193,33 @@ def evaluate(law, values, *args) -> np.ndarray:
     """Evaluate a scalar force law over an array of its first argument (for figures)."""
     values = np.asarray(values, dtype=float)
     return np.array([law(float(v), *args) for v in values.ravel()]).reshape(values.shape)
+
+
+# --- the vertical seat's laws (docs/model.md §17) -------------------------------------------
+
+@jit
+def preloaded_spring_force(u: float, rate: float, preload: float) -> float:
+    """Vertical suspension spring F_k in N at deflection u (m) from mid-stroke, positive
+    resisting +u (extension): rate u - preload. The weight adjustment sets `preload` (N),
+    the spring's upward push at mid-stroke, to the supported weight, so the occupant rests
+    at u = 0 (docs/model.md §17)."""
+    return rate * u - preload
+
+
+@jit
+def mounted_damper_force(w: float, ratio: float, d_o: float, l_o: float, A_A: float, A_B: float,
+                         alpha_o: float, nu: float, rho: float, zeta_turbulent: float,
+                         zeta_extra: float) -> float:
+    """The throttle damper (`damper_force`) mounted with a lever ratio: the damper's rod moves
+    at ratio w when the seat moves at w, and its force reaches the seat times ratio (virtual
+    work), so the seat feels ratio F_c(ratio w). The same as a damper with both piston areas
+    times ratio (docs/model.md §17)."""
+    return ratio * damper_force(ratio * w, d_o, l_o, A_A, A_B, alpha_o, nu, rho, zeta_turbulent, zeta_extra)
+
+
+@jit
+def mounted_damper_tangent(w: float, ratio: float, d_o: float, l_o: float, A_A: float, A_B: float,
+                           alpha_o: float, nu: float, rho: float, zeta_turbulent: float,
+                           zeta_extra: float) -> float:
+    """d/dw of `mounted_damper_force` in N s/m: ratio^2 dF_c/dw at ratio w."""
+    return ratio * ratio * damper_tangent(ratio * w, d_o, l_o, A_A, A_B, alpha_o, nu, rho, zeta_turbulent, zeta_extra)

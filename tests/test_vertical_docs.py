@@ -1,0 +1,55 @@
+"""docs/model.md §17 holds the vertical seat's code values: its parameter and bounds tables and
+the occupants' ISO 5982 comparison are the code's."""
+
+import dataclasses
+import re
+from pathlib import Path
+
+import pytest
+
+from seatrig.vertical import OCCUPANTS, VERTICAL_DESIGN_VARIABLES, VerticalDesignBounds, VerticalParameters, occupant
+from test_docs import NAME, sections, tables
+
+DOC = Path(__file__).resolve().parents[1] / "docs" / "model.md"
+
+
+@pytest.fixture(scope="module")
+def section():
+    return sections(DOC.read_text(encoding="utf-8"))[17]
+
+
+def test_every_vertical_parameter_has_its_default_in_the_table(section):
+    [(header, body)] = [t for t in tables(section) if t[0][:1] == ["vertical parameter"]]
+    docs = {NAME.match(r[0]).group(1): float(r[1]) for r in body}
+    assert docs == VerticalParameters().to_dict()
+    for f in dataclasses.fields(VerticalParameters):
+        source = VerticalParameters.describe(f.name)["source"]
+        assert "§17" in source or "CGPM" in source, (f.name, source)
+
+
+def test_the_vertical_bounds_table_is_the_code_s(section):
+    [(header, body)] = [t for t in tables(section) if t[0][:1] == ["vertical variable"]]
+    bounds = VerticalDesignBounds()
+    docs = {NAME.match(r[0]).group(1): (float(r[1]), float(r[2])) for r in body}
+    assert docs == {n: (bounds.lower[n], bounds.upper[n]) for n in VERTICAL_DESIGN_VARIABLES}
+
+
+def test_the_iso5982_table_is_recomputed(section):
+    [(header, body)] = [t for t in tables(section) if t[0][:1] == ["occupant"]]
+    rows = {NAME.match(r[0]).group(1): r for r in body}
+    assert set(rows) == set(OCCUPANTS)
+    for name, row in rows.items():
+        d = occupant(name).iso5982_deviation()
+        assert row[1] == f"{d['rms']:.3f}" and row[2] == f"{d['max']:.3f}" and row[3] == f"{d['peak']:.2f}"
+        assert row[4] == ("–" if name == "rigid75" else f"{d['peak_hz']:.2f}")
+    d = occupant("giacomin").iso5982_deviation()
+    assert f"its peak {d['iso_peak']:.2f} at {d['iso_peak_hz']:.2f} Hz" in section
+
+
+def test_the_giacomin_numbers_at_75_kg(section):
+    o = occupant("giacomin")
+    m, k, c = o.masses[0], o.stiffnesses[0], o.dampings[0]
+    import math
+    thousands = lambda x: f"{round(x):,}".replace(",", " ")
+    assert f"m = {m:.2f} kg, k = {thousands(k)} N/m, c = {thousands(c)} N s/m" in section
+    assert f"({math.sqrt(k / m) / (2 * math.pi):.2f} Hz, damping ratio {c / (2 * math.sqrt(k * m)):.2f})" in section
