@@ -25,7 +25,8 @@ from .errors import SeatrigError, SimulationDiverged
 COMMANDS = ("seatrig.commands.simulate", "seatrig.commands.optimize", "seatrig.commands.lab",
             "seatrig.commands.report", "seatrig.commands.render",
             "seatrig.commands.robustness", "seatrig.commands.assess", "seatrig.commands.identify",
-            "seatrig.commands.compare", "seatrig.commands.explore", "seatrig.commands.excitation")
+            "seatrig.commands.compare", "seatrig.commands.explore", "seatrig.commands.excitation",
+            "seatrig.commands.seat_test")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -30,6 +30,7 @@ def installed(tmp_path_factory):
 def test_the_model_files_ship_inside_the_package(installed):
     models = installed / "seatrig" / "models"
     assert (models / "seat_rig.xml").is_file() and (models / "scene.xml").is_file()
+    assert (models / "vertical_rig.xml").is_file() and (models / "vertical_scene.xml").is_file()
     assert not (installed / "models").exists()  # inside the package, not a stray top-level folder
 
 

@@ -53,3 +53,10 @@ def test_the_giacomin_numbers_at_75_kg(section):
     thousands = lambda x: f"{round(x):,}".replace(",", " ")
     assert f"m = {m:.2f} kg, k = {thousands(k)} N/m, c = {thousands(c)} N s/m" in section
     assert f"({math.sqrt(k / m) / (2 * math.pi):.2f} Hz, damping ratio {c / (2 * math.sqrt(k * m)):.2f})" in section
+
+
+def test_the_damping_test_numbers_of_the_defaults():
+    from seatrig.vertical.seat_test import damping_test
+    text = sections(DOC.read_text(encoding="utf-8"))[18]
+    d = damping_test(VerticalParameters())
+    assert f"resonance at {d.resonance_hz:.3f} Hz with a peak transmissibility of {d.peak_transmissibility:.3f}" in text

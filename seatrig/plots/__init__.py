@@ -11,7 +11,8 @@ atomically as PNG, SVG or PDF (`seatrig.plots.canvas`). By subject:
   `seatrig compare`);
 - `seatrig.plots.pareto`: the Pareto study (Fig. 4) and its hypervolume;
 - `seatrig.plots.laboratory`: the virtual lab (Fig. 5) and `seatrig identify`;
-- `seatrig.plots.robustness`, `seatrig.plots.assessment`: `seatrig robustness` and `seatrig assess`.
+- `seatrig.plots.robustness`, `seatrig.plots.assessment`: `seatrig robustness` and `seatrig assess`;
+- `seatrig.plots.seat_test`: `seatrig seat-test` (the vertical seat's virtual laboratory test).
 """
 
 from .assessment import assessment_figures
@@ -26,3 +27,4 @@ from .responses import (DETAIL_WINDOW_S, EXCITED_FRACTION, PSD_DYNAMIC_RANGE, SP
                         TRANSMISSIBILITY_LEGEND_BAND, comparison_figure, design_comparison_figures, detail_window,
                         response_figures)
 from .robustness import robustness_figures
+from .seat_test import TARGET_BAND_FRACTION, seat_test_figures
