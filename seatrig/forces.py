@@ -223,3 +223,26 @@ def mounted_damper_tangent(w: float, ratio: float, d_o: float, l_o: float, A_A: 
                            zeta_extra: float) -> float:
     """d/dw of `mounted_damper_force` in N s/m: ratio^2 dF_c/dw at ratio w."""
     return ratio * ratio * damper_tangent(ratio * w, d_o, l_o, A_A, A_B, alpha_o, nu, rho, zeta_turbulent, zeta_extra)
+
+
+@jit
+def air_spring_force(u: float, gauge_pressure: float, area: float, volume: float, polytropic: float,
+                     atmosphere: float) -> float:
+    """Air spring F_k in N at deflection u (m) from mid-stroke, positive resisting +u: the gas
+    of volume V = volume + area u (m^3; extension grows it) changes polytropically from its
+    mid-stroke absolute pressure p0 = gauge_pressure + atmosphere (Pa), p = p0 (volume / V)^n,
+    and pushes the seat up with (p - atmosphere) area. Levelling sets gauge_pressure so that the
+    push at mid-stroke carries the supported weight (docs/model.md §17). The volume is kept
+    above 1 % of its mid-stroke value (the buffers stop the seat long before)."""
+    v = max(volume + area * u, 0.01 * volume)
+    p = (gauge_pressure + atmosphere) * (volume / v) ** polytropic
+    return -(p - atmosphere) * area
+
+
+@jit
+def air_spring_tangent(u: float, gauge_pressure: float, area: float, volume: float, polytropic: float,
+                       atmosphere: float) -> float:
+    """d/du of `air_spring_force` in N/m: n p area^2 / V (the mid-stroke rate n p0 area^2 / volume)."""
+    v = max(volume + area * u, 0.01 * volume)
+    p = (gauge_pressure + atmosphere) * (volume / v) ** polytropic
+    return polytropic * p * area * area / v

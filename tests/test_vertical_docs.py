@@ -20,8 +20,11 @@ def section():
 
 def test_every_vertical_parameter_has_its_default_in_the_table(section):
     [(header, body)] = [t for t in tables(section) if t[0][:1] == ["vertical parameter"]]
-    docs = {NAME.match(r[0]).group(1): float(r[1]) for r in body}
-    assert docs == VerticalParameters().to_dict()
+    code = VerticalParameters().to_dict()
+    docs = {NAME.match(r[0]).group(1): r[1] for r in body}
+    assert set(docs) == set(code)
+    for name, cell in docs.items():
+        assert (cell if isinstance(code[name], str) else float(cell)) == code[name], name
     for f in dataclasses.fields(VerticalParameters):
         source = VerticalParameters.describe(f.name)["source"]
         assert "§17" in source or "CGPM" in source, (f.name, source)
@@ -44,6 +47,12 @@ def test_the_iso5982_table_is_recomputed(section):
         assert row[4] == ("–" if name == "rigid75" else f"{d['peak_hz']:.2f}")
     d = occupant("giacomin").iso5982_deviation()
     assert f"its peak {d['iso_peak']:.2f} at {d['iso_peak_hz']:.2f} Hz" in section
+
+
+def test_the_air_spring_rate_of_the_defaults(section):
+    p, o = VerticalParameters(spring_type="air"), occupant("giacomin")
+    rate = p.mid_stroke_rate(p.m_frame + o.total_mass)
+    assert f"{round(rate):,} N/m for the defaults".replace(",", " ") in section
 
 
 def test_the_giacomin_numbers_at_75_kg(section):

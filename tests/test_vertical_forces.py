@@ -49,3 +49,41 @@ def test_a_mounted_damper_is_the_damper_with_areas_times_the_ratio(p, ratio):
 def test_the_mounted_damper_at_small_velocity_is_ratio_squared_times_c_lam(p):
     c_lam = forces.damper_coefficients(1.0, *p.damper_arguments())[0]
     assert forces.mounted_damper_tangent(0.0, 0.7, *p.damper_arguments()) == pytest.approx(0.49 * c_lam)
+
+
+def air_args(p, supported_mass):
+    return (p.air_gauge_pressure(supported_mass), p.air_area, p.air_volume, p.polytropic_index, p.atmosphere)
+
+
+def test_the_levelled_air_spring_carries_the_weight_at_mid_stroke(p):
+    q = p.replace(spring_type="air")
+    args = air_args(q, 90.0)
+    assert forces.air_spring_force(0.0, *args) == pytest.approx(-90.0 * 9.80665, rel=1e-12)
+    # compressing it (u < 0) pushes harder, polytropically: p0 (V0 / (V0 + A u))^n
+    u = -0.02
+    p0 = args[0] + q.atmosphere
+    expected = -(p0 * (q.air_volume / (q.air_volume + q.air_area * u)) ** 1.4 - q.atmosphere) * q.air_area
+    assert forces.air_spring_force(u, *args) == pytest.approx(expected, rel=1e-12)
+    assert q.mid_stroke_rate(90.0) == pytest.approx(1.4 * p0 * q.air_area ** 2 / q.air_volume, rel=1e-12)
+    for u in (-0.03, 0.0, 0.02):
+        du = 1e-7
+        slope = (forces.air_spring_force(u + du, *args) - forces.air_spring_force(u - du, *args)) / (2 * du)
+        assert forces.air_spring_tangent(u, *args) == pytest.approx(slope, rel=1e-6)
+
+
+def test_an_isothermal_air_spring_follows_boyle(p):
+    q = p.replace(spring_type="air", polytropic_index=1.0)
+    args = air_args(q, 80.0)
+    p0 = args[0] + q.atmosphere
+    for u in (-0.04, 0.03):
+        v = q.air_volume + q.air_area * u
+        gauge = -forces.air_spring_force(u, *args) / q.air_area
+        assert (gauge + q.atmosphere) * v == pytest.approx(p0 * q.air_volume, rel=1e-12)
+
+
+def test_spring_type_is_checked():
+    from seatrig.errors import SeatrigError
+    with pytest.raises(SeatrigError, match="spring_type"):
+        VerticalParameters(spring_type="leaf")
+    with pytest.raises(SeatrigError, match="polytropic_index"):
+        VerticalParameters(polytropic_index=1.6)

@@ -115,6 +115,11 @@ def test_a_parameters_file_is_used(tmp_path):
     (tmp_path / "seat.toml").write_text("spring_rate = 12000\nd_o = 1.1e-3\n")
     p = read_parameters(tmp_path / "seat.toml")
     assert p.spring_rate == 12000.0 and p.d_o == 1.1e-3 and p.delta_f == VerticalParameters().delta_f
+    (tmp_path / "air.toml").write_text('spring_type = "air"\nair_volume = 3e-3\n')
+    assert read_parameters(tmp_path / "air.toml").spring_type == "air"
+    (tmp_path / "bad.toml").write_text("spring_type = 3\n")
+    with pytest.raises(SeatrigError, match="spring_type"):
+        read_parameters(tmp_path / "bad.toml")
 
 
 def test_damping_test_finds_the_analytic_resonance_of_a_linear_seat():

@@ -32,7 +32,7 @@ def analytic_frf(p, occ, f):
     equations written by hand: the cushion side m_c = m_frame + rigid on the suspension
     (k_s, c_s), each sprung mass m_i on (k_i, c_i) to the cushion."""
     w = 2 * np.pi * f
-    k_s, c_s = p.spring_rate, linear_damping(p)
+    k_s, c_s = p.mid_stroke_rate(p.m_frame + occ.total_mass), linear_damping(p)
     n = len(occ.masses)
     K = np.zeros((n + 1, n + 1), complex)
     K[0, 0] = -w ** 2 * (p.m_frame + occ.rigid_mass) + k_s + 1j * w * c_s
@@ -61,10 +61,12 @@ FRF_MAGNITUDE_TOLERANCE = 1e-2
 FRF_PHASE_TOLERANCE = 0.025
 
 
-def _frf_errors(p, occ, f, timestep=1e-3):
-    """(seat, head) relative errors of the simulated sine response at f against the analytic one."""
+def _frf_errors(p, occ, f, timestep=1e-3, acceleration=0.8):
+    """(seat, head) relative errors of the simulated sine response at f against the analytic one
+    (platform acceleration amplitude in m/s^2)."""
     periods = max(12, int(round(4.0 * f)))
-    e = ex.sine(f, 0.02 / f ** 2, (periods + 8) / f, fade=4.0 / f, sample_rate=1.0 / timestep)  # ~0.8 m/s^2
+    amplitude = acceleration / (2 * np.pi * f) ** 2
+    e = ex.sine(f, amplitude, (periods + 8) / f, fade=4.0 / f, sample_rate=1.0 / timestep)
     r = simulate_vertical(p, occ, e, timestep=timestep)
     assert np.max(np.abs(r.u)) < p.q_C  # linear: no buffer contact
     steady = (r.t > 6.0 / f) & (r.t < e.duration - 4.0 / f)  # between the fades, the transient gone
@@ -81,6 +83,16 @@ def test_linear_rig_follows_its_analytic_frequency_response(name):
         for err in _frf_errors(p, occ, f):
             assert abs(abs(1 + err) - 1) <= FRF_MAGNITUDE_TOLERANCE, (name, f, err)
             assert abs(np.angle(1 + err)) <= FRF_PHASE_TOLERANCE, (name, f, err)
+
+
+def test_a_levelled_air_spring_at_small_amplitude_follows_its_linearised_response():
+    """The air spring's mid-stroke rate n p0 A^2 / V0 in the linear response; at 0.2 m/s^2 the
+    deflection stays within a few mm, where the rate changes by well under 1 %."""
+    p, occ = linear_seat(spring_type="air"), occupant("giacomin")
+    for f in (1.0, 1.3, 3.0):
+        for err in _frf_errors(p, occ, f, acceleration=0.2):
+            assert abs(abs(1 + err) - 1) <= FRF_MAGNITUDE_TOLERANCE, (f, err)
+            assert abs(np.angle(1 + err)) <= FRF_PHASE_TOLERANCE, (f, err)
 
 
 def test_the_frequency_response_converges_to_the_analytic_one():
@@ -100,8 +112,8 @@ def test_the_weight_adjustment_holds_the_occupant_at_mid_stroke(name, mass):
     with friction (delta_f = 1) and without (delta_f = 0)."""
     n = 10_001
     still = Excitation(np.zeros(n), np.zeros(n), np.zeros(n), 1000.0)
-    for delta_f in (0.0, 1.0):
-        r = simulate_vertical(VerticalParameters(delta_f=delta_f), occupant(name, mass), still)
+    for delta_f, spring in ((0.0, "coil"), (1.0, "coil"), (0.0, "air")):
+        r = simulate_vertical(VerticalParameters(delta_f=delta_f, spring_type=spring), occupant(name, mass), still)
         assert np.max(np.abs(r.u)) < 1e-9
         assert np.max(np.abs(r.x_a)) < 1e-9 and np.max(np.abs(r.x_b)) < 1e-9
         assert np.max(np.abs(r.a)) < 1e-9
@@ -139,8 +151,14 @@ def energy_balance(r):
     xs, vs = r.floor_x, r.floor_v
     u = r.z - xs
     sprung = [(r.x_a, r.v_a, r.a_a), (r.x_b, r.v_b, r.a_b)][:len(occ.masses)]
-    stored = 0.5 * m_c * r.v ** 2 + p.gravity * m_c * r.z + 0.5 * p.spring_rate * u ** 2 - preload * u \
-        + buffer_energy(u, p)
+    if p.spring_type == "air":  # the gas's energy: p_atm A u + p0 V0 / (n - 1) ((V0 / V)^(n - 1) - 1)
+        p0, A, V0, n_ = preload / p.air_area + p.atmosphere, p.air_area, p.air_volume, p.polytropic_index
+        spring_energy = p.atmosphere * A * u + p0 * V0 / (n_ - 1) * ((V0 / (V0 + A * u)) ** (n_ - 1) - 1)
+        spring = -(p0 * (V0 / (V0 + A * u)) ** n_ - p.atmosphere) * A
+    else:
+        spring_energy = 0.5 * p.spring_rate * u ** 2 - preload * u
+        spring = p.spring_rate * u - preload
+    stored = 0.5 * m_c * r.v ** 2 + p.gravity * m_c * r.z + spring_energy + buffer_energy(u, p)
     for (x, v, _), m, k in zip(sprung, occ.masses, occ.stiffnesses):
         ref = m * p.gravity / k
         stored = stored + 0.5 * m * (r.v + v) ** 2 + p.gravity * m * (r.z + x) + 0.5 * k * (x - ref) ** 2
@@ -161,19 +179,20 @@ def energy_balance(r):
              "damper": h * np.sum(ratio * damper_force(ratio * W, p) * W), "friction": h * np.sum(friction * W),
              "body_dampers": h * np.sum(body), "stored_change": stored[-1] - stored[0],
              "max_F_fk_difference": float(np.max(np.abs(F_fk - r.F_fk)))}
-    spring = p.spring_rate * u - preload + np.sign(u) * (p.k_b1 * np.clip(np.abs(u) - p.q_C, 0, None)
-                                                         + p.k_b3 * np.clip(np.abs(u) - p.q_T, 0, None) ** 3)
+    spring = spring + np.sign(u) * (p.k_b1 * np.clip(np.abs(u) - p.q_C, 0, None)
+                                    + p.k_b3 * np.clip(np.abs(u) - p.q_T, 0, None) ** 3)
     terms["scheme_first_order"] = -0.5 * h * h * np.sum(spring[:-1] * r.floor_a[:-1])
     terms["residual"] = terms["floor_work"] - (terms["damper"] + terms["friction"] + terms["body_dampers"]
                                                + terms["stored_change"])
     return terms
 
 
-@pytest.mark.parametrize("name, level, delta_f", [("giacomin", 1.5, 0.3), ("wei_griffin", 3.0, 0.6),
-                                                  ("rigid75", 6.0, 0.2)])
-def test_the_platforms_work_is_dissipated_or_stored(name, level, delta_f):
+@pytest.mark.parametrize("name, level, delta_f, spring", [
+    ("giacomin", 1.5, 0.3, "coil"), ("wei_griffin", 3.0, 0.6, "coil"), ("rigid75", 6.0, 0.2, "coil"),
+    ("giacomin", 4.0, 0.3, "air")])
+def test_the_platforms_work_is_dissipated_or_stored(name, level, delta_f, spring):
     e = ex.band_limited_noise(duration=10.0, f_low=0.5, f_high=10.0, seed=5, fade=1.0, rms_acceleration=level)
-    r = simulate_vertical(VerticalParameters(delta_f=delta_f), occupant(name), e)
+    r = simulate_vertical(VerticalParameters(delta_f=delta_f, spring_type=spring), occupant(name), e)
     terms = energy_balance(r)
     closing = terms["residual"] - terms["scheme_first_order"]
     print(name, {k: f"{v:.5g}" for k, v in terms.items()})

@@ -14,7 +14,7 @@ from .. import files
 from ..errors import SeatrigError, shown
 from ..excitation.classes import CLASSES, input_class
 from ..vertical.occupants import OCCUPANTS, occupant
-from ..vertical.parameters import VerticalParameters
+from ..vertical.parameters import OPTION_CHOICES, VerticalParameters
 from ..vertical.seat_test import (DEFAULT_DURATION_S, DEFAULT_RUNS, LIMIT_NAMES, NO_LIMITS, RUN_AGREEMENT,
                                   parse_limits, seat_test)
 from .common import finite_float, positive_int
@@ -65,7 +65,11 @@ def read_parameters(path) -> VerticalParameters:
         if name not in names:
             raise SeatrigError(f"parameters file {path}: unknown vertical seat parameter {name!r}: allowed are "
                                f"top-level NAME = VALUE lines with the names {', '.join(names)}")
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if name in OPTION_CHOICES:
+            if not isinstance(value, str):
+                raise SeatrigError(f"parameters file {path}: {name} = {shown(value)} is not allowed: must be one of "
+                                   f"{', '.join(repr(c) for c in OPTION_CHOICES[name])} (a quoted string)")
+        elif isinstance(value, bool) or not isinstance(value, (int, float)):
             raise SeatrigError(f"parameters file {path}: {name} = {shown(value)} is not allowed: must be a number")
     try:
         return VerticalParameters().replace(**data)

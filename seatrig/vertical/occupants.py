@@ -90,8 +90,9 @@ class Occupant:
         return total
 
     def iso5982_deviation(self) -> dict:
-        """How far |transmissibility| is from ISO 5982's mean curve over COMPARISON_BAND_HZ
-        (COMPARISON_POINTS log-spaced frequencies): RMS and largest |difference|, and the peak."""
+        """How far the transmissibility's magnitude is from ISO 5982's mean curve's over
+        COMPARISON_BAND_HZ (COMPARISON_POINTS log-spaced frequencies): the RMS and the largest
+        absolute difference of the magnitudes, and the model's and ISO's peaks."""
         f = np.geomspace(*COMPARISON_BAND_HZ, COMPARISON_POINTS)
         model, iso = np.abs(self.transmissibility(f)), np.abs(iso5982_transmissibility(f))
         d = model - iso

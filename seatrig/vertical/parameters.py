@@ -23,6 +23,8 @@ PAPER_DAMPER = "horizontal paper Table 2, used for the vertical damper; docs/mod
 PAPER_FRICTION = "horizontal paper Table 2, used for the vertical guide; docs/model.md §6, §17"
 PAPER_RESTORED = "horizontal paper Table 2 (exponent restored); docs/model.md §7, §17"
 FRICTION_RATIO = ("in [0, 1] (0: no friction)", lambda v: 0 <= v <= 1)
+#: The allowed strings of the option fields.
+OPTION_CHOICES: dict[str, tuple[str, ...]] = {"spring_type": ("coil", "air")}
 #: Standard acceleration of gravity (m/s^2), the 3rd CGPM (1901) value.
 STANDARD_GRAVITY = 9.80665
 
@@ -39,7 +41,16 @@ class VerticalParameters:
 
     m_frame: float = _p(15.1, "kg", "suspended seat mass (frame, cushion) moving with the seat",
                         "horizontal paper Table 1's upper frame, assumed for the vertical seat; docs/model.md §17", MASS)
-    spring_rate: float = _p(10e3, "N/m", "suspension spring rate at the seat (design variable)", ASSUMED, POSITIVE)
+    spring_rate: float = _p(10e3, "N/m", "coil spring rate at the seat (design variable)", ASSUMED, POSITIVE)
+    spring_type: str = field(default="coil", metadata={
+        "unit": "", "source": "docs/model.md §17", "rule": "one of coil, air",
+        "description": "the suspension spring: a preloaded coil (spring_rate) or a levelled polytropic air spring"})
+    air_area: float = _p(6e-3, "m^2", "air spring effective area", ASSUMED, POSITIVE)
+    air_volume: float = _p(2e-3, "m^3", "air spring volume at mid-stroke (bellows and reservoir)", ASSUMED, POSITIVE)
+    polytropic_index: float = _p(1.4, "-", "polytropic index of the air spring (1.4: adiabatic, 1: isothermal)",
+                                 ASSUMED, ("in [1, 1.4]", lambda v: 1.0 <= v <= 1.4))
+    atmosphere: float = _p(101325.0, "Pa", "ambient pressure", "standard atmosphere (ISO 2533); docs/model.md §17",
+                           POSITIVE)
     q_C: float = _p(40e-3, "m", "free travel each side of mid-stroke (buffer engagement)", ASSUMED, POSITIVE)
     q_T: float = _p(50e-3, "m", "travel where the buffer's cubic term starts", ASSUMED, POSITIVE)
     k_b1: float = _p(28e3, "N/m", "buffer linear stiffness (both ends)", "horizontal paper Table 2's buffer; "
@@ -70,6 +81,11 @@ class VerticalParameters:
     def __post_init__(self):
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
+            if f.name in OPTION_CHOICES:
+                if value not in OPTION_CHOICES[f.name]:
+                    raise SeatrigError(f"parameter {f.name} = {shown(value)} is not allowed: must be one of "
+                                       f"{', '.join(OPTION_CHOICES[f.name])}")
+                continue
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise SeatrigError(f"parameter {f.name} = {shown(value)} is not allowed: must be a number "
                                    f"({f.metadata['rule']}, {f.metadata['unit']})")
@@ -122,7 +138,7 @@ class VerticalParameters:
                 return {k: f.metadata[k] for k in ("unit", "description", "source", "rule")}
         raise SeatrigError(f"unknown vertical seat parameter {name!r}")
 
-    def to_dict(self) -> dict[str, float]:
+    def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
 
     @classmethod
@@ -142,6 +158,19 @@ class VerticalParameters:
         """The weight adjustment: the spring's push at mid-stroke (N) that carries
         `supported_mass` (kg: seat frame plus occupant), so that it rests at u = 0."""
         return supported_mass * self.gravity
+
+    def air_gauge_pressure(self, supported_mass: float) -> float:
+        """The air spring's levelling: its gauge pressure at mid-stroke (Pa) that carries
+        `supported_mass` (kg) on the effective area."""
+        return self.preload(supported_mass) / self.air_area
+
+    def mid_stroke_rate(self, supported_mass: float) -> float:
+        """The spring's rate at mid-stroke (N/m) with `supported_mass` (kg) on it: spring_rate for
+        the coil, n p0 A^2 / V0 for the levelled air spring (p0 absolute)."""
+        if self.spring_type == "coil":
+            return self.spring_rate
+        return forces.air_spring_tangent(0.0, self.air_gauge_pressure(supported_mass), self.air_area,
+                                         self.air_volume, self.polytropic_index, self.atmosphere)
 
     def friction_stiffness(self, supported_mass: float) -> float:
         """Bouc-Wen stiffness k_f = a_f M + b_f (N/m) for the supported mass M (docs/model.md §6)."""

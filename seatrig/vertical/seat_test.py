@@ -106,7 +106,7 @@ class DampingTest:
     """The damping test's transmissibility curve and its resonance."""
 
     frequencies: np.ndarray          #: Hz, ascending
-    transmissibility: np.ndarray     #: |seat / platform| at each
+    transmissibility: np.ndarray     #: magnitude of seat / platform acceleration at each
     amplitude: float                 #: platform displacement amplitude (m)
     resonance_hz: float
     peak_transmissibility: float

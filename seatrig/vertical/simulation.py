@@ -44,8 +44,9 @@ SEAT_WEIGHTING = "Wk"
 
 # The vertical kernel's parameters after the horizontal layout's (whose slots it shares for
 # the laws and `_discrete_friction`): preload, mounting ratio, gravity, platform height, the
-# number of sprung masses and their k, c, springref.
-(V_PRELOAD, V_RATIO, V_G, V_Z0, V_NSPRUNG, V_KA, V_CA, V_REFA, V_KB, V_CB, V_REFB, V_SIZE) = range(P_SIZE, P_SIZE + 12)
+# number of sprung masses and their k, c, springref, and the air spring (1 when it is the spring).
+(V_PRELOAD, V_RATIO, V_G, V_Z0, V_NSPRUNG, V_KA, V_CA, V_REFA, V_KB, V_CB, V_REFB,
+ V_AIR, V_AREA, V_VOLUME, V_POLY, V_ATM, V_SIZE) = range(P_SIZE, P_SIZE + 17)
 
 #: Recorded channels, one row each: seat (frame + cushion) z, its velocity and acceleration
 #: (absolute, from mid-stroke), the deflection, the forces, and the two sprung masses'
@@ -59,7 +60,7 @@ CHANNEL_DOCS = {
     "v": "seat velocity (m/s)", "a": "seat acceleration (m/s^2): the cushion/occupant interface's vibration",
     "u": "suspension deflection from mid-stroke u = z - z_platform (m, seat up positive)",
     "w": "suspension relative velocity du/dt (m/s)",
-    "F_k": "spring force rate u - preload (N, positive resisting +u)",
+    "F_k": "spring force: coil rate u - preload, or the air spring's (N, positive resisting +u)",
     "F_b": "end-stop buffer force (N, positive resisting +u)",
     "F_c": "mounted damper force at the seat (N, positive resisting +w)",
     "F_f": "friction force (N, positive resisting +w)", "F_fk": "Bouc-Wen friction state (N)",
@@ -86,6 +87,8 @@ def kernel_parameters(p: VerticalParameters, occ: Occupant, rig: VerticalRig, ti
     vec[V_PRELOAD], vec[V_RATIO], vec[V_G] = p.preload(supported), p.mounting_ratio, p.gravity
     vec[V_Z0] = rig.model.body_pos[rig.model.body("platform").id, 2]
     vec[V_NSPRUNG] = len(occ.masses)
+    vec[V_AIR] = 1.0 if p.spring_type == "air" else 0.0
+    vec[V_AREA], vec[V_VOLUME], vec[V_POLY], vec[V_ATM] = p.air_area, p.air_volume, p.polytropic_index, p.atmosphere
     for i, (k_slot, c_slot, ref_slot) in enumerate(((V_KA, V_CA, V_REFA), (V_KB, V_CB, V_REFB))[:len(occ.masses)]):
         vec[k_slot], vec[c_slot] = occ.stiffnesses[i], occ.dampings[i]
         vec[ref_slot] = occ.masses[i] * p.gravity / occ.stiffnesses[i]
@@ -99,7 +102,10 @@ def vertical_forces(u, w, F_fk, body_force, floor_acc, p):
     `body_force` is the sprung masses' push on the cushion (N, up positive); the cushion side
     (frame, cushion, rigid occupant mass) weighs p[P_M1] g.
     """
-    F_k = forces.preloaded_spring_force(u, p[P_RATE], p[V_PRELOAD])
+    if p[V_AIR] > 0.5:  # levelled: the gauge pressure at mid-stroke carries the preload
+        F_k = forces.air_spring_force(u, p[V_PRELOAD] / p[V_AREA], p[V_AREA], p[V_VOLUME], p[V_POLY], p[V_ATM])
+    else:
+        F_k = forces.preloaded_spring_force(u, p[P_RATE], p[V_PRELOAD])
     F_b = forces.buffer_force(u, p[P_KB1], p[P_KB3], p[P_QC], p[P_QT])
     F_c = forces.mounted_damper_force(w, p[V_RATIO], *forces.damper_arguments_at(p, P_DO))
     F_fa = forces.active_force(F_k, F_b, F_c, body_force - p[P_M1] * p[V_G], p[P_M1], floor_acc)
@@ -299,7 +305,7 @@ class VerticalResult:
 
     @property
     def buffer_contact(self) -> bool:
-        """Whether the seat reached either end-stop buffer (|u| > q_C)."""
+        """Whether the seat reached either end-stop buffer (the deflection's magnitude above q_C)."""
         return bool(np.max(np.abs(self.u)) > self.parameters.q_C)
 
     @cached_property
