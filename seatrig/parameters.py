@@ -141,16 +141,19 @@ class Parameters:
             # the kinetic force is bounded by k_f / (beta_f + gamma_f): gamma_f = -beta_f lets it grow without end
             raise SeatrigError(f"parameter gamma_f = {shown(self.gamma_f)} 1/m is not allowed: Bouc-Wen needs "
                                f"|gamma_f| <= beta_f = {shown(self.beta_f)} 1/m and gamma_f > -beta_f for a bounded hysteresis")
+        # The checks evaluate the laws' own code as plain Python (`_plain`): the first call of a
+        # compiled law starts numba's machinery (about 1.3 s), which a seat that is only checked
+        # (`seatrig --help`, a refused argument, a parameters file read) need not pay.
         try:
-            rate = self.spring_rate
+            rate = _plain(forces.spring_rate)(self.G, self.d_s, self.D_s, self.n)
         except (OverflowError, ZeroDivisionError):
             rate = math.nan
         if not (math.isfinite(rate) and rate > 0):
             raise SeatrigError(f"parameters d_s = {shown(self.d_s)} m, D_s, G, n give a spring rate of {shown(rate)} N/m: "
                                "it must be finite and > 0")
         try:  # the law's own coefficients, on the side of the larger piston area
-            c_lam, k_extra, k_turb = forces.damper_coefficients(1.0 if self.A_B >= self.A_A else -1.0,
-                                                                *self.damper_arguments())
+            c_lam, k_extra, k_turb = _plain(forces.damper_coefficients)(1.0 if self.A_B >= self.A_A else -1.0,
+                                                                        *self.damper_arguments())
         except (OverflowError, ZeroDivisionError):
             c_lam = k_extra = k_turb = math.nan
         if not (math.isfinite(k_extra) and math.isfinite(k_turb)):
@@ -266,6 +269,11 @@ class Parameters:
     def friction_stiffness(self) -> float:
         """Bouc-Wen stiffness k_f = a_f (m1 + m2 + m3) + b_f in N/m (docs/model.md §6)."""
         return self.a_f * self.suspended_mass + self.b_f
+
+
+def _plain(law):
+    """A compiled force law's Python function (itself where numba's JIT is disabled)."""
+    return getattr(law, "py_func", law)
 
 
 def _convert(name: str, text: str, current: Any) -> Any:
