@@ -21,6 +21,8 @@ from .parameters import Parameters
 #: Joint and body names of the mechanism (seat_rig.xml).
 SEAT_JOINT, BACKREST_JOINT, HEAD_JOINT = "seat_slide", "backrest_slide", "head_slide"
 BODY_CONTACT_TENDON = "body_contact"
+#: The tendons that are only drawn (seat_rig.xml: no stiffness, no damping).
+DRAWN_TENDONS = ("spring_drawn", "damper_drawn")
 PLATFORM_BODY = "platform"
 
 # The body-model values written into the spec: (spec element kind, name, attribute, parameter).
@@ -65,7 +67,9 @@ def _set(element, attribute: str, value: float):
 
 def build_spec(parameters: Parameters, timestep: float = 1e-3, integrator: str = "euler",
                eulerdamp: bool = True, scene: bool = True) -> mujoco.MjSpec:
-    """The editable MjSpec with the parameters written in (not compiled)."""
+    """The editable MjSpec with the parameters written in (not compiled): the scene (stage,
+    lights, cameras, what videos draw) or, `scene=False`, the mechanism alone with nothing
+    drawn (what simulations step)."""
     spec = mujoco.MjSpec.from_file(model_file("scene.xml" if scene else "seat_rig.xml"))
     find = {"body": spec.body, "joint": spec.joint, "tendon": spec.tendon}
     for kind, name, attribute, parameter in _WRITES:
@@ -81,6 +85,8 @@ def build_spec(parameters: Parameters, timestep: float = 1e-3, integrator: str =
     for name, sign in (("buffer_front", 1.0), ("buffer_rear", -1.0)):
         geom = spec.geom(name)
         geom.pos = [sign * (parameters.q_C + lug_half + geom.size[0]), geom.pos[1], geom.pos[2]]
+    if not scene:
+        _keep_physics_only(spec)
     spec.option.timestep = timestep
     if integrator not in INTEGRATORS:
         raise SeatrigError(f"integrator {integrator!r} is not allowed: use one of {', '.join(INTEGRATORS)}")
@@ -88,6 +94,18 @@ def build_spec(parameters: Parameters, timestep: float = 1e-3, integrator: str =
     if not eulerdamp:
         spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_EULERDAMP
     return spec
+
+
+def _keep_physics_only(spec: mujoco.MjSpec) -> None:
+    """The mechanism without what is only drawn: its geoms (massless, no contacts), sites,
+    cameras and the drawn spring and damper tendons (no stiffness, no damping). MuJoCo
+    computes them every step all the same (a quarter of a step's cost with MuJoCo 4.1); the
+    dynamics, and so every number of a simulation, are those of the full model bit for bit."""
+    for tendon in list(spec.tendons):
+        if tendon.name in DRAWN_TENDONS:
+            spec.delete(tendon)
+    for element in (*spec.geoms, *spec.sites, *spec.cameras):
+        spec.delete(element)
 
 
 @dataclasses.dataclass(frozen=True)
