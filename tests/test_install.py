@@ -53,7 +53,8 @@ def test_the_model_documentation_ships_inside_the_package(installed):
 def test_the_report_templates_ship_inside_the_package(installed, tmp_path):
     """Every template of the report page loads from the installed copy (not this checkout)."""
     code = ("from seatrig.report import page; env = page._environment(); env.get_template('report.html.j2'); "
-            "env.get_template('report.css'); [env.get_template(f'sections/{s}.html.j2') for s in page.SECTIONS]; "
+            "env.get_template('report.css'); env.get_template('seat_test.html.j2'); "
+            "[env.get_template(f'sections/{s}.html.j2') for s in (*page.SECTIONS, *page.OPTIONAL_SECTIONS)]; "
             "print(page.__file__)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, cwd=tmp_path,
                        env={"PYTHONPATH": str(installed), "PATH": "/usr/bin:/bin", "HOME": str(tmp_path)})

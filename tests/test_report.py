@@ -85,11 +85,35 @@ def report_run(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def changed_run(tmp_path_factory):
-    """A run with --set F_fs (and a finer step): what depends on the run must follow it."""
+def seat_test_folder(tmp_path_factory):
+    out = tmp_path_factory.mktemp("seat_test") / "st"
+    assert main(["seat-test", "--class", "EM8", "--runs", "2", "--duration", "16", "--out", str(out)]) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def changed_run(tmp_path_factory, seat_test_folder):
+    """A run with --set F_fs (and a finer step): what depends on the run must follow it; and
+    with a seat test's section."""
     out = tmp_path_factory.mktemp("report_changed")
     return _run(out, "--duration", "5", "--budget", "8", "--points", "2", "--set", "F_fs=100",
-                "--timestep", "0.0005", "--workers", "1")
+                "--timestep", "0.0005", "--workers", "1", "--seat-test", str(seat_test_folder))
+
+
+def test_a_seat_test_becomes_a_section_with_its_own_numbers(changed_run, report_run, seat_test_folder):
+    out, data, html = changed_run
+    summary = json.loads((seat_test_folder / "seat_test.json").read_text())
+    assert data["seat_test"] == summary
+    parsed = Page(html)
+    assert parsed.sections == [s.replace("_", "-") for s in page.sections_of(data)]
+    assert parsed.sections.index("seat-test") == parsed.sections.index("criterion-comparison") + 1
+    assert float(parsed.text("seat-test-seat")) == round(summary["seat_percent"], 2)
+    rows = parsed.tables["seat-test-runs"]
+    assert [float(r[3]) for r in rows[1:-1]] == [round(run["seat_percent"], 2) for run in summary["runs"]]
+    for key in ("seat_test_input_psd", "seat_test_transmissibility", "seat_test_damping"):
+        embedded = base64.b64encode((out / data["figures"][key]).read_bytes()).decode("ascii")
+        assert f"data:image/png;base64,{embedded}" in parsed.images
+    assert "seat-test" not in Page(report_run[2]).sections  # no seat test given, no section
 
 
 def test_table3_in_the_html_equals_the_json(report_run):

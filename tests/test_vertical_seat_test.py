@@ -56,6 +56,61 @@ def test_the_verdict_follows_the_limits(test_run):
     assert summary["verdict"]["passed"] == (criteria["seat"]["passed"] and criteria["damping"]["passed"])
 
 
+def test_the_page_shows_the_summary_s_numbers_and_figures(test_run):
+    from html.parser import HTMLParser
+
+    out, summary = test_run
+
+    class Texts(HTMLParser):
+        def __init__(self, text):
+            super().__init__()
+            self.by_id, self.seat_cells, self.images, self._open = {}, {}, [], []
+            self.feed(text)
+
+        def handle_starttag(self, tag, attrs):
+            attrs = dict(attrs)
+            if tag == "img":
+                self.images.append(attrs["src"])
+                return
+            self._open.append((tag, attrs.get("id"), attrs.get("data-seat")))
+
+        def handle_endtag(self, tag):
+            while self._open and self._open.pop()[0] != tag:
+                pass
+
+        def handle_data(self, data):
+            for _, element_id, run in self._open:
+                if element_id:
+                    self.by_id[element_id] = self.by_id.get(element_id, "") + data
+                if run:
+                    self.seat_cells[int(run)] = self.seat_cells.get(int(run), "") + data
+
+    page = Texts((out / "seat_test.html").read_text())
+    assert float(page.by_id["seat-test-seat"]) == round(summary["seat_percent"], 2)
+    assert {k: float(v) for k, v in page.seat_cells.items()} == \
+           {row["run"]: round(row["seat_percent"], 2) for row in summary["runs"]}
+    d = summary["damping_test"]
+    assert f"resonance at {d['resonance_hz']:.3f} Hz" in page.by_id["seat-test-damping"]
+    assert f"peak transmissibility {d['peak_transmissibility']:.3f}" in page.by_id["seat-test-damping"]
+    verdict = "pass" if summary["verdict"]["passed"] else "FAIL"
+    assert page.by_id["seat-test-verdict"].startswith(f"Verdict: {verdict}")
+    assert len(page.images) == 3 and all(src.startswith("data:image/png;base64,") for src in page.images)
+
+
+def test_a_folder_that_is_not_a_seat_test_is_refused_for_the_report(tmp_path, capsys):
+    from seatrig.report.seat_test import read_seat_test
+    with pytest.raises(SeatrigError, match="no seat_test.json there"):
+        read_seat_test(tmp_path)
+    (tmp_path / "seat_test.json").write_text('{"class": "EM6"}')
+    with pytest.raises(SeatrigError, match="is not a seat test's summary: it lacks class_row"):
+        read_seat_test(tmp_path)
+    # refused before the report's study starts: at once, exit 2, one line
+    assert cli.main(["report", "--seat-test", str(tmp_path), "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("seatrig: error: --seat-test") and "\n" not in err
+    assert not (tmp_path / "r").exists()
+
+
 def test_runs_agree_within_five_per_cent_of_their_mean():
     assert runs_agree([100.0, 104.9, 95.1])
     assert runs_agree([50.0])

@@ -26,6 +26,8 @@ def register(sub) -> None:
     p.add_argument("--points", type=positive_int, default=10, metavar="U", help="Pareto points (default 10)")
     p.add_argument("--seed", type=whole_number(0), default=0, metavar="S", help="CMA-ES seed (default 0)")
     add_engine_options(p)
+    p.add_argument("--seat-test", metavar="DIR", help="add the vertical seat test of DIR (a folder `seatrig "
+                                                       "seat-test --out DIR` wrote, PNG figures) as a section")
     p.add_argument("--resume", action="store_true",
                    help="continue the Pareto study saved in DIR/pareto (refused if it was made with another "
                         "excitation, settings or seatrig version)")
@@ -56,12 +58,17 @@ def _run(args) -> int:
         excitation = band_limited_noise(duration=args.duration, sample_rate=1.0 / args.timestep)
     else:
         excitation = excitation_from(args)
+    seat_test = None
+    if args.seat_test is not None:  # read before the study runs: a bad folder is said at once
+        from ..report.seat_test import read_seat_test
+        seat_test = read_seat_test(args.seat_test)
     engine = engine_from(args)
     for note in engine.notes:
         print(f"note: {note}", file=sys.stderr)
     with engine_stopping_cleanly(engine):
         data = report.build_report(parameters, excitation, args.out, points=args.points, budget=args.budget,
                                    seed=args.seed, timestep=args.timestep, resume=args.resume, executor=engine,
+                                   seat_test=seat_test,
                                    progress=None if quiet(args) else _say)
     t, paper = data["table"], report.PAPER_TABLE3
     print(f"conventional  TFE {t['conventional_tfe']:.3f}   s_tx {t['conventional_travel_mm']:.2f} mm")

@@ -106,6 +106,10 @@ def run(args) -> int:
         summary = test.to_dict()
         summary["figures"] = [p.name for p in figures]
         files.write_json(Path(folder) / "seat_test.json", summary)
+        page = None
+        if fmt == "png":  # the page embeds the PNG figures
+            from ..report.seat_test import write_seat_test_page
+            page = write_seat_test_page(folder)
     except BaseException:
         outputs.discard()
         raise
@@ -125,5 +129,6 @@ def run(args) -> int:
         for name, c in v["criteria"].items():
             print(f"verdict       {name}: {c['value']:.3f} against {c['limit']:g}: {'pass' if c['passed'] else 'FAIL'}")
         print(f"verdict       {'pass' if v['passed'] else 'FAIL'}")
-    print(f"written       {folder}/seat_test.json, run_1..{len(test.runs)}.csv, {len(figures)} figures")
+    page_text = ", seat_test.html" if page is not None else " (no seat_test.html: the page embeds PNG figures)"
+    print(f"written       {folder}/seat_test.json, run_1..{len(test.runs)}.csv, {len(figures)} figures{page_text}")
     return 0

@@ -18,19 +18,35 @@ there) and `robust/`.
 
 from __future__ import annotations
 
-from .page import SECTIONS, render_page, write_report
+from .page import SECTIONS, render_page, sections_of, write_report
 from .study import (PAPER_TABLE3, REPORT_TOLERANCE_SAMPLES, SELECTION_RULE, check_resumable, comparison_with_paper,
                     report_tolerances, run_study, select_optimised, table3)
 
 
-def build_report(parameters, excitation, out_dir, **settings) -> dict:
+def build_report(parameters, excitation, out_dir, seat_test=None, **settings) -> dict:
     """Run the study (`run_study`, same arguments) and write report.html and report.json
-    into `out_dir`. Returns the report.json content."""
+    into `out_dir`. `seat_test`: a finished seat test, as `seat_test.read_seat_test` returns
+    it, shown as a section of its own. Returns the report.json content."""
     data = run_study(parameters, excitation, out_dir, **settings)
+    if seat_test is not None:
+        add_seat_test(data, out_dir, *seat_test)
     write_report(out_dir, data)
     return data
 
 
-__all__ = ["PAPER_TABLE3", "REPORT_TOLERANCE_SAMPLES", "SECTIONS", "SELECTION_RULE", "build_report", "check_resumable",
+def add_seat_test(data: dict, out_dir, summary: dict, images: dict[str, bytes]) -> None:
+    """Put a seat test into the report's dict, its figures beside the report's (figures/)."""
+    from pathlib import Path
+
+    from .. import files
+    for key, image in images.items():
+        relative = f"figures/{key}.png"
+        files.write_bytes(Path(out_dir) / relative, image)
+        data["figures"][key] = relative
+    data["seat_test"] = summary
+
+
+__all__ = ["PAPER_TABLE3", "REPORT_TOLERANCE_SAMPLES", "SECTIONS", "SELECTION_RULE", "add_seat_test", "build_report",
+           "check_resumable", "sections_of",
            "comparison_with_paper", "render_page", "report_tolerances", "run_study", "select_optimised", "table3",
            "write_report"]

@@ -25,6 +25,8 @@ from .study import PAPER_DECIMALS, TABLE_COLUMNS, TABLE_DECIMALS
 #: The page's sections, top to bottom (each `templates/sections/<name>.html.j2`).
 SECTIONS = ("introduction", "table3", "design_variables", "pareto", "force_characteristics", "spectra", "lab",
             "robustness", "operator_exposure", "criterion_comparison", "parameters", "rerun")
+#: Sections shown only when the report's dict holds their data: name -> the section they follow.
+OPTIONAL_SECTIONS = {"seat_test": "criterion_comparison"}
 #: Rows of the lab table: (title, figure identified in the lab, what the force laws say).
 LAB_ROWS = (("spring rate (N/m)", "spring_rate", "spring_rate_formula"),
             ("damping at low w > 0 (N s/m)", "damping_low_velocity_B", "c_lam_B"),
@@ -88,6 +90,15 @@ def _tolerance_texts(robustness: dict) -> list[str]:
     return texts
 
 
+def sections_of(data: dict) -> list[str]:
+    """The page's sections for `data`: SECTIONS, and each of OPTIONAL_SECTIONS whose data it holds."""
+    sections = list(SECTIONS)
+    for name, after in OPTIONAL_SECTIONS.items():
+        if name in data:
+            sections.insert(sections.index(after) + 1, name)
+    return sections
+
+
 def render_page(data: dict, folder) -> str:
     """The HTML page of report dict `data`; the figures are read from `folder` (where
     `data["figures"]` points, relative to it)."""
@@ -100,7 +111,7 @@ def render_page(data: dict, folder) -> str:
     designs = data["robustness"]["designs"]
     case_names = [c["case"] for c in next(iter(designs.values()))["cases"]] if designs else []
     return _environment().get_template("report.html.j2").render(
-        data=data, images=images, sections=SECTIONS, table_columns=TABLE_COLUMNS, table_decimals=TABLE_DECIMALS,
+        data=data, images=images, sections=sections_of(data), table_columns=TABLE_COLUMNS, table_decimals=TABLE_DECIMALS,
         paper_decimals=PAPER_DECIMALS, design_variables=design_variables, parameter_rows=parameter_rows,
         lab_rows=[{"title": t, "lab": lab, "model": model} for t, lab, model in LAB_ROWS],
         case_names=case_names, tolerance_texts=_tolerance_texts(data["robustness"]), MISSING=MISSING,
