@@ -132,7 +132,6 @@ def test_verdict_logic():
 
 
 def test_without_limits_the_verdict_is_null(tmp_path):
-    out = tmp_path / "o"
     # one run, and no damping test to speak of: the API with a given damping outcome keeps it quick
     from seatrig.vertical.seat_test import DampingTest, seat_test
     d = DampingTest(np.array([1.0, 2.0]), np.array([1.2, 0.8]), 0.016, 1.0, 1.2)

@@ -15,7 +15,7 @@ from ..errors import SeatrigError, shown
 from ..excitation.classes import CLASSES, input_class
 from ..vertical.occupants import OCCUPANTS, occupant
 from ..vertical.parameters import OPTION_CHOICES, VerticalParameters
-from ..vertical.seat_test import (DEFAULT_DURATION_S, DEFAULT_RUNS, LIMIT_NAMES, NO_LIMITS, RUN_AGREEMENT,
+from ..vertical.seat_test import (DEFAULT_DURATION_S, DEFAULT_RUNS, NO_LIMITS, RUN_AGREEMENT,
                                   parse_limits, seat_test)
 from .common import finite_float, positive_int
 
