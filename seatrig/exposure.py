@@ -40,6 +40,17 @@ from .errors import SeatrigError, finite, shown
 #: Multiplying factors k (ISO 2631-1 §7.2.3, §8.2.2): x on the seat surface.
 K_HEALTH_X = 1.4
 K_COMFORT_X = 1.0
+#: The seat surface's three translational axes (ISO 2631-1 Table 1; Directive 2002/44/EC
+#: Annex A.1): the weighting of each (W_d horizontal, W_k vertical, §6.4.1, §8.2.2) and
+#: its multiplying factor k for health (§7.2.3: 1.4, 1.4, 1; the Directive's 1.4 a_wx,
+#: 1.4 a_wy, a_wz) and for comfort on the seat surface (§8.2.3: 1, 1, 1).
+K_HEALTH_Y, K_HEALTH_Z = 1.4, 1.0
+K_COMFORT_Y, K_COMFORT_Z = 1.0, 1.0
+AXES = {
+    "x": {"weighting": "Wd", "k_health": K_HEALTH_X, "k_comfort": K_COMFORT_X},
+    "y": {"weighting": "Wd", "k_health": K_HEALTH_Y, "k_comfort": K_COMFORT_Y},
+    "z": {"weighting": "Wk", "k_health": K_HEALTH_Z, "k_comfort": K_COMFORT_Z},
+}
 #: Running-RMS integration time (s), ISO 2631-1 §6.3.1 (recommended tau = 1 s).
 RUNNING_RMS_TAU_S = 1.0
 #: When the basic method may underestimate (ISO 2631-1 §6.2, §6.3.3).
@@ -198,26 +209,89 @@ def comfort_reactions(a_w: float) -> list[str]:
     return [label for lo, hi, label in COMFORT_SCALE if lo <= a_w <= hi]
 
 
-def record_summary(ev: RecordEvaluation, hours: float = REFERENCE_HOURS) -> dict:
+def record_summary(ev: RecordEvaluation, hours: float = REFERENCE_HOURS, k: float = K_HEALTH_X,
+                   k_comfort: float = K_COMFORT_X) -> dict:
     """What `assess --json` and `simulate --json` write for one record (SI units; hours for
-    the hours_to_* keys; a8 and vdv_exposure with k = 1.4 for `hours` of exposure)."""
+    the hours_to_* keys; a8 and vdv_exposure with the health factor `k` (1.4, x) for `hours`
+    of exposure; comfort with `k_comfort`)."""
     hours = _check_hours(hours)
     T = ev.duration
-    k_aw = K_HEALTH_X * ev.a_w
-    exposure_vdv = vdv_exposure(ev.vdv, T, hours)
+    k_aw = k * ev.a_w
+    exposure_vdv = vdv_exposure(ev.vdv, T, hours, k)
     zone = caution_zone_bounds(hours)
     return {
         "a_w": ev.a_w, "mtvv": ev.mtvv, "vdv": ev.vdv, "crest_factor": ev.crest_factor, "peak": ev.peak,
         "duration_s": T,
-        "a8": a8(ev.a_w, hours), "vdv_exposure": exposure_vdv,
-        "hours_to_eav": hours_to_a8(ev.a_w, A8_ACTION_M_S2), "hours_to_elv": hours_to_a8(ev.a_w, A8_LIMIT_M_S2),
-        "hours_to_eav_vdv": hours_to_vdv(ev.vdv, T, VDV_ACTION_M_S175),
-        "hours_to_elv_vdv": hours_to_vdv(ev.vdv, T, VDV_LIMIT_M_S175),
+        "a8": a8(ev.a_w, hours, k), "vdv_exposure": exposure_vdv,
+        "hours_to_eav": hours_to_a8(ev.a_w, A8_ACTION_M_S2, k), "hours_to_elv": hours_to_a8(ev.a_w, A8_LIMIT_M_S2, k),
+        "hours_to_eav_vdv": hours_to_vdv(ev.vdv, T, VDV_ACTION_M_S175, k),
+        "hours_to_elv_vdv": hours_to_vdv(ev.vdv, T, VDV_LIMIT_M_S175, k),
         "checks": ev.checks(), "basic_method_sufficient": ev.basic_method_sufficient,
         "caution_zone": {"k_a_w": k_aw, "a_w_bounds": list(zone["a_w"]), "a_w_form": _zone(k_aw, zone["a_w"]),
                          "vdv_bounds": list(zone["vdv"]), "vdv_form": _zone(exposure_vdv, zone["vdv"])},
-        "comfort": comfort_reactions(K_COMFORT_X * ev.a_w),
+        "comfort": comfort_reactions(k_comfort * ev.a_w),
     }
+
+
+# --- the seat surface's three axes ------------------------------------------------------------
+
+def evaluate_axes(records: dict, sample_rate: float) -> dict:
+    """{axis: RecordEvaluation} of raw accelerations {axis: array} (axes "x", "y", "z", any
+    subset), each weighted by its axis's curve (W_d for x and y, W_k for z)."""
+    unknown = [a for a in records if a not in AXES]
+    if unknown:
+        raise SeatrigError(f"unknown axis {unknown[0]!r}: the seat surface's axes are {', '.join(AXES)}")
+    if not records:
+        raise SeatrigError("no axis to assess: give at least one of x, y, z")
+    return {axis: evaluate(records[axis], sample_rate, curve=AXES[axis]["weighting"])
+            for axis in AXES if axis in records}
+
+
+def axes_assessment(evaluations: dict, hours: float = REFERENCE_HOURS) -> dict:
+    """The assessment of the seat surface's axes `evaluations` ({axis: RecordEvaluation}, any
+    subset of x, y, z, each weighted by its axis's curve: `evaluate_axes`):
+
+    - "axes": per axis, `record_summary` with that axis's k (health: 1.4, 1.4, 1; comfort 1)
+      and its "weighting", "k", "k_a_w" and "k_vdv" (k times the record's VDV);
+    - "overall": health by Directive 2002/44/EC Annex A.1 / ISO 2631-1 §7.2.2, the highest
+      axis: "a8" = the largest k a_w sqrt(T_e / 8 h) and "a8_axis" the axis that gives it,
+      "vdv_exposure" and "vdv_axis" the same for k VDV (T_e / T)^(1/4) (ties go to the first
+      of x, y, z); the hours at which the governing axis reaches the action and limit values;
+      whether each value is exceeded; comfort (ISO 2631-1 §8.2.3) by the vector sum of the
+      axes given, a_v = sqrt(sum of (k a_w)^2) with k = 1, on the Annex C scale.
+    """
+    hours = _check_hours(hours)
+    unknown = [a for a in evaluations if a not in AXES]
+    if unknown:
+        raise SeatrigError(f"unknown axis {unknown[0]!r}: the seat surface's axes are {', '.join(AXES)}")
+    if not evaluations:
+        raise SeatrigError("no axis to assess: give at least one of x, y, z")
+    evaluations = {axis: evaluations[axis] for axis in AXES if axis in evaluations}
+    axes = {}
+    for axis, ev in evaluations.items():
+        spec = AXES[axis]
+        k = spec["k_health"]
+        axes[axis] = {"weighting": spec["weighting"], "k": k, "k_comfort": spec["k_comfort"],
+                      "k_a_w": k * ev.a_w, "k_vdv": k * ev.vdv,
+                      **record_summary(ev, hours, k, spec["k_comfort"])}
+    a8_axis = max(axes, key=lambda a: axes[a]["a8"])          # max() keeps the first of equals
+    vdv_axis = max(axes, key=lambda a: axes[a]["vdv_exposure"])
+    a8_value, vdv_value = axes[a8_axis]["a8"], axes[vdv_axis]["vdv_exposure"]
+    a_v = math.sqrt(sum((s["k_comfort"] * s["a_w"]) ** 2 for s in axes.values()))
+    exceeded = {"a8_action": a8_value > A8_ACTION_M_S2, "a8_limit": a8_value > A8_LIMIT_M_S2,
+                "vdv_action": vdv_value > VDV_ACTION_M_S175, "vdv_limit": vdv_value > VDV_LIMIT_M_S175}
+    overall = {
+        "axes_assessed": list(axes), "axes_not_given": [a for a in AXES if a not in axes],
+        "a8": a8_value, "a8_axis": a8_axis, "vdv_exposure": vdv_value, "vdv_axis": vdv_axis,
+        "hours_to_eav": axes[a8_axis]["hours_to_eav"], "hours_to_elv": axes[a8_axis]["hours_to_elv"],
+        "hours_to_eav_vdv": axes[vdv_axis]["hours_to_eav_vdv"], "hours_to_elv_vdv": axes[vdv_axis]["hours_to_elv_vdv"],
+        "exceeded": exceeded,
+        "action_value_exceeded": exceeded["a8_action"] or exceeded["vdv_action"],
+        "limit_value_exceeded": exceeded["a8_limit"] or exceeded["vdv_limit"],
+        "a_v": a_v, "comfort": comfort_reactions(a_v),
+        "basic_method_sufficient": all(s["basic_method_sufficient"] for s in axes.values()),
+    }
+    return {"hours": hours, "axes": axes, "overall": overall}
 
 
 # --- seat against floor ---------------------------------------------------------------------

@@ -17,7 +17,7 @@ end at rest and agree with each other.
   generates a record of one (shaped Gaussian noise, integrated exactly, faded like the noise).
 """
 
-from .csv_records import (FLOOR_RECORD, LAB_RECORD, MAX_PREAMBLE_ROWS, STANDARD_GRAVITY, UNIFORM_TOLERANCE,
+from .csv_records import (ASSESS_RECORD, FLOOR_RECORD, LAB_RECORD, MAX_PREAMBLE_ROWS, STANDARD_GRAVITY, UNIFORM_TOLERANCE,
                           CsvRecord, Quantities, check_finite, check_magnitudes, check_uniform_time,
                           parse_column_choice, parse_unit_choice, read_record)
 from .classes import CLASSES, InputClass, band_rms, input_class, seat_test_input
@@ -26,7 +26,7 @@ from .motion import DESCRIBED_KEYS, MAX_SAMPLE_RATE_HZ, MIN_DURATION_S, Excitati
 from .signals import (GENERATORS, band_limited_noise, default_excitation, fade_window, from_description,
                       shock_noise, sine, swept_sine, triangle)
 
-__all__ = ["CLASSES", "CsvRecord", "DESCRIBED_KEYS", "Excitation", "FLOOR_RECORD", "GENERATORS",
+__all__ = ["ASSESS_RECORD", "CLASSES", "CsvRecord", "DESCRIBED_KEYS", "Excitation", "FLOOR_RECORD", "GENERATORS",
            "INTEGRATION_HIGHPASS_HZ", "InputClass", "LAB_RECORD", "MAX_PREAMBLE_ROWS", "MAX_SAMPLE_RATE_HZ",
            "MIN_DURATION_S", "Quantities", "STANDARD_GRAVITY", "UNIFORM_TOLERANCE", "band_limited_noise",
            "check_finite", "check_magnitudes", "band_rms", "check_uniform_time", "default_excitation",

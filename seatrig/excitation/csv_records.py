@@ -75,6 +75,20 @@ FLOOR_RECORD = Quantities(
     units_hint="a=g",
     min_duration_s=MIN_DURATION_S,
 )
+#: What `seatrig assess` reads: a floor record's quantities (a: one fore-aft axis, as before)
+#: and the seat surface's three translational axes ax, ay, az (m/s^2; the same units and
+#: magnitude bound as a). x and v are accepted and not used, as for a floor record.
+_A_UNITS = FLOOR_RECORD.units["a"]
+ASSESS_RECORD = dataclasses.replace(
+    FLOOR_RECORD,
+    units={**FLOOR_RECORD.units, "ax": _A_UNITS, "ay": _A_UNITS, "az": _A_UNITS},
+    max_abs_si={**FLOOR_RECORD.max_abs_si, "ax": 1000.0, "ay": 1000.0, "az": 1000.0},
+    header_hint="t and a (m/s^2), or t and any of ax, ay, az (m/s^2)",
+    empty_hint="t and a, or t and any of ax, ay, az",
+    plain_header="t,a or t,ax,ay,az",
+    columns_hint="t=NAME,a=NAME or t=NAME,ax=NAME,ay=NAME,az=NAME",
+    units_hint="a=g or ax=g,ay=g,az=g",
+)
 #: A laboratory record of the suspension (seatrig.identification.records): t, the imposed
 #: deflection u and the measured force F, all needed. Physically possible magnitudes: a
 #: fore-aft seat suspension travels some tens of mm (docs/model.md: buffer from 8 mm) and a
