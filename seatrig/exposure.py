@@ -16,7 +16,11 @@ digital filter seatrig has). For one record:
   limit 21 m/s^1.75) with the hours at which each is reached; the health guidance caution
   zone of Annex B in both of its forms (`caution_zone_bounds`);
 - comfort (Annex C, k = 1): a_w on the approximate reaction scale;
-- SEAT (ISO 10326-1): 100 x seat a_w / floor a_w, and the same ratio of VDVs.
+- SEAT (ISO 10326-1): 100 x seat a_w / floor a_w, and the same ratio of VDVs;
+- the seat surface's three axes (`evaluate_axes`, `axes_assessment`): x and y weighted by
+  W_d, z by W_k, each summarised as above with its own k (health 1.4, 1.4, 1); health on
+  the highest axis (Directive 2002/44/EC: the highest of 1.4 a_wx, 1.4 a_wy, a_wz, and of
+  the VDVs alike), comfort by the vector sum a_v (ISO 2631-1 §6.5, k = 1 on the seat).
 
 The running RMS uses the record only (samples before t = 0 count as zero), so its first
 second ramps up and never exceeds a full window's value of a stationary signal. The W_d
@@ -40,10 +44,10 @@ from .errors import SeatrigError, finite, shown
 #: Multiplying factors k (ISO 2631-1 §7.2.3, §8.2.2): x on the seat surface.
 K_HEALTH_X = 1.4
 K_COMFORT_X = 1.0
-#: The seat surface's three translational axes (ISO 2631-1 Table 1; Directive 2002/44/EC
-#: Annex A.1): the weighting of each (W_d horizontal, W_k vertical, §6.4.1, §8.2.2) and
-#: its multiplying factor k for health (§7.2.3: 1.4, 1.4, 1; the Directive's 1.4 a_wx,
-#: 1.4 a_wy, a_wz) and for comfort on the seat surface (§8.2.3: 1, 1, 1).
+#: The seat surface's three translational axes: the weighting of each (ISO 2631-1 §7.2 health,
+#: §8.2 comfort: W_d for x and y, W_k for z) and its multiplying factor k for health (§7.2: 1.4,
+#: 1.4, 1; Directive 2002/44/EC, Annex part B, point 1: "1.4 a_wx, 1.4 a_wy, a_wz for a seated
+#: or standing worker") and for comfort on the seat surface (§8.2: 1, 1, 1).
 K_HEALTH_Y, K_HEALTH_Z = 1.4, 1.0
 K_COMFORT_Y, K_COMFORT_Z = 1.0, 1.0
 AXES = {
@@ -253,11 +257,11 @@ def axes_assessment(evaluations: dict, hours: float = REFERENCE_HOURS) -> dict:
 
     - "axes": per axis, `record_summary` with that axis's k (health: 1.4, 1.4, 1; comfort 1)
       and its "weighting", "k", "k_a_w" and "k_vdv" (k times the record's VDV);
-    - "overall": health by Directive 2002/44/EC Annex A.1 / ISO 2631-1 §7.2.2, the highest
+    - "overall": health by Directive 2002/44/EC (Annex part B, point 1) / ISO 2631-1 §7.2, the highest
       axis: "a8" = the largest k a_w sqrt(T_e / 8 h) and "a8_axis" the axis that gives it,
       "vdv_exposure" and "vdv_axis" the same for k VDV (T_e / T)^(1/4) (ties go to the first
       of x, y, z); the hours at which the governing axis reaches the action and limit values;
-      whether each value is exceeded; comfort (ISO 2631-1 §8.2.3) by the vector sum of the
+      whether each value is exceeded; comfort (ISO 2631-1 §6.5, §8.2) by the vector sum of the
       axes given, a_v = sqrt(sum of (k a_w)^2) with k = 1, on the Annex C scale.
     """
     hours = _check_hours(hours)

@@ -1,6 +1,6 @@
 """`seatrig assess` on the seat's three axes (--columns t=..,ax=..,ay=..,az=..): each axis weighted
 by its curve (W_d x, y; W_k z), health on the highest axis with k = 1.4, 1.4, 1 (Directive
-2002/44/EC Annex A.1), comfort by the vector sum a_v (ISO 2631-1 §8.2.3, k = 1), checked against
+2002/44/EC, Annex part B, point 1), comfort by the vector sum a_v (ISO 2631-1 §6.5, §8.2, k = 1), checked against
 closed forms of sines: a_w = A |W(f)| / sqrt 2 and VDV = A |W(f)| (3 T / 8)^(1/4)."""
 
 import json

@@ -370,7 +370,7 @@ def _axes_words(axes) -> str:
 
 def axes_verdict_lines(result: dict) -> list[str]:
     """What was assessed, then per axis the method's checks and the caution zone, then health on
-    the highest axis (Directive 2002/44/EC) and comfort by the vector sum (ISO 2631-1 §8.2.3)."""
+    the highest axis (Directive 2002/44/EC) and comfort by the vector sum (ISO 2631-1 §6.5, §8.2)."""
     hours, axes, o = result["hours"], result["axes"], result["overall"]
     given, missing = o["axes_assessed"], o["axes_not_given"]
     lines = [f"assessed: {_axes_words(given)} of the seat surface ("
@@ -396,6 +396,6 @@ def axes_verdict_lines(result: dict) -> list[str]:
                  f"(k VDV: " + ", ".join(f"{a} {axes[a]['k_vdv']:.3f}" for a in given) + "): "
                  + _against(o["vdv_exposure"], exposure.VDV_ACTION_M_S175, exposure.VDV_LIMIT_M_S175, "m/s^1.75")
                  + f"; action value {_reached(o['hours_to_eav_vdv'])}, limit {_reached(o['hours_to_elv_vdv'])}")
-    lines.append(f"comfort (ISO 2631-1 §8.2.3, k = 1): vector sum a_v {o['a_v']:.3f} m/s^2 of {_axes_words(given)}: "
+    lines.append(f"comfort (ISO 2631-1 §6.5, §8.2, k = 1): vector sum a_v {o['a_v']:.3f} m/s^2 of {_axes_words(given)}: "
                  f"{' / '.join(o['comfort'])} (Annex C)")
     return lines
