@@ -231,3 +231,32 @@ def test_bad_axes_input_is_one_line_exit_2_and_writes_nothing(tmp_path, case, ca
     assert code == 2
     assert message in err and err.count("\n") == 1 and "Traceback" not in err, err
     assert not (tmp_path / "out.json").exists() and not (tmp_path / "figs").exists()
+
+
+def test_the_docs_example_and_factor_table_are_a_run_and_the_code_s(three, tmp_path, capsys):
+    """docs/exposure.md, "The seat's three axes": its table of factors is exposure.AXES, its example
+    table is this run of the 60 s sines (--hours 6), as printed, and so are the sentences after it."""
+    from pathlib import Path
+    text = (Path(__file__).resolve().parents[1] / "docs" / "exposure.md").read_text()
+    section = text[text.index("## The seat's three axes"):text.index("## What is computed")]
+    rows = {cells[0]: cells[1:] for cells in ([c.strip() for c in line.strip().strip("|").split("|")]
+                                              for line in section.splitlines() if line.lstrip().startswith("|"))}
+    for axis, name in (("x", "x (fore-aft)"), ("y", "y (lateral)"), ("z", "z (vertical)")):
+        weighting, k_health, k_comfort = rows[name]
+        spec = exposure.AXES[axis]
+        assert (weighting, float(k_health), float(k_comfort)) == (spec["weighting"].replace("W", "W_"),
+                                                                  spec["k_health"], spec["k_comfort"])
+    path, _ = three
+    data = _assess(["--seat", path, "--columns", "t=t,ax=ax,ay=ay,az=az", "--hours", "6"], tmp_path)
+    capsys.readouterr()
+    for label, key, fmt in (("a_w (m/s²)", "a_w", "{:.4f}"), ("k a_w (m/s²)", "k_a_w", "{:.4f}"),
+                            ("VDV (m/s^1.75)", "vdv", "{:.4f}"), ("A(8) for 6 h (m/s²)", "a8", "{:.4f}"),
+                            ("exposure VDV for 6 h (m/s^1.75)", "vdv_exposure", "{:.2f}")):
+        assert rows[label] == [fmt.format(data["axes"][a][key]) for a in "xyz"], label
+    o = data["overall"]
+    assert f"A(8) = {o['a8']:.3f} m/s² and the exposure VDV {o['vdv_exposure']:.1f} m/s^1.75, both from z" in section
+    assert f"a_v = {o['a_v']:.3f} m/s² (\"{' / '.join(o['comfort'])}\")" in " ".join(section.split())
+    # the closed forms quoted: A |W| / sqrt 2 and A |W| (3T/8)^(1/4) of the sines
+    for axis, (A, f) in SINES.items():
+        W = _gain(axis, f)
+        assert f"{W:.3f}" in section and f"{A * W / SQRT2:.4f}" in section and f"{A * W * (3 * 60 / 8) ** 0.25:.4f}" in section
