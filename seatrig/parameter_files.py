@@ -202,14 +202,17 @@ def _toml_value(value: Any) -> str:
     return repr(float(value))
 
 
-def to_toml(values: Mapping[str, Any], header: Iterable[str] = (), notes: Mapping[str, str] | None = None) -> str:
+def to_toml(values: Mapping[str, Any], header: Iterable[str] = (), notes: Mapping[str, str] | None = None,
+            parameters_class=None) -> str:
     """A parameters file's text: `header` comment lines, then one documented line per value
-    (unit and description from `Parameters`, and `notes[name]` where given)."""
+    (unit and description from `parameters_class`, default `Parameters`, and `notes[name]`
+    where given)."""
     notes = notes or {}
+    describe = (parameters_class or Parameters).describe
     lines = [f"# {h}".rstrip() for h in header]
     width = max((len(f"{k} = {_toml_value(v)}") for k, v in values.items()), default=0)
     for name, value in values.items():
-        d = Parameters.describe(name)  # refuses unknown names
+        d = describe(name)  # refuses unknown names
         unit = f"{d['unit']}, " if d["unit"] else ""
         extra = f"; {notes[name]}" if name in notes else ""
         text = f"{name} = {_toml_value(value)}"

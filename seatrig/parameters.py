@@ -333,5 +333,10 @@ class DesignBounds:
                 raise SeatrigError(f"--bounds {item!r}: LO and HI must be numbers") from None
         return DesignBounds(lower, upper)
 
+    @property
+    def variables(self) -> tuple[str, ...]:
+        """The design variables these bounds are of, in their order (DESIGN_VARIABLES)."""
+        return DESIGN_VARIABLES
+
     def to_dict(self) -> dict[str, list[float]]:
         return {name: [self.lower[name], self.upper[name]] for name in DESIGN_VARIABLES}

@@ -10,7 +10,37 @@ from ..parameters import Parameters
 from ..simulation import DEFAULT_TIMESTEP_S
 
 
-def add_model_options(parser: argparse.ArgumentParser) -> None:
+MODEL_HELP = ("the seat model: horizontal (default: the paper's fore-aft seat, criterion TFE, W_d) or vertical "
+              "(docs/model.md §17: criterion SEAT/100, the W_k-weighted RMS seat/platform, design variables "
+              "spring_rate, d_o, delta_f; --occupant picks who sits on it)")
+OCCUPANT_HELP = "with --model vertical: who sits on the seat: rigid75, giacomin (default), wei_griffin"
+
+
+def add_seat_model_options(parser: argparse.ArgumentParser, models: tuple[str, ...] | None = None) -> None:
+    """--model and --occupant (`seatrig.seat_models`); `models`: those the command takes
+    (default all, `seat_models.MODEL_NAMES`): another is refused in one line by `seat_model_from`."""
+    parser.add_argument("--model", default="horizontal", metavar="NAME", help=MODEL_HELP)
+    parser.add_argument("--occupant", default=None, metavar="NAME", help=OCCUPANT_HELP)
+    parser.set_defaults(seat_models_taken=models)
+
+
+def seat_model_from(args):
+    """The `SeatModel` of --model and --occupant: a one-line SeatrigError for an unknown
+    model or occupant, and for a model the command does not take (`add_seat_model_options`)."""
+    from ..seat_models import MODEL_NAMES, seat_model
+    name = getattr(args, "model", "horizontal")
+    taken = getattr(args, "seat_models_taken", None) or MODEL_NAMES
+    if name in MODEL_NAMES and name not in taken:
+        command = getattr(args, "command", None) or "this command"
+        raise SeatrigError(f"seatrig {command} does not take --model {name} (yet): allowed is "
+                           f"{' or '.join(f'--model {m}' for m in taken)}")
+    return seat_model(name, getattr(args, "occupant", None))
+
+
+def add_model_options(parser: argparse.ArgumentParser, models: tuple[str, ...] | None = None) -> None:
+    """--model/--occupant (`models`: those the command takes), --excitation and its CSV
+    options, --parameters, --set and --timestep."""
+    add_seat_model_options(parser, models)
     parser.add_argument("--excitation", metavar="FILE.csv",
                         help="floor motion: CSV with a header row t and any of x (m), v (m/s), a (m/s^2); "
                              "default: 60 s of 0.5-10 Hz noise, 1 m/s^2 RMS, fixed seed (docs/model.md §8)")
@@ -71,22 +101,20 @@ def parameters_from(args) -> Parameters:
 
 def parameters_and_sources(args) -> tuple[Parameters, dict[str, str]]:
     """`parameters_from(args)` and where each parameter the user stated came from:
-    {name: "FILE" or "--set"} (a name absent from it is the paper's value)."""
-    base = Parameters.nominal()
-    sources: dict[str, str] = {}
-    if getattr(args, "parameters", None):
-        from ..parameter_files import read_any
-        loaded = read_any(args.parameters)
-        base = loaded.parameters
-        sources.update((name, str(args.parameters)) for name in loaded.stated)
-    p = base.with_text_settings(args.settings)
-    sources.update((item.partition("=")[0].strip(), "--set") for item in args.settings)
-    return p, sources
+    {name: "FILE" or "--set"} (a name absent from it is the paper's value); the seat of
+    --model (`SeatModel.parameters_from`: the horizontal seat's `Parameters`, the vertical
+    seat's `VerticalParameters`)."""
+    return seat_model_from(args).parameters_from(getattr(args, "parameters", None), args.settings)
 
 
 def seat_line(p: Parameters, args=None, label: str = "seat") -> str:
     """One line naming the seat a command runs and every parameter that differs from the paper's,
     with where they came from (--parameters FILE, --set)."""
+    if not hasattr(p, "describe_differences"):  # the vertical seat
+        differing = ", ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}" for k, v in p.differences().items())
+        if not differing:
+            return f"{label:14s}the vertical seat of docs/model.md §17"
+        return f"{label:14s}your vertical seat: {differing}; the rest is docs/model.md §17's"
     differing = p.describe_differences()
     if not differing:
         return f"{label:14s}the paper's seat (docs/model.md §2-§7)"

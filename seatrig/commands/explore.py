@@ -23,7 +23,7 @@ def register(sub) -> None:
                                    "the design (?d_s=...&d_o=...&l_o=...&delta_f=...). Stop with Ctrl-C.")
     p.add_argument("--study", metavar="DIR", help="a `seatrig pareto --out` folder: draw its front and list its "
                                                   "named points (selecting one loads its seat)")
-    add_model_options(p)
+    add_model_options(p, models=("horizontal",))
     add_engine_options(p)  # where the page's searches evaluate, as for optimize
     p.add_argument("--host", default="127.0.0.1", help="address to serve on (default 127.0.0.1, this machine only)")
     p.add_argument("--port", type=_port, default=DEFAULT_PORT,

@@ -18,7 +18,7 @@ def register(sub) -> None:
                     "drawn from the running simulation at the video rate. The overlay shows time, deflection and "
                     "the running W_d-weighted RMS of floor and seat; --magnify enlarges the drawn displacements "
                     "relative to the table (drawing only, physics untouched).")
-    add_model_options(p)
+    add_model_options(p, models=("horizontal",))
     p.add_argument("--out", required=True, metavar="FILE.mp4",
                    help="output: FILE.mp4 (H.264, yuv420p), FILE.gif, or a folder with --format png")
     p.add_argument("--format", choices=FORMATS, default=None,

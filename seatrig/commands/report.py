@@ -17,7 +17,7 @@ def register(sub) -> None:
                        description="Simulate the nominal design, run the Pareto study, pick the lowest-TFE point "
                                    "without buffer contact, characterise both designs in the virtual lab and write "
                                    "report.html (figures embedded) and report.json into --out.")
-    add_model_options(p)
+    add_model_options(p, models=("horizontal",))
     p.add_argument("--out", default="report", metavar="DIR", help="output folder (default report)")
     p.add_argument("--duration", type=float, metavar="S",
                    help="use the default noise excitation shortened to S seconds (not with --excitation)")

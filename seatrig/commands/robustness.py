@@ -17,7 +17,7 @@ def register(sub) -> None:
                                    "seeded Monte Carlo over manufacturing tolerances: distributions of TFE and "
                                    "travel and the probability of exceeding a travel limit. Writes "
                                    "DIR/robustness.json and figures.")
-    add_model_options(p)
+    add_model_options(p, models=("horizontal",))
     p.add_argument("--design", metavar="NAME=VALUE", action="append", default=[],
                    help=f"design variable value ({', '.join(DESIGN_VARIABLES)}); repeatable; default nominal")
     p.add_argument("--from", dest="from_file", metavar="RESULT",

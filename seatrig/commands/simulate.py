@@ -9,7 +9,7 @@ from ..parameters import Parameters
 from ..simulation import simulate
 from ..exposure import exposure_of
 from .assess import table_lines, verdict_lines
-from .common import add_model_options, check_timestep, excitation_from, parameters_from, seat_line
+from .common import add_model_options, check_timestep, excitation_from, parameters_from, seat_line, seat_model_from
 
 
 def register(sub) -> None:
@@ -49,19 +49,48 @@ def check_outputs(args) -> None:
 
 def run(args) -> int:
     check_timestep(args)
+    model = seat_model_from(args)
     parameters = parameters_from(args)
     if args.cases:
+        if model.name != "horizontal":
+            raise SeatrigError(f"--cases takes the horizontal seat's load cases: not with --model {model.name}")
         return run_cases(args, parameters)
+    for option, given in (("--csv", args.csv), ("--plots", args.plots)):
+        if given and model.name != "horizontal":
+            raise SeatrigError(f"{option} writes the horizontal seat's records: not with --model {model.name} "
+                               "(use --json, or 'seatrig seat-test' for the vertical seat's records and figures)")
     excitation = excitation_from(args)
     check_outputs(args)
-    result = simulate(parameters, excitation, timestep=args.timestep)
-    s = result.summary()
+    run = model.simulate(parameters, excitation, args.timestep)
+    s = {"model": model.describe(), **run.summary()}
     if "read" in excitation.source:
         print(excitation.source["read"])
     for note in excitation.source.get("notes", []):
         print(f"note: {note}")
     print(f"design        {', '.join(f'{k}={v:.4g}' for k, v in parameters.design.items())}")
     print(seat_line(parameters, args))
+    return SUMMARIES[model.name](args, run, excitation, s)
+
+
+def _vertical_summary(args, run, excitation, s) -> int:
+    """The vertical seat's criteria (docs/model.md §17-§18)."""
+    print(f"model         vertical, occupant {run.result.occupant.name}")
+    s["criterion"] = run.criterion
+    s["vdv_ratio"] = run.vdv_ratio
+    print(f"excitation    {excitation.source.get('kind')}, {excitation.duration:g} s at {excitation.sample_rate:g} Hz "
+          "(the platform's vertical motion)")
+    print(f"SEAT          {s['seat_percent']:.2f} %   (100 x W_k-weighted RMS seat / platform, ISO 10326-1; "
+          f"criterion SEAT/100 = {run.criterion:.4f})")
+    print(f"travel s_tx   {s['travel'] * 1e3:.2f} mm   (max |u| {s['max_deflection'] * 1e3:.2f} mm, "
+          f"buffer contact: {'yes' if s['buffer_contact'] else 'no'})")
+    print(f"VDV ratio     {run.vdv_ratio:.4f}   (W_k-weighted VDV seat / platform)")
+    if args.json:
+        files.write_json(args.json, s)
+    return 0
+
+
+def _horizontal_summary(args, run, excitation, s) -> int:
+    result, parameters = run.result, run.result.parameters
     s["engineering"] = engineering_figures(parameters)  # what the design variables stand for
     print(f"engineering   {format_engineering(s['engineering'])}")
     print(f"excitation    {excitation.source.get('kind')}, {excitation.duration:g} s at {excitation.sample_rate:g} Hz")
@@ -82,6 +111,10 @@ def run(args) -> int:
         written = plots.response_figures(result, args.plots, fmt=args.format)
         print(f"figures       {len(written)} written to {args.plots}")
     return 0
+
+
+#: What `simulate` prints (and writes with --json) for each model.
+SUMMARIES = {"horizontal": _horizontal_summary, "vertical": _vertical_summary}
 
 
 def list_parameters(args) -> int:

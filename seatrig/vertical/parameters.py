@@ -126,6 +126,42 @@ class VerticalParameters:
                                f"{', '.join(VERTICAL_DESIGN_VARIABLES)}")
         return self.replace(**design)
 
+    def with_text_settings(self, settings: list[str]) -> "VerticalParameters":
+        """Apply `NAME=VALUE` strings (the CLI's `--set`) by the vertical seat's names."""
+        changes: dict[str, Any] = {}
+        for item in settings:
+            name, sep, text = item.partition("=")
+            name, text = name.strip(), text.strip()
+            if not sep or not name:
+                raise SeatrigError(f"--set {item!r} is not NAME=VALUE (for example --set spring_rate=12e3)")
+            if name not in self.names():
+                raise SeatrigError(f"unknown vertical seat parameter {name!r} in --set: allowed names are "
+                                   f"{', '.join(self.names())}")
+            if name in OPTION_CHOICES:
+                changes[name] = text
+                continue
+            try:
+                changes[name] = float(text)
+            except ValueError:
+                raise SeatrigError(f"parameter {name} = {text!r} is not a number") from None
+        return self.replace(**changes)
+
+    @classmethod
+    def nominal(cls) -> "VerticalParameters":
+        """The vertical seat of docs/model.md §17 (the defaults)."""
+        return cls()
+
+    def differences(self, other: "VerticalParameters | None" = None) -> dict[str, Any]:
+        """The fields whose value differs from `other`'s (default: docs/model.md §17's seat)."""
+        other = other or VerticalParameters()
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if getattr(self, f.name) != getattr(other, f.name)}
+
+    @property
+    def seat_name(self) -> str:
+        """How output names this seat: "the §17 vertical seat" or "your seat"."""
+        return "the §17 vertical seat" if not self.differences() else "your seat"
+
     @classmethod
     def names(cls) -> tuple[str, ...]:
         return tuple(f.name for f in dataclasses.fields(cls))
@@ -197,6 +233,29 @@ class VerticalDesignBounds:
                 raise SeatrigError(f"bounds {name}={shown(lo)}:{shown(hi)} are not allowed: need finite LO < HI")
             for value in (lo, hi):
                 VerticalParameters().with_design(**{name: value})
+
+    @property
+    def variables(self) -> tuple[str, ...]:
+        """The design variables these bounds are of, in their order (VERTICAL_DESIGN_VARIABLES)."""
+        return VERTICAL_DESIGN_VARIABLES
+
+    def with_text_bounds(self, items: list[str]) -> "VerticalDesignBounds":
+        """Apply `NAME=LO:HI` strings (the CLI's `--bounds`), as `DesignBounds.with_text_bounds`."""
+        lower, upper = dict(self.lower), dict(self.upper)
+        for item in items:
+            name, sep, rng = item.partition("=")
+            lo_text, sep2, hi_text = rng.partition(":")
+            if not sep or not sep2:
+                raise SeatrigError(f"--bounds {item!r} is not NAME=LO:HI (for example --bounds spring_rate=5e3:20e3)")
+            name = name.strip()
+            if name not in VERTICAL_DESIGN_VARIABLES:
+                raise SeatrigError(f"unknown design variable {name!r} in --bounds of the vertical seat: allowed are "
+                                   f"{', '.join(VERTICAL_DESIGN_VARIABLES)}")
+            try:
+                lower[name], upper[name] = float(lo_text), float(hi_text)
+            except ValueError:
+                raise SeatrigError(f"--bounds {item!r}: LO and HI must be numbers") from None
+        return VerticalDesignBounds(lower, upper)
 
     def to_dict(self) -> dict[str, list[float]]:
         return {name: [self.lower[name], self.upper[name]] for name in VERTICAL_DESIGN_VARIABLES}
