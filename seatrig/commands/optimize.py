@@ -18,7 +18,7 @@ if TYPE_CHECKING:  # (imported when used: `seatrig --help` stays quick)
     from ..excitation import Excitation
     from ..optimisation import SearchSettings
 from .common import (add_model_options, add_quiet_option, check_timestep, excitation_from, finite_float,
-                     parameters_from, positive_int, quiet, seat_line, whole_number)
+                     parameters_from, positive_int, quiet, seat_line, seat_model_from, whole_number)
 from .engine_options import add_engine_options, check_engine_options, engine_from
 from .stopping import engine_stopping_cleanly, interrupted, stopping_cleanly
 
@@ -144,7 +144,8 @@ def _add_search_options(p, default_budget: int, command: str) -> None:
     add_model_options(p)
     p.add_argument("--bounds", metavar="NAME=LO:HI", action="append", default=[],
                    help="bounds of a design variable in SI units, e.g. --bounds d_s=1.4e-3:2.2e-3; repeatable "
-                        f"(variables: {', '.join(DESIGN_VARIABLES)}; defaults docs/model.md §11)")
+                        f"(variables: {', '.join(DESIGN_VARIABLES)}, defaults docs/model.md §11; with --model vertical "
+                        "spring_rate, d_o, delta_f, defaults docs/model.md §17)")
     if command == "pareto":
         from ..optimisation.pareto import METHOD_BUDGETS
         p.add_argument("--budget", type=positive_int, default=None, metavar="N",
@@ -195,8 +196,10 @@ class _SearchInputs:
     excitation: Excitation
     search: SearchSettings
     cases: list[LoadCase] | None = None
-    evaluate: CasesObjective | None = None  # with --cases; None: the optimiser's default evaluation
+    #: with --cases the CasesObjective, else the seat model's evaluation (`SeatModel.evaluation`)
+    evaluate: CasesObjective | None = None
     tolerance: object | None = None  # optimize --tolerance: a ToleranceConstraint
+    model: object | None = None  # the `SeatModel` of --model
 
     @property
     def objective(self) -> dict:
@@ -207,8 +210,13 @@ class _SearchInputs:
 def _search_inputs(args) -> _SearchInputs:
     from ..optimisation import SearchSettings
     check_timestep(args)
+    model = seat_model_from(args)
+    if model.name != "horizontal":
+        given = [o for o, v in (("--cases", args.cases), ("--tolerance", getattr(args, "tolerance", None))) if v]
+        if given:
+            raise SeatrigError(f"{given[0]} takes the horizontal seat: not with --model {model.name} (yet)")
     parameters = parameters_from(args)
-    bounds = DesignBounds().with_text_bounds(args.bounds)
+    bounds = model.bounds_from(args.bounds)
     budget = args.budget
     if budget is None:  # pareto: the method's default
         from ..optimisation.pareto import METHOD_BUDGETS
@@ -221,14 +229,16 @@ def _search_inputs(args) -> _SearchInputs:
     # made by the run (a --resume of a folder that does not exist makes none), taken back if it is refused
     files.check_output_folder(args.out)
     if not args.cases:
-        return _SearchInputs(parameters, excitation_from(args), search, tolerance=tolerance)
+        return _SearchInputs(parameters, excitation_from(args), search, tolerance=tolerance,
+                             evaluate=model.evaluation, model=model)
     from ..cases import load_cases
     from ..evaluation import CasesObjective
     if args.excitation:
         raise SeatrigError("--cases gives each case its own excitation: --excitation does not apply")
     cases = load_cases(args.cases, parameters)
     # the first case stands for the run in the result files; the objective covers them all
-    return _SearchInputs(cases[0].parameters, cases[0].excitation, search, cases, CasesObjective(cases, args.combine_cases))
+    return _SearchInputs(cases[0].parameters, cases[0].excitation, search, cases, CasesObjective(cases, args.combine_cases),
+                         model=model)
 
 
 def _failure(nominal: dict) -> str:
@@ -304,13 +314,14 @@ def _run_optimize(args) -> int:
         from ..engineering import format_engineering
         print(f"engineering   {format_engineering(d['engineering'])}")
     base = parameters.seat_name
+    label = f"{inputs.model.criterion:14s}"
     limit = _mm(result.travel_limit) + (f" minus margin {_mm(margin)} = {_mm(result.effective_travel_limit)}"
                                         if margin else "")
     if d["nominal"]["tfe"] is None:
-        print(f"TFE           {result.tfe:.4f}   ({base} failed: {_failure(d['nominal'])})")
+        print(f"{label}{result.tfe:.4f}   ({base} failed: {_failure(d['nominal'])})")
         print(f"travel s_tx   {_mm(result.travel)}   (limit {limit})")
     else:
-        print(f"TFE           {result.tfe:.4f}   ({base} {d['nominal']['tfe']:.4f}, "
+        print(f"{label}{result.tfe:.4f}   ({base} {d['nominal']['tfe']:.4f}, "
               f"{d['change_vs_nominal'].get('tfe_percent', float('nan')):+.1f} %)")
         print(f"travel s_tx   {_mm(result.travel)}   (limit {limit}, {base} {_mm(d['nominal']['travel'])})")
     if result.tolerance is not None:
@@ -366,7 +377,7 @@ def _print_vdv_and_exposure(d: dict, base: str) -> None:
         return
     nominal = d["nominal"].get("vdv_ratio")
     print(f"VDV ratio     {d['vdv_ratio']:.4f}   " + (f"({base} {nominal:.4f})" if nominal else "")
-          + f"   minimised: {'VDV ratio' if d.get('criterion') == 'vdv' else 'TFE'}")
+          + f"   minimised: {'VDV ratio' if d.get('criterion') == 'vdv' else (d.get('model') or {}).get('criterion', 'TFE')}")
     if d.get("exposure"):
         from .assess import table_lines, verdict_lines
         for line in table_lines(d["exposure"]) + verdict_lines(d["exposure"]):
@@ -387,7 +398,7 @@ def _run_pareto(args) -> int:
         travel_range = (lo, hi)
     inputs = _search_inputs(args)
     parameters, excitation = inputs.parameters, inputs.excitation
-    figures = _figure_writer()
+    figures = _figure_writer() if inputs.model.name == "horizontal" else None
     if figures is not None:
         from .. import plots
         check = getattr(plots, "check_output", None)
@@ -417,17 +428,18 @@ def _run_pareto(args) -> int:
     if hv is not None:
         ref = hv["reference_point"]
         print(f"front         {len(d['front'])} non-dominated designs, hypervolume {hv['value']:.6g} {hv['units']} "
-              f"(reference: travel {_mm(ref['travel'])}, {'VDV ratio' if args.criterion == 'vdv' else 'TFE'} "
+              f"(reference: travel {_mm(ref['travel'])}, {'VDV ratio' if args.criterion == 'vdv' else inputs.model.criterion} "
               f"{ref['vdv_ratio' if args.criterion == 'vdv' else 'tfe']:.4f})")
     print(f"travel range  {_mm(study.travel_range[0])} to {_mm(study.travel_range[1])} ({study.range_source})")
     print(seat_line(parameters, args, "base"))
     base = parameters.seat_name
+    name = inputs.model.criterion
     if study.nominal["tfe"] is None:
         print(f"{'unchanged':14s}{base} failed: {_failure(study.nominal)}")
     else:
-        print(f"{'unchanged':14s}{base}: TFE {study.nominal['tfe']:.4f}, travel {_mm(study.nominal['travel'])}")
-    print(f"minimised     {'VDV ratio' if args.criterion == 'vdv' else 'TFE'} (--criterion {args.criterion})")
-    print(f"{'point':>5s} {'limit':>11s} {'travel':>11s} {'TFE':>7s} {'VDV r':>7s} {'A(8)':>6s}  design")
+        print(f"{'unchanged':14s}{base}: {name} {study.nominal['tfe']:.4f}, travel {_mm(study.nominal['travel'])}")
+    print(f"minimised     {'VDV ratio' if args.criterion == 'vdv' else name} (--criterion {args.criterion})")
+    print(f"{'point':>5s} {'limit':>11s} {'travel':>11s} {name[:7]:>7s} {'VDV r':>7s} {'A(8)':>6s}  design")
     for p in study.points:
         a8 = (p.exposure or {}).get("seat", {}).get("a8")
         print(f"{p.point:5d} {_mm(p.travel_limit):>11s} {_mm(p.travel):>11s} {p.tfe:7.4f} "
@@ -445,8 +457,11 @@ def _run_pareto(args) -> int:
     if figures is not None:
         paths = figures(d, parameters, excitation, args.out, fmt=args.format)
         written.append(f"{len(paths)} figures")
-    else:
+    elif inputs.model.name == "horizontal":
         print("note: figures skipped (this seatrig has no seatrig.plots.pareto_figures)", file=sys.stderr)
+    else:
+        print(f"note: no figures for --model {inputs.model.name} (pareto.csv and front.csv hold the front)",
+              file=sys.stderr)
     print(f"written       {', '.join(written)}")
     return 0
 

@@ -38,7 +38,7 @@ from .. import __version__, files
 from ..errors import SeatrigError, SimulationDiverged, finite, shown
 from ..evaluation import evaluate_design
 from ..excitation import Excitation
-from ..parameters import DESIGN_VARIABLES, Parameters
+from ..parameters import Parameters
 from .batch import BatchEvaluator
 from .interrupts import OptimisationInterrupted, interrupts_deferred
 from .journal import JOURNAL_NAME, Journal, journal_key, run_folder
@@ -123,9 +123,10 @@ def start_point(parameters: Parameters, x0: dict | None, search: SearchSettings)
     """The search's start in the unit box: `x0` (SI; default the parameters' design), clipped
     into the bounds."""
     start = dict(parameters.design if x0 is None else x0)
-    unknown = sorted(set(start) - set(DESIGN_VARIABLES))
+    variables = search.bounds.variables
+    unknown = sorted(set(start) - set(variables))
     if unknown:
-        raise SeatrigError(f"unknown design variable {unknown[0]!r} in x0: allowed are {', '.join(DESIGN_VARIABLES)}")
+        raise SeatrigError(f"unknown design variable {unknown[0]!r} in x0: allowed are {', '.join(variables)}")
     return np.clip(to_unit({**parameters.design, **start}, search.bounds), 0.0, 1.0)
 
 
@@ -157,8 +158,10 @@ def run_settings(parameters: Parameters, excitation: Excitation, travel_limit: f
                  search: SearchSettings, x_start, evaluate: Callable, margin: float = 0.0,
                  tolerance: ToleranceConstraint | None = None) -> dict:
     """Everything that decides the run's answer, as its journal's header records it (a
-    resume must match every entry)."""
-    return {"travel_limit": travel_limit, "margin": margin,
+    resume must match every entry): the seat model too (`seat_models.model_of(evaluate)`),
+    so that a journal of the other model is refused."""
+    from ..seat_models import model_of
+    return {"model": model_of(evaluate).describe(), "travel_limit": travel_limit, "margin": margin,
             "tolerance": None if tolerance is None else tolerance.to_dict(),
             "bounds": search.bounds.to_dict(), "budget": search.budget,
             "seed": search.seed, "penalty": search.penalty, "popsize": search.popsize, "sigma0": search.sigma0,
@@ -358,7 +361,7 @@ def search_limit(parameters: Parameters, excitation: Excitation, evaluator: Batc
         records=records, cases=final.cases, reused_evaluations=evaluator.reused - reused_before,
         criterion=search.criterion, vdv_ratio=final.vdv_ratio, exposure=final.exposure,
         max_deflection=final.max_deflection, buffer_contact=final.buffer_contact,
-        parameters=parameters.with_design(**final.design).to_dict())
+        parameters=parameters.with_design(**final.design).to_dict(), model=settings.get("model"))
 
 
 def tolerance_summary(method: CmaesSearch, final: Evaluation, stated_limit: float | None, margin: float) -> dict | None:

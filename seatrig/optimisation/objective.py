@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from ..parameters import DESIGN_VARIABLES, DesignBounds
+from ..parameters import DesignBounds
 from .records import Evaluation
 from .settings import PENALTY_WEIGHT
 
@@ -60,20 +60,23 @@ def least_violating(records: list[Evaluation], key: str = "tfe") -> Evaluation |
 
 
 def to_unit(design: dict, bounds: DesignBounds) -> np.ndarray:
-    """Design (SI) -> [0, 1]^4 by the bounds."""
-    return np.array([(design[k] - bounds.lower[k]) / (bounds.upper[k] - bounds.lower[k]) for k in DESIGN_VARIABLES])
+    """Design (SI) -> [0, 1]^n by the bounds (n: the bounds' design variables, `bounds.variables`:
+    4 for the horizontal seat, 3 for the vertical one)."""
+    return np.array([(design[k] - bounds.lower[k]) / (bounds.upper[k] - bounds.lower[k]) for k in bounds.variables])
 
 
 def from_unit(x, bounds: DesignBounds) -> dict:
-    """[0, 1]^4 -> design (SI); values are clipped into the bounds."""
+    """[0, 1]^n -> design (SI); values are clipped into the bounds."""
     x = np.clip(np.asarray(x, float), 0.0, 1.0)
-    return {k: float(bounds.lower[k] + xi * (bounds.upper[k] - bounds.lower[k])) for k, xi in zip(DESIGN_VARIABLES, x)}
+    return {k: float(bounds.lower[k] + xi * (bounds.upper[k] - bounds.lower[k])) for k, xi in zip(bounds.variables, x)}
 
 
 def in_bounds(design: dict, bounds: DesignBounds) -> bool:
-    return all(bounds.lower[k] <= design[k] <= bounds.upper[k] for k in DESIGN_VARIABLES)
+    return all(bounds.lower[k] <= design[k] <= bounds.upper[k] for k in bounds.variables)
 
 
 def design_values(design: dict) -> list[float]:
-    """The design variables of `design` in DESIGN_VARIABLES order (SI units)."""
-    return [float(design[k]) for k in DESIGN_VARIABLES]
+    """The design variables of `design` in its model's order (DESIGN_VARIABLES for the
+    horizontal seat; `seat_models.design_variables_of`), SI units."""
+    from ..seat_models import design_variables_of
+    return [float(design[k]) for k in design_variables_of(design)]

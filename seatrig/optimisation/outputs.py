@@ -23,15 +23,31 @@ EVALUATION_COLUMNS = ("point", "generation", "candidate", *DESIGN_VARIABLES, "tf
                       "p_exceed", "travel_quantile", "screened")
 
 
+def _variables(designs) -> tuple[str, ...]:
+    """The design variables of the designs written (their model's: `seat_models.design_variables_of`
+    of the first; DESIGN_VARIABLES when there is none)."""
+    from ..seat_models import design_variables_of
+    for design in designs:
+        return design_variables_of(design)
+    return DESIGN_VARIABLES
+
+
+def _with_variables(columns: tuple[str, ...], variables: tuple[str, ...]) -> tuple[str, ...]:
+    """`columns` (written with DESIGN_VARIABLES) with `variables` in their place."""
+    i = columns.index(DESIGN_VARIABLES[0])
+    return columns[:i] + tuple(variables) + columns[i + len(DESIGN_VARIABLES):]
+
+
 def write_evaluations(path: Path, records: list[Evaluation]) -> None:
     """Every evaluation as CSV (one row each; design in SI units, travel in m), atomically."""
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(EVALUATION_COLUMNS)
+    columns = _with_variables(EVALUATION_COLUMNS, _variables(r.design for r in records))
+    writer.writerow(columns)
     for r in records:
         row = {**r.to_record(), **r.design, **_tolerance_cells(r.tolerance)}
         cells = []
-        for c in EVALUATION_COLUMNS:
+        for c in columns:
             v = row.get(c)
             if isinstance(v, float):
                 v = "" if not math.isfinite(v) else repr(v)
@@ -65,10 +81,11 @@ def write_pareto_csv(path: Path, points: list[dict]) -> None:
     """One row per Pareto point (SI units, travel in m), sorted by travel, atomically."""
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(PARETO_COLUMNS)
+    variables = _variables(p["design"] for p in points)
+    writer.writerow(_with_variables(PARETO_COLUMNS, variables))
     for p in points:
         change = p.get("change_vs_nominal") or {}
-        writer.writerow([p.get("point"), repr(p["travel_limit"]), *(repr(p["design"][k]) for k in DESIGN_VARIABLES),
+        writer.writerow([p.get("point"), repr(p["travel_limit"]), *(repr(p["design"][k]) for k in variables),
                          repr(p["tfe"]), repr(p["travel"]), int(bool(p["feasible"])), p["evaluations"],
                          repr(change.get("tfe_percent")) if change else "",
                          repr(change.get("travel_percent")) if change else "",
@@ -85,15 +102,16 @@ SEARCH_RESULT_FILE = "search_result.json"
 def write_design_file(path: Path, result: dict, what: str) -> None:
     """A parameters file of the whole seat at a search's answer (`result["parameters"]`, every
     parameter), so that `simulate --parameters design.toml` gives the result's TFE and travel."""
-    from .. import parameter_files
+    from ..seat_models import model_from
+    model = model_from(result.get("model"))
     limit = result.get("travel_limit")
     header = [f"seatrig: {what}",
-              f"TFE {result['tfe']:.6g}, travel {result['travel'] * 1e3:.6g} mm"
+              f"{model.criterion} {result['tfe']:.6g}, travel {result['travel'] * 1e3:.6g} mm"
               + (f" (limit {limit * 1e3:.6g} mm)" if limit is not None else "")
               + f", minimised {result.get('criterion', 'tfe')}; excitation: "
               + " ".join(str((result.get("excitation") or {}).get("kind", "?")).split()),
               "every parameter, SI units; use with --parameters (simulate, optimize, compare, ...)", ""]
-    parameter_files.write(path, result["parameters"], header)
+    model.write_parameters(path, result["parameters"], header)
 
 
 def write_optimisation_files(folder: Path, records: list[Evaluation], result: dict) -> None:
@@ -115,7 +133,8 @@ def write_study_files(folder: Path, records: list[Evaluation], points: list[dict
     and points/NN/: result.json and design.toml of each named point, search_result.json of
     each ε-constraint search (`searches`: {point number: its result.json})."""
     write_evaluations(folder / "evaluations.csv", records)
-    files.write_json(folder / "pareto.json", {"schema": PARETO_SCHEMA, "criterion": study.get("criterion"),
+    files.write_json(folder / "pareto.json", {"schema": PARETO_SCHEMA, "model": study.get("model"),
+                                              "criterion": study.get("criterion"),
                                               "method": study.get("method"), "points": points,
                                               "hypervolume": study.get("hypervolume"), "front": study.get("front")})
     files.write_json(folder / "pareto_study.json", study)
@@ -140,8 +159,9 @@ def write_front_csv(path: Path, front: list[dict]) -> None:
     """The archive's non-dominated evaluations, by travel (m; design in SI units), atomically."""
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(FRONT_COLUMNS)
+    variables = _variables(r["design"] for r in front)
+    writer.writerow(_with_variables(FRONT_COLUMNS, variables))
     for r in front:
         writer.writerow([repr(r["travel"]), repr(r["tfe"]), "" if r.get("vdv_ratio") is None else repr(r["vdv_ratio"]),
-                         *(repr(r["design"][k]) for k in DESIGN_VARIABLES)])
+                         *(repr(r["design"][k]) for k in variables)])
     files.write_text(path, buf.getvalue())

@@ -61,9 +61,9 @@ RANGE_LOW_MARGIN = 1.05
 
 
 def corner_designs(bounds: DesignBounds) -> list[dict]:
-    """The 16 corners of the design box."""
-    return [{k: (bounds.lower[k], bounds.upper[k])[c] for k, c in zip(DESIGN_VARIABLES, corner)}
-            for corner in itertools.product((0, 1), repeat=len(DESIGN_VARIABLES))]
+    """The 2^n corners of the design box (16 for the horizontal seat's 4 variables)."""
+    return [{k: (bounds.lower[k], bounds.upper[k])[c] for k, c in zip(bounds.variables, corner)}
+            for corner in itertools.product((0, 1), repeat=len(bounds.variables))]
 
 
 def non_dominated(points: list[NamedPoint], key: str = "tfe") -> tuple[list[NamedPoint], list[NamedPoint]]:
@@ -156,9 +156,11 @@ def study_settings(parameters: Parameters, excitation: Excitation, points: int, 
                    evaluate: Callable, method: str = DEFAULT_METHOD, stopping: HypervolumeStopping | None = None,
                    fill: int = DEFAULT_FILL_BUDGET) -> dict:
     """Everything that decides the study's answer, as its journal's header records it (a
-    resume must match every entry)."""
+    resume must match every entry): the seat model too, so that a resume refuses a journal
+    of the other model."""
+    from ..seat_models import model_of
     stopping = stopping if stopping is not None else HypervolumeStopping()
-    return {"method": method, "stopping": stopping.to_dict(), "fill": fill, "points": points,
+    return {"model": model_of(evaluate).describe(), "method": method, "stopping": stopping.to_dict(), "fill": fill, "points": points,
             "travel_range": list(travel_range) if travel_range else None, "bounds": search.bounds.to_dict(),
             "budget": search.budget, "seed": search.seed,
             "penalty": search.penalty, "timestep": float(search.timestep), "parameters": parameters.to_dict(),
@@ -272,12 +274,14 @@ class _Study:
         named = self.named_points(archive, limits, nominal, search.per_point)
         kept, removed = non_dominated(named, key)
         hv = None
+        from ..seat_models import model_of
+        label = model_of(self.evaluate).criterion if key == "tfe" else "VDV ratio"
         if reference is not None:
             hv = {"value": archive.hypervolume(reference), "reference_point": {"travel": reference[0],
                                                                                  key: reference[1]},
                   "reference_source": ("travel: the upper end of the travel range; "
-                                       f"{'TFE' if key == 'tfe' else 'VDV ratio'}: the nominal design's"),
-                  "units": f"m x {'TFE' if key == 'tfe' else 'VDV ratio'}",
+                                       f"{label}: the nominal design's"),
+                  "units": f"m x {label}",
                   "attainment": [[n, v] for n, v in archive.attainment(reference)]}
         front = [{"travel": r.travel, "tfe": r.tfe, "vdv_ratio": r.vdv_ratio, "design": r.design}
                  for r in archive.front]

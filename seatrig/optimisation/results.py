@@ -58,15 +58,18 @@ class OptimisationResult:
     #: every parameter of the seat at the answer (SI; the search's base with `design`), as
     #: `Parameters.to_dict()` gives it: what design.toml holds and `--parameters result.json` reads
     parameters: dict | None = None
+    #: the seat model searched (`SeatModel.describe()`; None: the horizontal seat)
+    model: dict | None = None
 
     @property
     def engineering(self) -> dict | None:
         """What the answer's design variables stand for (`seatrig.engineering`: spring rate,
-        damper force at -/+0.1 m/s, breakaway and sliding friction), or None without `parameters`."""
-        return _engineering(self.parameters)
+        damper force at -/+0.1 m/s, breakaway and sliding friction), or None without `parameters`
+        (or for a model without engineering figures)."""
+        return _engineering(self.parameters, self.model)
 
     def to_dict(self) -> dict:
-        return {"design": dict(self.design), "parameters": self.parameters, "engineering": self.engineering,
+        return {"model": self.model, "design": dict(self.design), "parameters": self.parameters, "engineering": self.engineering,
                 "criterion": self.criterion, "tfe": self.tfe,
                 "vdv_ratio": self.vdv_ratio, "travel": self.travel,
                 "max_deflection": self.max_deflection, "buffer_contact": self.buffer_contact,
@@ -83,12 +86,20 @@ class OptimisationResult:
                 **({"cases": self.cases} if self.cases is not None else {}),
                 "penalty_weight": self.settings.get("penalty"), "popsize": self.settings.get("popsize"),
                 "sigma0": self.settings.get("sigma0"), "timestep": self.settings.get("timestep"),
-                "units": dict(UNITS), "versions": _versions()}
+                "units": units(self.model), "versions": _versions()}
 
 
-#: The units of result.json's (and a named point's) numbers that have one.
+#: The units of result.json's (and a named point's) numbers that have one (the horizontal
+#: seat's design variables; `units` gives a model's own).
 UNITS = {"travel": "m", "travel_limit": "m", "margin": "m", "effective_travel_limit": "m",
          "max_deflection": "m", "vdv_ratio": "-", "d_s": "m", "d_o": "m", "l_o": "m", "delta_f": "-"}
+
+
+def units(model: dict | None) -> dict:
+    """UNITS with the design variables of `model` (`SeatModel.describe()`; None: horizontal)."""
+    from ..seat_models import HorizontalModel, model_from
+    own = model_from(model).units
+    return {**{k: v for k, v in UNITS.items() if k not in HorizontalModel.units}, **own}
 
 
 def change_vs_nominal(tfe: float, travel: float, vdv_ratio: float | None, nominal: dict) -> dict:
@@ -104,13 +115,11 @@ def change_vs_nominal(tfe: float, travel: float, vdv_ratio: float | None, nomina
     return change
 
 
-def _engineering(parameters: dict | None) -> dict | None:
-    """What a seat's design variables stand for (`seatrig.engineering`), or None without `parameters`."""
-    if parameters is None:
-        return None
-    from ..engineering import engineering_figures
-    from ..parameters import Parameters
-    return engineering_figures(Parameters.from_dict(parameters))
+def _engineering(parameters: dict | None, model: dict | None = None) -> dict | None:
+    """What a seat's design variables stand for (`SeatModel.engineering`: for the horizontal
+    seat `seatrig.engineering`), or None without `parameters`."""
+    from ..seat_models import model_from
+    return model_from(model).engineering(parameters)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -210,6 +219,11 @@ class NamedPoint:
     search: PointSearch | None = None
     removed_because: str | None = None
 
+    @property
+    def model(self) -> dict | None:
+        """The study's seat model (`SeatModel.describe()`, from the settings)."""
+        return self.settings.get("model")
+
     def value(self, key: str):
         """The criterion `key` ("tfe" or "vdv_ratio")."""
         if key not in ("tfe", "vdv_ratio"):
@@ -219,7 +233,7 @@ class NamedPoint:
     @property
     def engineering(self) -> dict | None:
         """What the point's design variables stand for (as `OptimisationResult.engineering`)."""
-        return _engineering(self.parameters)
+        return _engineering(self.parameters, self.model)
 
     def to_dict(self) -> dict:
         """The point as pareto.json has it: result.json's keys, in its order (the margin is 0,
@@ -228,7 +242,7 @@ class NamedPoint:
         None without one; nothing was reused for the point), then the point's number,
         `found_by` and, for a removed point, `removed_because`."""
         search = self.search
-        return {"design": dict(self.design), "parameters": self.parameters, "engineering": self.engineering,
+        return {"model": self.model, "design": dict(self.design), "parameters": self.parameters, "engineering": self.engineering,
                 "criterion": self.criterion, "tfe": self.tfe, "vdv_ratio": self.vdv_ratio, "travel": self.travel,
                 "max_deflection": self.max_deflection, "buffer_contact": self.buffer_contact,
                 "exposure": self.exposure, "travel_limit": self.travel_limit, "margin": 0.0,
@@ -242,7 +256,7 @@ class NamedPoint:
                 **({"cases": self.cases} if self.cases is not None else {}),
                 "penalty_weight": self.settings.get("penalty"), "popsize": self.settings.get("popsize"),
                 "sigma0": self.settings.get("sigma0"), "timestep": self.settings.get("timestep"),
-                "units": dict(UNITS), "versions": _versions(), "point": self.point, "found_by": self.found_by,
+                "units": units(self.model), "versions": _versions(), "point": self.point, "found_by": self.found_by,
                 **({"removed_because": self.removed_because} if self.removed_because is not None else {})}
 
 
@@ -277,7 +291,7 @@ class ParetoResult:
     search: EpsilonSummary | ComoSummary | None = None
 
     def to_dict(self) -> dict:
-        return {"points": [p.to_dict() for p in self.points], "dominated": [p.to_dict() for p in self.dominated],
+        return {"model": self.settings.get("model"), "points": [p.to_dict() for p in self.points], "dominated": [p.to_dict() for p in self.dominated],
                 "travel_range": list(self.travel_range),
                 "travel_limits": list(self.limits), "range_source": self.range_source, "nominal": self.nominal,
                 "excitation": self.excitation, "corners": [c.to_record() for c in self.corners],

@@ -69,7 +69,8 @@ def check_timestep(timestep, name: str = "timestep") -> float:
 class SearchSettings:
     """What decides a seeded search's answer besides the model, the excitation and the limit.
 
-    `bounds`: the design box; `budget`: evaluations per optimisation (whole generations);
+    `bounds`: the design box (a `DesignBounds`, or the vertical seat's `VerticalDesignBounds`:
+    its `variables` are the search's); `budget`: evaluations per optimisation (whole generations);
     `seed`: pycma's seed is seed + 1; `penalty`: TFE units per 100 % travel excess;
     `popsize`: candidates per generation (None: pycma's default, 8); `sigma0`: start step in
     units of each range (None: SIGMA0); `timestep`: simulation step in s; `criterion`: what is
@@ -87,7 +88,10 @@ class SearchSettings:
     criterion: str = DEFAULT_CRITERION
 
     def __post_init__(self):
-        popsize = self.popsize or default_popsize()
+        if not hasattr(self.bounds, "variables") or not hasattr(self.bounds, "to_dict"):
+            raise SeatrigError(f"bounds {self.bounds!r} are not allowed: must be a seatrig.DesignBounds "
+                               "(or the vertical seat's VerticalDesignBounds)")
+        popsize = self.popsize or default_popsize(len(self.bounds.variables))
         budget, seed, penalty = self.budget, self.seed, self.penalty
         if isinstance(budget, bool) or not isinstance(budget, int) or budget < popsize:
             raise SeatrigError(f"budget {shown(budget)} is not allowed: must be a whole number of evaluations >= {popsize} "
@@ -102,8 +106,6 @@ class SearchSettings:
         sigma0 = float(sigma0)
         if not isinstance(self.criterion, str) or self.criterion not in CRITERIA:
             raise SeatrigError(f"criterion {self.criterion!r} is not allowed: use one of {', '.join(CRITERIA)}")
-        if not isinstance(self.bounds, DesignBounds):
-            raise SeatrigError(f"bounds {self.bounds!r} are not allowed: must be a seatrig.DesignBounds")
         object.__setattr__(self, "popsize", popsize)
         object.__setattr__(self, "sigma0", sigma0)
         object.__setattr__(self, "penalty", float(penalty))
