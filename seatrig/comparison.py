@@ -193,3 +193,50 @@ def table_lines(designs: Sequence[ComparedDesign], hours: float) -> list[str]:
     lines.append(f"floor (the same for every design): a_w {floor['a_w']:.4f} m/s^2, A(8) {floor['a8']:.4f} m/s^2, "
                  f"VDV {floor['vdv']:.4f} m/s^1.75, exposure VDV {floor['vdv_exposure']:.3f} m/s^1.75 for {hours:g} h")
     return lines
+
+
+# --- any seat model, by the criteria every model has (`seatrig.seat_models`) ---------------
+
+def model_designs(paths: Sequence[str | Path], model, excitation: Excitation, timestep: float) -> list[dict]:
+    """Every design file read as a seat of `model` (`SeatModel.parameters_from`; all read
+    before anything runs), then each simulated on `excitation` at `timestep` (s): its
+    summary by the criteria every model has (`seat_models.ModelRun`), with `source`, `label`
+    and its design. A design that diverges raises SimulationDiverged naming its file."""
+    if len(paths) < MIN_DESIGNS:
+        raise SeatrigError(f"compare needs at least {MIN_DESIGNS} designs (parameters files or result JSONs), "
+                           f"got {len(paths)}")
+    seats = [model.parameters_from(p, [])[0] for p in paths]
+    out = []
+    for path, label, seat in zip(paths, labels_for(paths), seats):
+        try:
+            run = model.simulate(seat, excitation, timestep)
+        except SimulationDiverged as exc:
+            raise SimulationDiverged(f"design {path}: {exc}", time_s=exc.time_s) from None
+        out.append({"source": str(path), "label": label, "model": model.describe(), "design": dict(seat.design),
+                    "differs": seat.differences(), "criterion": run.criterion, "vdv_ratio": run.vdv_ratio,
+                    "travel": run.travel, "max_deflection": run.max_deflection, "buffer_contact": run.buffer_contact,
+                    "summary": run.summary()})
+    return out
+
+
+def model_table_lines(designs: Sequence[dict], model) -> list[str]:
+    """`model_designs`' designs as columns: the design variables, the criterion, travel,
+    max |u|, end-stop contact and the VDV ratio."""
+    lines = []
+    for i, d in enumerate(designs, 1):
+        text = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in d["differs"].items())
+        lines.append(f"design {i}      {d['source']}: " + (f"differs from the {model.name} seat's defaults in {text}"
+                                                          if text else f"the {model.name} seat's defaults"))
+    rows = [(f"{n} ({model.units.get(n, '-')})", (lambda n: lambda d: d["design"][n])(n), "{:.4g}")
+            for n in model.variables]
+    rows += [(f"{model.criterion} (-)", lambda d: d["criterion"], "{:.4f}"),
+             ("travel s_tx (mm)", lambda d: d["travel"] * 1e3, "{:.2f}"),
+             ("max |u| (mm)", lambda d: d["max_deflection"] * 1e3, "{:.2f}"),
+             ("buffer contact", lambda d: "yes" if d["buffer_contact"] else "no", "{}"),
+             (f"VDV ratio {model.weighting} (-)", lambda d: d["vdv_ratio"], "{:.4f}")]
+    width = max(MIN_COLUMN, min(MAX_COLUMN, max(len(d["label"]) for d in designs)))
+    lines.append(f"{'model ' + model.name:{LABEL_WIDTH}s}" + "".join(f" {_heading(d['label'], width):>{width}s}"
+                                                                   for d in designs))
+    for label, value, fmt in rows:
+        lines.append(f"{label:{LABEL_WIDTH}s}" + "".join(f" {fmt.format(value(d)):>{width}s}" for d in designs))
+    return lines

@@ -5,7 +5,7 @@ from __future__ import annotations
 from .. import files
 from ..simulation import DEFAULT_TIMESTEP_S
 from .assess import positive_hours
-from .common import add_csv_options, check_timestep, excitation_from
+from .common import add_csv_options, add_seat_model_options, check_timestep, excitation_from, seat_model_from
 
 
 def register(sub) -> None:
@@ -20,7 +20,10 @@ def register(sub) -> None:
                                    "seat) or a seatrig result JSON: simulate --json's, optimize's result.json or a "
                                    "Pareto point's points/NN/result.json (its every parameter where it records "
                                    "them, else its design variables on the paper's seat; the output says which).")
-    p.add_argument("files", nargs="+", metavar="FILE", help="a parameters file or a result JSON, two or more")
+    p.add_argument("files", nargs="+", metavar="FILE", help="a parameters file or a result JSON, two or more "
+                                                            "(with --model vertical: vertical seats' .toml files or "
+                                                            "result JSONs of vertical runs)")
+    add_seat_model_options(p)
     p.add_argument("--excitation", metavar="FILE.csv",
                    help="floor motion (CSV, as for simulate); default: 60 s of 0.5-10 Hz noise, 1 m/s^2 RMS, "
                         "fixed seed (docs/model.md §8)")
@@ -40,6 +43,9 @@ def register(sub) -> None:
 def run(args) -> int:
     from .. import comparison, lab, plots
     check_timestep(args)
+    model = seat_model_from(args)
+    if model.name != "horizontal":
+        return run_model(args, model)
     loaded = comparison.read_designs(args.files)  # every file is read and checked before anything runs
     excitation = excitation_from(args)
     if args.plots:
@@ -59,5 +65,27 @@ def run(args) -> int:
         print(f"figures       {len(written)} written to {args.plots}")
     if args.json:
         files.write_json(args.json, comparison.to_dict(designs, excitation, args.timestep, args.hours))
+        print(f"written       {args.json}")
+    return 0
+
+
+def run_model(args, model) -> int:
+    """`compare --model vertical`: the designs by the criteria every seat model has
+    (`comparison.model_designs`); --plots and --hours are the horizontal seat's."""
+    from .. import comparison
+    if args.plots:
+        from ..errors import SeatrigError
+        raise SeatrigError(f"--plots draws the horizontal seat's figures: not with --model {model.name}")
+    if args.json:
+        files.check_output_file(args.json)
+    excitation = excitation_from(args)
+    designs = comparison.model_designs(args.files, model, excitation, args.timestep)
+    print(f"excitation    {excitation.source.get('kind')}, {excitation.duration:g} s at {excitation.sample_rate:g} Hz"
+          + (f"; occupant {model.occupant}" if model.occupant else ""))
+    for line in comparison.model_table_lines(designs, model):
+        print(line)
+    if args.json:
+        files.write_json(args.json, {"model": model.describe(), "designs": designs,
+                                     "excitation": excitation.describe(), "timestep": args.timestep})
         print(f"written       {args.json}")
     return 0
