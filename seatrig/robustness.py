@@ -21,7 +21,7 @@ import numpy as np
 
 from .errors import SeatrigError, SimulationDiverged, shown
 from .excitation import Excitation
-from .parameters import DESIGN_VARIABLES, DesignBounds, Parameters
+from .parameters import DesignBounds, Parameters
 from .simulation import DEFAULT_TIMESTEP_S
 
 DEFAULT_RELATIVE_STEP = 0.05
@@ -47,7 +47,7 @@ def parse_tolerance_spec(text: str, parameters: Parameters) -> tuple[str, float,
     if not m:
         raise SeatrigError(f"--tolerance {text!r} is not NAME=±X or NAME=±X% (for example d_s=±0.02e-3 or d_o=±2%)")
     name, number, percent = m.groups()
-    if name not in Parameters.names() or not isinstance(getattr(parameters, name), float):
+    if name not in type(parameters).names() or not isinstance(getattr(parameters, name), float):
         raise SeatrigError(f"--tolerance: {name!r} is not a numeric parameter (see 'seatrig parameters')")
     try:
         value = float(number)
@@ -59,18 +59,19 @@ def parse_tolerance_spec(text: str, parameters: Parameters) -> tuple[str, float,
 
 
 def _evaluate_all(parameter_sets: list[Parameters], excitation: Excitation, executor, evaluate,
-                  timestep: float, progress: Callable[[int, int], None] | None = None) -> list[tuple]:
+                  timestep: float, progress: Callable[[int, int], None] | None = None, model=None) -> list[tuple]:
     """(TFE, travel in m, failure) of each parameter set simulated with `timestep` (s), on the
     one batch evaluation (`optimisation.batch.BatchEvaluator`): failure None, or where the
     simulation failed (None, None, {"diverged": bool, "error": why}). `evaluate(p) -> (TFE,
     travel)`: a stand-in for the simulation (run in this process). `progress(done, total)`
-    after each one (in order)."""
-    from .evaluation import evaluate_design
+    after each one (in order). `model`: the `seat_models.SeatModel` simulated (default the
+    horizontal seat); its criterion stands where TFE does."""
     from .optimisation.batch import BatchEvaluator
+    from .seat_models import HorizontalModel
     if evaluate is not None:
         evaluation, executor = _StandIn(evaluate), None
     else:
-        evaluation = evaluate_design
+        evaluation = (model or HorizontalModel()).evaluation
     evaluator = BatchEvaluator.on(executor, evaluation, parameter_sets[0], excitation, timestep, each=progress)
     records = evaluator([p.design for p in parameter_sets], parameters=list(parameter_sets))
     return [(r["tfe"], r["travel"], None) if r["tfe"] is not None else (None, None, r) for r in records]
@@ -93,16 +94,19 @@ class _StandIn:
 def sensitivities(parameters: Parameters, excitation: Excitation, bounds: DesignBounds | None = None,
                   relative_step: float = DEFAULT_RELATIVE_STEP, executor=None,
                   evaluate: Callable[[Parameters], tuple] | None = None,
-                  timestep: float = DEFAULT_TIMESTEP_S, progress: Callable[[int, int], None] | None = None) -> dict:
+                  timestep: float = DEFAULT_TIMESTEP_S, progress: Callable[[int, int], None] | None = None,
+                  model=None) -> dict:
     """d TFE / d x and d travel / d x (per SI unit of x) and elasticities (x/f df/dx) of
     each design variable at `parameters`' design, with uncertainties (the change of the
     estimate when the step is halved). At a bound the stencil is cut there (one-sided).
-    Simulated with `timestep` (s); `progress(done, total)` after each simulation."""
-    bounds = bounds or DesignBounds()
+    Simulated with `timestep` (s); `progress(done, total)` after each simulation. `model`:
+    the `seat_models.SeatModel` (default horizontal; the vertical seat's "tfe" is SEAT/100,
+    its variables and default bounds its own)."""
+    bounds = bounds or (model.bounds() if model is not None else DesignBounds())
     if not (0 < relative_step <= 0.25):
         raise SeatrigError(f"relative step {shown(relative_step)} must be in (0, 0.25]")
     sets, points = [parameters], {}
-    for name in DESIGN_VARIABLES:
+    for name in bounds.variables:
         x, h = getattr(parameters, name), relative_step * (bounds.upper[name] - bounds.lower[name])
         for scale in (1.0, 0.5):
             # a stencil that would leave the bounds is cut at the bound (one-sided there)
@@ -113,7 +117,7 @@ def sensitivities(parameters: Parameters, excitation: Excitation, bounds: Design
                 except SeatrigError as exc:
                     raise SeatrigError(f"sensitivity step for {name} leaves the allowed range: {exc}") from None
             points[(name, scale)] = (hi, lo, len(sets) - 2)
-    values = _evaluate_all(sets, excitation, executor, evaluate, timestep, progress)
+    values = _evaluate_all(sets, excitation, executor, evaluate, timestep, progress, model)
     base_tfe, base_travel, failure = values[0]
     if base_tfe is None:
         reason = " ".join(str(failure["error"] or "no reason recorded").split())
@@ -122,7 +126,7 @@ def sensitivities(parameters: Parameters, excitation: Excitation, bounds: Design
         raise SeatrigError(f"the design itself could not be simulated, so it has no sensitivities: {reason}")
     out = {"design": parameters.design, "tfe": base_tfe, "travel": base_travel, "relative_step": relative_step,
            "variables": {}}
-    for name in DESIGN_VARIABLES:
+    for name in bounds.variables:
         x = getattr(parameters, name)
         entry = {"step": points[(name, 1.0)][0] - points[(name, 1.0)][1]}
         for index, criterion, base in ((0, "tfe", base_tfe), (1, "travel", base_travel)):
@@ -187,13 +191,15 @@ def monte_carlo(parameters: Parameters, excitation: Excitation, tolerances: dict
                 samples: int = 200, seed: int = 0, travel_limit: float | None = None,
                 distribution: str = "uniform", executor=None,
                 evaluate: Callable[[Parameters], tuple] | None = None,
-                timestep: float = DEFAULT_TIMESTEP_S, progress: Callable[[int, int], None] | None = None) -> dict:
+                timestep: float = DEFAULT_TIMESTEP_S, progress: Callable[[int, int], None] | None = None,
+                model=None) -> dict:
     """Distribution of TFE and travel under tolerances, simulated with `timestep` (s);
-    P(travel > travel_limit). `progress(done, total)` after each simulation."""
+    P(travel > travel_limit). `progress(done, total)` after each simulation. `model`: as
+    for `sensitivities`."""
     if not tolerances:
         raise SeatrigError("no tolerances given: use --tolerance NAME=±X (for example d_s=±0.02e-3)")
     sets = draw_samples(parameters, tolerances, samples, seed, distribution)
-    values = _evaluate_all(sets, excitation, executor, evaluate, timestep, progress)
+    values = _evaluate_all(sets, excitation, executor, evaluate, timestep, progress, model)
     ok = [(t, s) for t, s, _ in values if t is not None]
     diverged = len(values) - len(ok)
     tfe = np.array([t for t, _ in ok])

@@ -7,7 +7,7 @@ from .. import files, results, robustness
 from ..errors import SeatrigError
 from ..parameters import DESIGN_VARIABLES
 from .common import (add_model_options, add_quiet_option, check_timestep, excitation_from, finite_float,
-                     parameters_from, positive_int, quiet, seat_line, whole_number)
+                     parameters_from, positive_int, quiet, seat_line, seat_model_from, whole_number)
 
 
 def register(sub) -> None:
@@ -17,9 +17,10 @@ def register(sub) -> None:
                                    "seeded Monte Carlo over manufacturing tolerances: distributions of TFE and "
                                    "travel and the probability of exceeding a travel limit. Writes "
                                    "DIR/robustness.json and figures.")
-    add_model_options(p, models=("horizontal",))
+    add_model_options(p)
     p.add_argument("--design", metavar="NAME=VALUE", action="append", default=[],
-                   help=f"design variable value ({', '.join(DESIGN_VARIABLES)}); repeatable; default nominal")
+                   help=f"design variable value ({', '.join(DESIGN_VARIABLES)}; with --model vertical spring_rate, "
+                        "d_o, delta_f); repeatable; default nominal")
     p.add_argument("--from", dest="from_file", metavar="RESULT",
                    help="take the design from a seatrig result.json, pareto.json (best point), report.json "
                         "or a folder holding one")
@@ -41,15 +42,19 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _design_from(args, parameters):
+def _design_from(args, parameters, model):
     design = {}
+    variables = model.variables
+    if args.from_file and model.name != "horizontal":
+        raise SeatrigError(f"--from reads the horizontal seat's results: with --model {model.name} give the seat "
+                           "with --parameters (a .toml file or a vertical run's result.json)")
     if args.from_file:  # the file's own seat where it records one, else its design on the given seat
         parameters, how = results.best_seat(args.from_file, parameters)
         print(f"from          {how}")
     for item in args.design:
         name, sep, value = item.partition("=")
-        if not sep or name.strip() not in DESIGN_VARIABLES:
-            raise SeatrigError(f"--design {item!r}: use NAME=VALUE with NAME one of {', '.join(DESIGN_VARIABLES)}")
+        if not sep or name.strip() not in variables:
+            raise SeatrigError(f"--design {item!r}: use NAME=VALUE with NAME one of {', '.join(variables)}")
         try:
             design[name.strip()] = float(value)
         except ValueError:
@@ -61,7 +66,8 @@ def run(args) -> int:
     from .. import executors, plots
     from ..progress import Progress
     check_timestep(args)
-    parameters = _design_from(args, parameters_from(args))
+    model = seat_model_from(args)
+    parameters = _design_from(args, parameters_from(args), model)
     tolerances = dict(robustness.parse_tolerance(t, parameters) for t in args.tolerance)
     if not tolerances:
         raise SeatrigError("no tolerances given: use --tolerance NAME=±X (for example --tolerance d_s=±0.02e-3)")
@@ -76,24 +82,25 @@ def run(args) -> int:
 
     with executors.local(args.workers) as pool:
         sens = robustness.sensitivities(parameters, excitation, relative_step=args.relative_step, executor=pool,
-                                        timestep=args.timestep, progress=progress("sensitivities"))
+                                        timestep=args.timestep, progress=progress("sensitivities"), model=model)
         mc = robustness.monte_carlo(parameters, excitation, tolerances, args.samples, args.seed,
                                     args.travel_limit, args.distribution, executor=pool, timestep=args.timestep,
-                                    progress=progress("Monte Carlo"))
+                                    progress=progress("Monte Carlo"), model=model)
     bar.finish()
-    summary = {"design": parameters.design, "excitation": excitation.describe(), "timestep": args.timestep,
+    summary = {"model": model.describe(), "design": parameters.design, "excitation": excitation.describe(), "timestep": args.timestep,
                "sensitivities": sens,
                "monte_carlo": mc}
     files.write_json(out / "robustness.json", summary)
     print(f"design     {', '.join(f'{k}={v:.4g}' for k, v in parameters.design.items())}")
     print(seat_line(parameters, args))
-    print(f"untoleranced TFE {sens['tfe']:.4f}, travel {sens['travel'] * 1e3:.2f} mm")
-    for name, entry in sens["variables"].items():
+    name = model.criterion  # (the records' "tfe": TFE, or SEAT/100 for the vertical seat)
+    print(f"untoleranced {name} {sens['tfe']:.4f}, travel {sens['travel'] * 1e3:.2f} mm")
+    for variable, entry in sens["variables"].items():
         t, s = entry["tfe"], entry["travel"]
         if t and s:
-            print(f"  {name:8s} x/TFE dTFE/dx {t['elasticity']:+.3f}   x/s ds/dx {s['elasticity']:+.3f}")
+            print(f"  {variable:8s} x/{name} d{name}/dx {t['elasticity']:+.3f}   x/s ds/dx {s['elasticity']:+.3f}")
     if mc["tfe"]:
-        print(f"tolerances TFE {mc['tfe']['mean']:.4f} ± {mc['tfe']['std']:.4f} (p95 {mc['tfe']['p95']:.4f}), "
+        print(f"tolerances {name} {mc['tfe']['mean']:.4f} ± {mc['tfe']['std']:.4f} (p95 {mc['tfe']['p95']:.4f}), "
               f"travel p95 {mc['travel']['p95'] * 1e3:.2f} mm over {args.samples} samples")
     if "p_exceed" in mc:
         lo, hi = mc["p_exceed"]["ci95"]

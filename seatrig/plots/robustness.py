@@ -15,6 +15,7 @@ def robustness_figures(summary: dict, folder, fmt: str = "png") -> list[Path]:
     variable with their uncertainty, (b-c) Monte Carlo histograms of TFE and travel (mm) with
     the nominal value and the travel limit."""
     sens, mc = summary["sensitivities"], summary["monte_carlo"]
+    label = (summary.get("model") or {}).get("criterion", "TFE")  # (the vertical seat's: SEAT/100)
     fig, axes = _figure((15.0, 4.8), 1, 3)
     names = list(sens["variables"])
     for k, (criterion, base) in enumerate((("tfe", sens["tfe"]), ("travel", sens["travel"]))):
@@ -22,7 +23,7 @@ def robustness_figures(summary: dict, folder, fmt: str = "png") -> list[Path]:
         values = [e["elasticity"] if e else np.nan for e in el]
         errors = [e["uncertainty"] * abs(sens["design"][n]) / base if e and base else 0.0 for e, n in zip(el, names)]
         axes[0].bar(np.arange(len(names)) + (k - 0.5) * 0.38, values, 0.38, yerr=errors, capsize=3,
-                    label="TFE" if criterion == "tfe" else "travel s_tx")
+                    label=label if criterion == "tfe" else "travel s_tx")
     axes[0].set_xticks(np.arange(len(names)), names)
     axes[0].axhline(0.0, color="k", lw=0.6)
     axes[0].set(ylabel="elasticity (x/f) df/dx (-)", title="(a) local sensitivities")
@@ -32,7 +33,7 @@ def robustness_figures(summary: dict, folder, fmt: str = "png") -> list[Path]:
     travel = np.array([v["travel"] for v in values]) * 1e3
     axes[1].hist(tfe, bins="auto", color="C0", alpha=0.8)
     axes[1].axvline(sens["tfe"], color="k", ls="--", label="design")
-    axes[1].set(xlabel="TFE (-)", ylabel="samples", title=f"(b) TFE under tolerances ({len(values)} samples)")
+    axes[1].set(xlabel=f"{label} (-)", ylabel="samples", title=f"(b) {label} under tolerances ({len(values)} samples)")
     axes[2].hist(travel, bins="auto", color="C1", alpha=0.8)
     axes[2].axvline(sens["travel"] * 1e3, color="k", ls="--", label="design")
     if mc.get("travel_limit") is not None:
