@@ -19,18 +19,34 @@ from .parameters import Parameters
 from .simulation import DEFAULT_TIMESTEP_S
 
 
-def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float | None, **options):
+def optimize(parameters: Parameters, excitation: Excitation, travel_limit: float | None, *, model=None, **options):
     """The best design under a travel limit (m): `seatrig.optimisation.optimize` (CMA-ES),
-    an `OptimisationResult`; `options` as there (budget, seed, executor, out_dir, ...)."""
+    an `OptimisationResult`; `options` as there (budget, seed, executor, out_dir, ...).
+    `model`: the seat model ("vertical", or a `seatrig.seat_models.SeatModel` such as
+    `seat_model("vertical", "wei_griffin")`; default the horizontal seat): its evaluation, and
+    its bounds unless `bounds` or `search` is given; `parameters` must be that model's."""
     from .optimisation import optimize as _optimize
-    return _optimize(parameters, excitation, travel_limit, **options)
+    return _optimize(parameters, excitation, travel_limit, **_with_model(model, options))
 
 
-def pareto(parameters: Parameters, excitation: Excitation, points: int | None = None, **options):
+def pareto(parameters: Parameters, excitation: Excitation, points: int | None = None, *, model=None, **options):
     """The front of TFE against travel and its best design at `points` travel limits:
-    `seatrig.optimisation.pareto_study`, a `ParetoResult`; `options` as there."""
+    `seatrig.optimisation.pareto_study`, a `ParetoResult`; `options` and `model` as for `optimize`."""
     from .optimisation import DEFAULT_POINTS, pareto_study
-    return pareto_study(parameters, excitation, DEFAULT_POINTS if points is None else points, **options)
+    return pareto_study(parameters, excitation, DEFAULT_POINTS if points is None else points,
+                        **_with_model(model, options))
+
+
+def _with_model(model, options: dict) -> dict:
+    """`options` with the evaluation and the default bounds of `model` (None: as they are)."""
+    if model is None:
+        return options
+    from .seat_models import SeatModel, seat_model
+    chosen = model if isinstance(model, SeatModel) else seat_model(model)
+    options = {"evaluate": chosen.evaluation, **options}
+    if "search" not in options:
+        options.setdefault("bounds", chosen.bounds())
+    return options
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

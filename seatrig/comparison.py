@@ -73,7 +73,8 @@ def design_summary(source: str | Path, label: str, loaded: LoadedParameters, res
     keys and numbers: `summary()`, `exposure`, `engineering`) with `source`, `label`,
     `parameters_from` (how the file was read) and `buffer_contact_fraction` (the share of
     samples with |u| > q_C) added."""
-    s = result.summary()
+    from .seat_models import HorizontalModel
+    s = {"model": HorizontalModel().describe(), **result.summary()}  # (as simulate --json names it)
     s["engineering"] = engineering_figures(loaded.parameters)
     s["exposure"] = exposure.exposure_of(result, hours)
     return {"source": str(source), "label": label, "parameters_from": loaded.origin,

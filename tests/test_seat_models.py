@@ -163,3 +163,43 @@ def test_bad_model_combinations_exit_2_with_one_line(args, message, tmp_path):
     assert r.returncode == 2, (r.stdout, r.stderr)
     assert len(r.stderr.strip().splitlines()) == 1 and message in r.stderr, r.stderr
     assert not (tmp_path / "x").exists()
+
+
+def test_vertical_robustness_goes_through_the_model(floor):
+    from seatrig import robustness
+    model = seat_model("vertical", "giacomin")
+    p = VerticalParameters()
+    sens = robustness.sensitivities(p, floor, model=model)
+    assert list(sens["variables"]) == list(VERTICAL_DESIGN_VARIABLES)
+    assert sens["tfe"] == model.simulate(p, floor, 1e-3).criterion
+    name, width = robustness.parse_tolerance("spring_rate=±5%", p)
+    assert (name, width) == ("spring_rate", 500.0)
+    mc = robustness.monte_carlo(p, floor, {name: width}, samples=3, seed=2, travel_limit=0.05, model=model)
+    drawn = robustness.draw_samples(p, {name: width}, 3, 2)
+    assert [v["tfe"] for v in mc["values"]] == [model.simulate(s, floor, 1e-3).criterion for s in drawn]
+
+
+@pytest.mark.subprocess
+def test_pareto_and_robustness_model_vertical_cli(short_csv, tmp_path):
+    r = run("pareto", "--model", "vertical", "--occupant", "giacomin", "--excitation", str(short_csv), "--points", "3",
+            "--budget", "14", "--fill", "0", "--seed", "1", "--workers", "1", "--out", str(tmp_path / "p"), "-q")
+    assert r.returncode == 0, r.stderr
+    d = json.loads((tmp_path / "p" / "pareto.json").read_text())
+    assert d["model"]["name"] == "vertical" and d["model"]["occupant"] == "giacomin"
+    points = d["points"]
+    assert all(p["feasible"] and p["travel"] <= p["travel_limit"] for p in points)
+    assert [p["travel"] for p in points] == sorted(p["travel"] for p in points)
+    assert [p["tfe"] for p in points] == sorted((p["tfe"] for p in points), reverse=True)
+    assert "spring_rate" in (tmp_path / "p" / "pareto.csv").read_text().splitlines()[0]
+    r = run("robustness", "--model", "vertical", "--excitation", str(short_csv), "--tolerance", "F_fs=±10%",
+            "--samples", "2", "--workers", "1", "--out", str(tmp_path / "r"), "-q")
+    assert r.returncode == 0, r.stderr
+    rob = json.loads((tmp_path / "r" / "robustness.json").read_text())
+    assert rob["model"]["name"] == "vertical" and list(rob["sensitivities"]["variables"]) == list(VERTICAL_DESIGN_VARIABLES)
+
+
+def test_the_api_takes_the_model_by_name(floor):
+    from seatrig import api
+    result = api.optimize(VerticalParameters(), floor, 0.05, model="vertical", budget=7, seed=1)
+    assert result.settings["model"]["name"] == "vertical" and set(result.design) == set(VERTICAL_DESIGN_VARIABLES)
+    assert result.to_dict()["model"]["occupant"] == "giacomin"
