@@ -143,6 +143,8 @@ def _from_result_json(path: Path) -> LoadedParameters:
         raise SeatrigError(f"{path} holds no parameters: a result JSON needs 'parameters' (every parameter, as "
                            "simulate --json writes them) or 'design' (the design variables, as optimize's result.json)")
     check_version(data, path)
+    from .seat_models import check_recorded_model
+    check_recorded_model(data, path)
     where = f"result JSON {path}"
     if isinstance(data.get("parameters"), dict):
         given = data["parameters"]

@@ -58,6 +58,8 @@ def best_design(source: str | os.PathLike, with_parameters: bool = False) -> tup
         raise SeatrigError(f"--compare {source}: no such folder or file")
     data = read_json(path)
     check_version(data, path)
+    from .seat_models import check_recorded_model
+    check_recorded_model(data, path, where="--from/--compare")
     if isinstance(data, dict) and "design" not in data and isinstance(data.get("optimised"), dict):
         data = data["optimised"]  # a report.json
     points = data.get("points", data.get("pareto")) if isinstance(data, dict) and "design" not in data else data

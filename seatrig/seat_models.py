@@ -347,3 +347,15 @@ def design_variables_of(design: dict) -> tuple[str, ...]:
             return tuple(model.variables)
     raise SeatrigError(f"design {', '.join(sorted(keys)) or '(empty)'} is not a design of any seat model: "
                        + "; ".join(f"{m} needs {', '.join(seat_model(m).variables)}" for m in MODEL_NAMES))
+
+
+def check_recorded_model(data, path, expected: str = DEFAULT_MODEL, where: str = "") -> None:
+    """A one-line SeatrigError when a result file (`data`, read from `path`) records a
+    "model" other than `expected`: a file of the other seat is never read as this one's
+    (`where`: what reads it, e.g. "explore", when that cannot read the other model at all).
+    A file without "model" is the horizontal seat's."""
+    model = data.get("model") if isinstance(data, dict) else None
+    name = model.get("name", DEFAULT_MODEL) if isinstance(model, dict) else DEFAULT_MODEL
+    if name != expected:
+        hint = f"{where} reads only the {expected} seat's results (yet)" if where else f"give --model {name} to read it"
+        raise SeatrigError(f"{path} is the result of a --model {name} run, not of the {expected} seat: {hint}")

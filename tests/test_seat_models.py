@@ -203,3 +203,27 @@ def test_the_api_takes_the_model_by_name(floor):
     result = api.optimize(VerticalParameters(), floor, 0.05, model="vertical", budget=7, seed=1)
     assert result.settings["model"]["name"] == "vertical" and set(result.design) == set(VERTICAL_DESIGN_VARIABLES)
     assert result.to_dict()["model"]["occupant"] == "giacomin"
+
+
+def test_a_vertical_result_is_never_read_as_a_horizontal_seat(tmp_path, capsys):
+    from seatrig.cli import main
+    result = tmp_path / "result.json"
+    result.write_text(json.dumps({"model": seat_model("vertical").describe(), "design": {"spring_rate": 1e4, "d_o": 1e-3,
+                                  "delta_f": 0.3}, "parameters": VerticalParameters().to_dict(), "tfe": 0.5}))
+    study = tmp_path / "study"
+    study.mkdir()
+    (study / "pareto.json").write_text(json.dumps({"schema": "seatrig-pareto/2", "model": {"name": "vertical"},
+                                                   "points": []}))
+    for args, message in ((["simulate", "--parameters", str(result)], "give --model vertical to read it"),
+                          (["compare", str(result), str(result)], "give --model vertical to read it"),
+                          (["robustness", "--from", str(result), "--tolerance", "F_fs=±10%", "--out",
+                            str(tmp_path / "r")], "--from/--compare reads only the horizontal seat's results"),
+                          (["robustness", "--model", "vertical", "--from", str(result), "--tolerance", "F_fs=±10%",
+                            "--out", str(tmp_path / "r")], "--from reads the horizontal seat's results")):
+        assert main(args) == 2, args
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and message in err[0], err
+    assert not (tmp_path / "r").exists()
+    pytest.importorskip("bokeh")
+    assert main(["explore", "--study", str(study), "--no-browser"]) == 2
+    assert "explore reads only the horizontal seat's results (yet)" in capsys.readouterr().err

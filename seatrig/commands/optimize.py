@@ -439,7 +439,7 @@ def _run_pareto(args) -> int:
     else:
         print(f"{'unchanged':14s}{base}: {name} {study.nominal['tfe']:.4f}, travel {_mm(study.nominal['travel'])}")
     print(f"minimised     {'VDV ratio' if args.criterion == 'vdv' else name} (--criterion {args.criterion})")
-    print(f"{'point':>5s} {'limit':>11s} {'travel':>11s} {name[:7]:>7s} {'VDV r':>7s} {'A(8)':>6s}  design")
+    print(f"{'point':>5s} {'limit':>11s} {'travel':>11s} {name:>7s} {'VDV r':>7s} {'A(8)':>6s}  design")
     for p in study.points:
         a8 = (p.exposure or {}).get("seat", {}).get("a8")
         print(f"{p.point:5d} {_mm(p.travel_limit):>11s} {_mm(p.travel):>11s} {p.tfe:7.4f} "

@@ -71,6 +71,8 @@ def read_study(folder: str | Path) -> Study:
             and isinstance(data.get("points"), list)):
         raise SeatrigError(f"{path} is not a seatrig Pareto study (expected schema {PARETO_SCHEMA} with 'points')")
     check_version(data["points"][0] if data["points"] and isinstance(data["points"][0], dict) else {}, path)
+    from ..seat_models import check_recorded_model
+    check_recorded_model(data, path, where="explore")
     points = tuple(_point(folder, p, i) for i, p in enumerate(data["points"], 1))
     front = sorted((t, f) for t, f in ((_number(r.get("travel")), _number(r.get("tfe")))
                                        for r in data.get("front") or [] if isinstance(r, dict))
