@@ -32,7 +32,7 @@ from .. import __version__, files
 from ..errors import SeatrigError, SimulationDiverged
 from ..evaluation import evaluate_design
 from ..excitation import Excitation
-from ..parameters import DESIGN_VARIABLES, DesignBounds, Parameters
+from ..parameters import DesignBounds, Parameters
 from .batch import BatchEvaluator
 from .interrupts import OptimisationInterrupted
 from .cmaes import nominal_summary, run_settings, search_limit, start_point
