@@ -280,6 +280,24 @@ def test_the_journal_never_replaces_another_runs_journal(tmp_path):
     assert Journal(path, {"kind": "pareto", "seed": 0}).load().get("a") == {"tfe": 0.9}
 
 
+def test_a_journal_from_before_the_seat_model_choice_resumes_as_the_horizontal_seat(tmp_path):
+    """Its settings have no "model": the horizontal seat's run, resumed by the same settings with
+    the horizontal model, never by the vertical seat's."""
+    from seatrig.optimisation.journal import Journal
+    from seatrig.seat_models import seat_model
+    path = tmp_path / "journal.jsonl"
+    old = Journal(path, {"kind": "pareto", "seed": 0}).start()
+    old.record("a", {"tfe": 0.9})
+    before = path.read_bytes()
+    horizontal = {"kind": "pareto", "seed": 0, "model": seat_model("horizontal").describe()}
+    assert Journal(path, horizontal).load().get("a") == {"tfe": 0.9}
+    for settings in ({"kind": "pareto", "seed": 0, "model": seat_model("vertical", "giacomin").describe()},
+                     {**horizontal, "seed": 1}):
+        with pytest.raises(SeatrigError, match="made with other settings"):
+            Journal(path, settings).load()
+        assert path.read_bytes() == before
+
+
 def test_an_interrupted_pareto_study_names_its_own_folder_to_resume(short_floor, tmp_path, capsys):
     """The ε Ctrl-C hint said 'state saved in DIR/points/01', inviting a resume of that folder."""
     from seatrig.optimisation import OptimisationInterrupted, pareto_study

@@ -112,7 +112,7 @@ class Journal:
 
     def _refuse_other_run(self, head: dict) -> None:
         """SeatrigError (the file untouched) when the journal's header is another run's."""
-        if head.get("settings_sha256") == self.settings_sha256:
+        if head.get("settings_sha256") == self.settings_sha256 or self._is_from_before_models(head.get("settings")):
             return
         theirs = head.get("kind")
         if theirs is not None and self.kind is not None and theirs != self.kind:
@@ -130,6 +130,16 @@ class Journal:
             whose += ": resume it with the options that made it"
         raise SeatrigError(f"--resume: {self.path} {whose}, or start this run in another --out "
                            "(nothing in the folder was changed)")
+
+    def _is_from_before_models(self, theirs) -> bool:
+        """A journal from before the seat model was a choice (its settings have no "model"):
+        the horizontal seat's, and these settings' if they are the same but for the model."""
+        ours = self.settings
+        if not (isinstance(theirs, dict) and isinstance(ours, dict)) or "model" in theirs:
+            return False
+        model = ours.get("model")
+        return (isinstance(model, dict) and model.get("name") == "horizontal"
+                and theirs == {k: v for k, v in ours.items() if k != "model"})
 
     @classmethod
     def opened(cls, path: Path, settings: dict, resume: bool) -> "Journal":
