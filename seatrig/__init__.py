@@ -1,4 +1,5 @@
-"""seatrig: design passive horizontal (fore-aft) seat suspensions by simulation.
+"""seatrig: design passive seat suspensions by simulation: horizontal (fore-aft), and vertical
+(`seatrig.vertical`, `seatrig.seat_models`).
 
     >>> import seatrig
     >>> p = seatrig.Parameters.nominal().with_design(d_s=1.6e-3, delta_f=0.5)

@@ -36,8 +36,9 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="seatrig", description=(
-        "Design passive horizontal seat suspensions by simulation: a MuJoCo rig of the seat "
-        "and a seated body, ISO 2631-1 criteria (TFE, suspension travel) and a CMA-ES Pareto study."))
+        "Design passive seat suspensions by simulation (horizontal fore-aft, or vertical with --model "
+        "vertical): a MuJoCo rig of the seat and a seated body, ISO 2631-1 criteria (TFE, suspension travel), "
+        "a CMA-ES Pareto study and the laboratory seat test."))
     parser.add_argument("--version", action="version", version=f"seatrig {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true",
                         help="also show the warnings of the libraries seatrig uses (numpy, scipy, MuJoCo...) "
