@@ -15,7 +15,10 @@ rule applied to the best front. Every run's HV is then rebuilt after each of its
 evaluations from its evaluations.csv, as a fraction of the best-known HV: the curves
 HV-versus-evaluations and HV-versus-wall-time (the wall time of evaluation n from the run's
 progress record, interpolated within a generation). Also kept: each run's per-limit optima
-against today's (the first reference run's) at today's own limits (the archive's best within each).
+against today's (the first reference run's) at today's own limits (the archive's best within each),
+its staircase gap against the best-known front (`front_measures.staircase_gap`: the worst relative
+TFE gap over the best-known front's travel range) and the HV of its best 10-, 20- and 50-design
+subsets as fractions of the best-known HV.
 
 Written: `out/front_quality.json` (every curve and the medians over seeds) and
 `out/front_quality.png`. The figures depend on the machine and its load: the JSON records
@@ -36,6 +39,7 @@ from seatrig import files
 from seatrig.excitation import Excitation, band_limited_noise, shock_noise
 from seatrig.optimisation import pareto_study
 from seatrig.optimisation.front import FrontArchive, hypervolume, reference_point
+from seatrig.optimisation.front_measures import SUBSET_SIZES, best_subset_hypervolume, staircase_gap
 from seatrig.optimisation.records import Evaluation
 from seatrig.optimisation.gap_filling import DEFAULT_FILL_BUDGET
 from seatrig.optimisation.stopping import HypervolumeStopping
@@ -167,7 +171,12 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
                 best = archive.best_within(limit)
                 if i in ref_points and best is not None:
                     excess.append(100 * (best.tfe - ref_points[i]["tfe"]) / ref_points[i]["tfe"])
+            pairs = [p for p in r["sequence"] if p is not None]
+            gap = staircase_gap(pairs, every)
+            subsets = {k: best_subset_hypervolume(pairs, ref, k)[0] / best_hv for k in SUBSET_SIZES}
             rows.append({"name": r["name"], "config": r["config"], "seed": r["seed"], "folder": r["folder"],
+                         "staircase_gap": gap.to_dict(),
+                         "best_subset_hv_fraction": {str(k): v for k, v in subsets.items()},
                          "evaluations": len(r["sequence"]), "wall_s": timing["wall_s"],
                          "resumed": timing.get("resumed", False),
                          "hv_fraction": curve[-1][1], "curve_evaluations": curve, "curve_wall_s": curve_time,
@@ -182,6 +191,11 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
                 "median_wall_s": statistics.median(row["wall_s"] for row in mine),
                 "median_hv_fraction": statistics.median(row["hv_fraction"] for row in mine),
                 "median_hv_fraction_at_800": statistics.median(_at(row["curve_evaluations"], 800) for row in mine),
+                # the staircase gap against the best-known front (None: infinite, the run's front
+                # does not reach down to the best-known front's smallest travel)
+                "median_staircase_gap_percent": _median_or_none(row["staircase_gap"]["percent"] for row in mine),
+                "median_best_subset_hv_fraction": {str(k): statistics.median(
+                    row["best_subset_hv_fraction"][str(k)] for row in mine) for k in SUBSET_SIZES},
                 "median_worst_limit_excess_percent": statistics.median(
                     row["worst_limit_excess_percent"] for row in mine if row["worst_limit_excess_percent"] is not None)
                 if any(row["worst_limit_excess_percent"] is not None for row in mine) else None}
@@ -197,7 +211,10 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
             say(f"  {k:34s} evaluations {v['median_evaluations']:6.0f}  wall {v['median_wall_s']:6.1f} s  "
                 f"HV {100 * v['median_hv_fraction']:6.2f} %  "
                 f"(at 800 evaluations {100 * v['median_hv_fraction_at_800']:6.2f} %)"
-                f"  worst limit +{v['median_worst_limit_excess_percent'] or 0:.2f} % TFE")
+                f"  worst limit +{v['median_worst_limit_excess_percent'] or 0:.2f} % TFE"
+                f"  staircase gap {_percent(v['median_staircase_gap_percent'])}"
+                "  best " + "/".join(str(k) for k in SUBSET_SIZES) + " designs "
+                + "/".join(f"{100 * f:.2f}" for f in v["median_best_subset_hv_fraction"].values()) + " %")
     files.write_json(out / "front_quality.json", report)
     front_quality_figure(report, out / "front_quality.png")
     return report
@@ -231,6 +248,21 @@ def front_quality_figure(report: dict, path) -> Path:
                    title=f"{name} excitation: HV against {xlabel}")
         row[0].legend(fontsize=8, loc="lower right")
     return save(fig, path)
+
+
+def _median_or_none(values):
+    """The median, an infinite value (None) counting as the largest; None when it is one."""
+    ranked = sorted(values, key=lambda v: (v is None, v if v is not None else 0.0))
+    if not ranked:
+        return None
+    if len(ranked) % 2 == 1:
+        return ranked[len(ranked) // 2]
+    a, b = ranked[len(ranked) // 2 - 1], ranked[len(ranked) // 2]
+    return None if a is None or b is None else (a + b) / 2
+
+
+def _percent(value) -> str:
+    return "infinite" if value is None else f"{value:+.3f} %"
 
 
 def _front_size(pairs) -> int:

@@ -156,6 +156,33 @@ def test_study_front_is_the_archive_of_every_feasible_evaluation(short, tmp_path
         assert p["tfe"] == min(r["tfe"] for r in within) and p["exposure"]["seat"]["a8"] > 0
     saved = json.loads((tmp_path / "pareto.json").read_text())
     assert saved["points"] == d["points"] and saved["hypervolume"] == hv and saved["method"] == method
+    # the best k-design subsets' HV (no reference front given: nothing measured against one)
+    from seatrig.optimisation.front_measures import best_subset_hypervolume
+    measures = saved["front_measures"]
+    assert measures == d["front_measures"] and measures["reference_front"] is None
+    pairs = [(r["travel"], r["tfe"]) for r in d["front"]]
+    assert [b["k"] for b in measures["best_subsets"]] == [10, 20, 50]
+    for b in measures["best_subsets"]:
+        assert b["hypervolume"] == best_subset_hypervolume(pairs, ref, b["k"])[0] <= hv["value"] * (1 + 1e-12)
+        assert b["fraction_of_front"] == pytest.approx(b["hypervolume"] / hv["value"], rel=1e-12)
+
+
+def test_study_measured_against_a_reference_front(short, tmp_path):
+    # the reference front: a first study's front.csv; a second study (another seed) against it,
+    # and the first one against its own front (zero gap, 100 %)
+    first = pareto_study(PARAMS, short, 3, None, budget=16, seed=3, out_dir=tmp_path / "a").to_dict()
+    from seatrig.optimisation.front_measures import read_reference_front, staircase_gap
+    known = read_reference_front(tmp_path / "a" / "front.csv")
+    assert known == [(r["travel"], r["tfe"]) for r in first["front"]]
+    itself = pareto_study(PARAMS, short, 3, None, budget=16, seed=3, reference_front=known).to_dict()
+    own = itself["front_measures"]["reference_front"]
+    assert own["hv_fraction"] == 1.0 and own["staircase_gap"]["percent"] == 0.0
+    other = pareto_study(PARAMS, short, 3, None, budget=16, seed=4, reference_front=known).to_dict()
+    theirs = other["front_measures"]["reference_front"]
+    ref = (other["hypervolume"]["reference_point"]["travel"], other["hypervolume"]["reference_point"]["tfe"])
+    pairs = [(r["travel"], r["tfe"]) for r in other["front"]]
+    assert theirs["hv_fraction"] == pytest.approx(hypervolume(pairs, ref) / hypervolume(known, ref), rel=1e-12)
+    assert theirs["staircase_gap"] == staircase_gap(pairs, known).to_dict()
 
 
 @pytest.mark.parametrize("method, budget", [("epsilon", 16), ("comocma", 48)])
@@ -255,3 +282,71 @@ def test_front_quality_script_quick(tmp_path):
             assert n[-1] == run["evaluations"] and n == sorted(n)
             assert [c[1] for c in run["curve_wall_s"]] == [c[1] for c in run["curve_evaluations"]]
     assert (tmp_path / "q" / "front_quality.png").stat().st_size > 10_000
+
+
+# --- measures of the front (issue 23) ----------------------------------------------------------
+
+def test_staircase_gap_of_a_front_equal_to_the_reference_is_zero():
+    from seatrig.optimisation.front_measures import staircase_gap
+    ref = [(0.002, 0.9), (0.004, 0.8), (0.007, 0.7), (0.010, 0.65)]
+    gap = staircase_gap(ref, ref)
+    assert gap.percent == 0.0 and (gap.lo, gap.hi) == (0.002, 0.010) and gap.uncovered_to is None
+    # dominated and repeated pairs of the front change nothing
+    assert staircase_gap(ref + [(0.005, 0.85), (0.004, 0.8)], ref).percent == 0.0
+
+
+def test_staircase_gap_of_a_missing_point_is_the_hand_computed_one():
+    from seatrig.optimisation.front_measures import staircase_gap
+    ref = [(0.002, 0.9), (0.004, 0.8), (0.007, 0.7), (0.010, 0.65)]
+    # without (4 mm, 0.8): on [4, 7) mm the front's best is 0.9 against 0.8: +12.5 %
+    gap = staircase_gap([ref[0], ref[2], ref[3]], ref)
+    assert gap.percent == pytest.approx(12.5, rel=1e-12) and gap.at_travel == 0.004
+    # without (7 mm, 0.7) but with (8 mm, 0.69): on [7, 8) mm 0.8 against 0.7 (+14.29 %)
+    gap = staircase_gap([ref[0], ref[1], (0.008, 0.69), ref[3]], ref)
+    assert gap.percent == pytest.approx(100 * 0.1 / 0.7, rel=1e-12) and gap.at_travel == 0.007
+    # a front better than the reference somewhere and equal elsewhere: 0 (the worst of the range)
+    assert staircase_gap([(0.002, 0.9), (0.003, 0.8), (0.007, 0.7), (0.010, 0.65)], ref).percent == 0.0
+    # a front better everywhere: negative, the worst where the reference comes closest (10 mm)
+    assert staircase_gap([(0.002, 0.45)], ref).percent == pytest.approx(100 * (0.45 - 0.65) / 0.65)
+    # a front whose stiffest design travels more than the reference's: infinite below it
+    gap = staircase_gap(ref[1:], ref)
+    assert gap.percent is None and gap.uncovered_to == 0.004 and gap.lo == 0.002
+
+
+def test_best_subset_hypervolume_is_the_brute_force_optimum():
+    from seatrig.optimisation.front_measures import best_subset_hypervolume
+    rng = random.Random(23)
+    reference = (1.0, 1.0)
+    for trial in range(30):
+        n = rng.randint(1, 9)
+        xs = sorted(rng.uniform(0, 1.1) for _ in range(n))
+        ys = sorted((rng.uniform(-0.1, 1.1) for _ in range(n)), reverse=True)
+        front = list(zip(xs, ys)) + [(rng.uniform(0, 1), rng.uniform(0, 1)) for _ in range(2)]  # dominated ones too
+        for k in (1, 2, 3, 4, 10):
+            best = max(hypervolume(list(c), reference) for m in range(1, min(k, len(front)) + 1)
+                       for c in itertools.combinations(front, m))
+            hv, chosen = best_subset_hypervolume(front, reference, k)
+            assert hv == pytest.approx(best, rel=1e-12, abs=1e-15), (trial, k)
+            assert len(chosen) <= k and hypervolume(chosen, reference) == pytest.approx(hv, rel=1e-12, abs=1e-15)
+    # a front of 200 pairs on a convex curve: k = 200 is the whole front's HV, fewer keep less
+    front = [(t, (1 - t ** 0.5)) for t in (i / 200 for i in range(200))]
+    whole = hypervolume(front, reference)
+    assert best_subset_hypervolume(front, reference, 200)[0] == pytest.approx(whole, rel=1e-12)
+    assert best_subset_hypervolume(front, reference, 10)[0] < best_subset_hypervolume(front, reference, 20)[0] < whole
+
+
+def test_front_measures_with_and_without_a_reference_front():
+    from seatrig.optimisation.front_measures import front_measures
+    ref = [(0.002, 0.9), (0.004, 0.8), (0.007, 0.7)]
+    m = front_measures([ref[0], ref[2]], (0.010, 1.0), ref, sizes=(1, 2))
+    assert m["hv_target_fraction"] == 0.995
+    whole = hypervolume(ref, (0.010, 1.0))
+    mine = hypervolume([ref[0], ref[2]], (0.010, 1.0))
+    assert m["reference_front"]["hv_fraction"] == pytest.approx(mine / whole)
+    assert m["reference_front"]["staircase_gap"]["percent"] == pytest.approx(12.5)
+    assert [s["k"] for s in m["best_subsets"]] == [1, 2]
+    assert m["best_subsets"][1]["fraction_of_front"] == pytest.approx(1.0)
+    assert m["best_subsets"][1]["fraction_of_reference"] == pytest.approx(mine / whole)
+    alone = front_measures([ref[0], ref[2]], (0.010, 1.0), sizes=(1,))
+    assert alone["reference_front"] is None and "fraction_of_reference" not in alone["best_subsets"][0]
+    assert front_measures(ref, None)["best_subsets"] == []

@@ -246,6 +246,10 @@ def test_the_page_is_self_contained_and_records_how_to_rerun(report_run):
     figures = {key: (out / path).read_bytes() for key, path in data["figures"].items() if key != "pareto_front"}
     assert sorted(embedded) == sorted(figures.values()) and len(embedded) == 7
     assert "pareto_hypervolume" in data["figures"]  # the front's HV after n evaluations
+    # the best 10-, 20-, 50-design subsets' share of the front's HV, in the JSON and on the page
+    subsets = data["pareto"]["front_measures"]["best_subsets"]
+    assert [b["k"] for b in subsets] == [10, 20, 50]
+    assert all(f"{100 * b['fraction_of_front']:.2f}" in Page(html).text("pareto-hypervolume") for b in subsets)
     assert all(image[:8] == b"\x89PNG\r\n\x1a\n" for image in embedded)
     assert not re.search(r'(src|href)="(?!data:)', html), "the page refers to an outside file"
     for word in ("mujoco", "numpy", "matplotlib", "cma"):

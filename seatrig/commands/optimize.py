@@ -69,6 +69,10 @@ def register(sub) -> None:
                    help="evaluations spent last on the front's largest gaps, each the design halfway between "
                         f"two neighbouring non-dominated designs (default {DEFAULT_FILL_BUDGET}; 0: none); "
                         "the HV rule stops it too")
+    q.add_argument("--reference-front", metavar="FILE",
+                   help="a best-known front (another study's front.csv or pareto.json): pareto.json's "
+                        "front_measures then also hold this front's HV as a fraction of it and the staircase gap "
+                        "(the worst relative criterion gap over its travel range); decides nothing")
     _add_search_options(q, None, "pareto")
     q.set_defaults(func=run_pareto)
 
@@ -387,6 +391,10 @@ def _run_pareto(args) -> int:
         travel_range = (lo, hi)
     inputs = _search_inputs(args)
     parameters, excitation = inputs.parameters, inputs.excitation
+    reference_front = None
+    if args.reference_front:
+        from ..optimisation.front_measures import read_reference_front
+        reference_front = read_reference_front(args.reference_front, "vdv_ratio" if args.criterion == "vdv" else "tfe")
     figures = _figure_writer()
     if figures is not None:
         from .. import plots
@@ -403,7 +411,7 @@ def _run_pareto(args) -> int:
             study = pareto_study(parameters, excitation, args.points, travel_range, inputs.search, executor=engine,
                                  out_dir=args.out, resume=args.resume, progress=_search_progress(bar),
                                  method=args.method, stopping=HypervolumeStopping(args.hv_fraction, args.hv_window),
-                                 fill=args.fill,
+                                 fill=args.fill, reference_front=reference_front,
                                  **inputs.objective)
     except OptimisationInterrupted as exc:
         bar.finish()
@@ -419,6 +427,19 @@ def _run_pareto(args) -> int:
         print(f"front         {len(d['front'])} non-dominated designs, hypervolume {hv['value']:.6g} {hv['units']} "
               f"(reference: travel {_mm(ref['travel'])}, {'VDV ratio' if args.criterion == 'vdv' else 'TFE'} "
               f"{ref['vdv_ratio' if args.criterion == 'vdv' else 'tfe']:.4f})")
+    measures = d.get("front_measures")
+    if measures:
+        print("best subsets  " + ", ".join(f"{s['k']} designs keep {100 * s['fraction_of_front']:.2f} %"
+                                           for s in measures["best_subsets"] if s["fraction_of_front"] is not None)
+              + " of its hypervolume")
+        known = measures.get("reference_front")
+        if known:
+            gap = known["staircase_gap"]
+            where = (f"worst {gap['percent']:+.3f} % at {_mm(gap['at_travel'])}" if gap["percent"] is not None else
+                     f"infinite below {_mm(gap['uncovered_to'])}")
+            print(f"vs reference  hypervolume {100 * known['hv_fraction']:.2f} % of the reference front's "
+                  f"(target {100 * measures['hv_target_fraction']:.1f} %); staircase gap {where} "
+                  f"over {_mm(gap['travel_range'][0])} to {_mm(gap['travel_range'][1])}")
     print(f"travel range  {_mm(study.travel_range[0])} to {_mm(study.travel_range[1])} ({study.range_source})")
     print(seat_line(parameters, args, "base"))
     base = parameters.seat_name

@@ -117,7 +117,9 @@ def write_study_files(folder: Path, records: list[Evaluation], points: list[dict
     write_evaluations(folder / "evaluations.csv", records)
     files.write_json(folder / "pareto.json", {"schema": PARETO_SCHEMA, "criterion": study.get("criterion"),
                                               "method": study.get("method"), "points": points,
-                                              "hypervolume": study.get("hypervolume"), "front": study.get("front")})
+                                              "hypervolume": study.get("hypervolume"),
+                                              "front_measures": study.get("front_measures"),
+                                              "front": study.get("front")})
     files.write_json(folder / "pareto_study.json", study)
     write_pareto_csv(folder / "pareto.csv", points)
     write_front_csv(folder / "front.csv", study.get("front") or [])

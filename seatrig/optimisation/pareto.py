@@ -41,6 +41,7 @@ from .loop import evaluate_candidates
 from .protocol import designs_as_candidates
 from .records import Evaluation, evaluations_of
 from .front import FrontArchive, simulated, reference_point
+from .front_measures import front_measures
 from .gap_filling import DEFAULT_FILL_BUDGET, fill_gaps
 from .objective import design_values, in_bounds, to_unit
 from .outputs import write_study_files
@@ -102,7 +103,7 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
                  executor: concurrent.futures.Executor | None = None, out_dir=None, resume: bool = False,
                  progress: Callable[[dict], None] | None = None, evaluate: Callable = evaluate_design,
                  method: str = DEFAULT_METHOD, stopping: HypervolumeStopping | None = None,
-                 fill: int = DEFAULT_FILL_BUDGET, **search_options) -> ParetoResult:
+                 fill: int = DEFAULT_FILL_BUDGET, reference_front=None, **search_options) -> ParetoResult:
     """The Pareto front of TFE against travel, and its best design at `points` travel limits.
 
     `search`: the `SearchSettings` of every search (its sigma0 is not used: see below), or
@@ -120,7 +121,9 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
     limit's point is the archive's best design within it; points that repeat a neighbour's
     design are removed (and listed in `dominated`). `executor`, `out_dir`, `resume`,
     `progress` (info also has point and points; point is None for COMO-CMA-ES and "fill" for
-    the gap filling), `evaluate`: as for `optimize`.
+    the gap filling), `evaluate`: as for `optimize`. `reference_front`: (travel m, criterion)
+    pairs of a best-known front, or None; it decides nothing, and only adds its measures to
+    `front_measures` (`front_measures.front_measures`: HV fraction, staircase gap).
     """
     if isinstance(points, bool) or not isinstance(points, int) or points < 2:
         raise SeatrigError(f"points {points!r} is not allowed: a Pareto study needs at least 2 points")
@@ -144,7 +147,8 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
     study = _Study(parameters, excitation, points, travel_range, search, settings, folder, progress, evaluate,
                    BatchEvaluator.on(executor, evaluate, parameters, excitation, search.timestep, journal,
                                      broken_hint="; the study can be continued with --resume"), method, stopping, fill,
-                   new_outputs=new_outputs)
+                   new_outputs=new_outputs,
+                   reference_front=None if reference_front is None else [(float(a), float(b)) for a, b in reference_front])
     try:
         return study.run()
     except OptimisationInterrupted:
@@ -187,6 +191,7 @@ class _Study:
     fill: int = DEFAULT_FILL_BUDGET
     new_outputs: files.NewOutputs | None = None  # what a fresh study creates, taken back when it is refused
     nominal: Evaluation | None = None  # its evaluation, once made
+    reference_front: list | None = None  # a best-known front's (travel, criterion) pairs: measures only
 
     def point_progress(self, i: int | None) -> Callable[[dict], None] | None:
         """`progress` with the point's number and the study's point count added."""
@@ -279,13 +284,15 @@ class _Study:
                                        f"{'TFE' if key == 'tfe' else 'VDV ratio'}: the nominal design's"),
                   "units": f"m x {'TFE' if key == 'tfe' else 'VDV ratio'}",
                   "attainment": [[n, v] for n, v in archive.attainment(reference)]}
+        measures = None if reference is None else \
+            front_measures([(r.travel, r.value(key)) for r in archive.front], reference, self.reference_front)
         front = [{"travel": r.travel, "tfe": r.tfe, "vdv_ratio": r.vdv_ratio, "design": r.design}
                  for r in archive.front]
         out = ParetoResult(points=kept, dominated=removed, travel_range=(lo, hi), nominal=nominal_summary(nominal),
                            limits=limits, range_source=search.range_source, excitation=self.excitation.describe(),
                            settings=self.settings, corners=corners, reused_evaluations=self.evaluator.reused,
                            method=self.method, hypervolume=hv, front=front, evaluations=len(archive),
-                           search=search.summary)
+                           search=search.summary, front_measures=measures)
         if self.folder is not None:  # evaluations.csv: every evaluation, in the order of the attainment curve
             records = [nominal.updated(kind="nominal")] + [c.updated(kind="corner") for c in corners] + \
                 [r.updated(kind=r.kind or "candidate") for r in search.records]

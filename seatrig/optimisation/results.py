@@ -275,13 +275,17 @@ class ParetoResult:
     #: what the search method did (`EpsilonSummary`: evaluations per point and why each stopped;
     #: `ComoSummary`: COMO-CMA-ES's iterations), with the gap filling's `GapFillingSummary`
     search: EpsilonSummary | ComoSummary | None = None
+    #: `front_measures.front_measures`: the best 10-, 20-, 50-point subsets' HV, and with a
+    #: reference front its HV fraction and the staircase gap (None when the nominal design failed)
+    front_measures: dict | None = None
 
     def to_dict(self) -> dict:
         return {"points": [p.to_dict() for p in self.points], "dominated": [p.to_dict() for p in self.dominated],
                 "travel_range": list(self.travel_range),
                 "travel_limits": list(self.limits), "range_source": self.range_source, "nominal": self.nominal,
                 "excitation": self.excitation, "corners": [c.to_record() for c in self.corners],
-                "method": self.method, "hypervolume": self.hypervolume, "front": self.front,
+                "method": self.method, "hypervolume": self.hypervolume, "front_measures": self.front_measures,
+                "front": self.front,
                 "search": self.search.to_dict() if self.search is not None else {}, "stopping": self.settings.get("stopping"),
                 "evaluations": self.evaluations,
                 "reused_evaluations": self.reused_evaluations,

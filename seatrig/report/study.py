@@ -344,6 +344,8 @@ def run_study(parameters: Parameters, excitation: Excitation, out_dir, points: i
                    "front_size": len(pareto.get("front") or []),
                    "hypervolume": {k: v for k, v in (pareto.get("hypervolume") or {}).items() if k != "attainment"}
                    or None,
+                   # the best 10-, 20-, 50-design subsets' share of the front's HV (front_measures)
+                   "front_measures": pareto.get("front_measures"),
                    "folder": str(out / "pareto")},
         "settings": {"points": points, "budget": pareto.get("budget", budget), "seed": seed, "timestep": timestep,
                      "bounds": bounds.to_dict()},
