@@ -371,9 +371,9 @@ def test_dask_local_cluster_gives_the_local_answer(short, serial_answer, dask_en
 
 
 @pytest.mark.dask
-def test_both_pareto_methods_give_the_serial_front_on_dask(short, dask_engine):
+def test_every_pareto_method_gives_the_serial_front_on_dask(short, dask_engine):
     from seatrig.optimisation import pareto_study
-    for method, budget in (("epsilon", 8), ("comocma", 27)):
+    for method, budget in (("epsilon", 8), ("comocma", 27), ("surrogate", 16)):
         kw = dict(points=2, budget=budget, seed=2, method=method, fill=8)
         serial = pareto_study(PARAMS, short, **kw).to_dict()
         on_dask = pareto_study(PARAMS, short, executor=dask_engine, **kw).to_dict()

@@ -133,7 +133,7 @@ def _rows(path):
         return list(csv.DictReader(f))
 
 
-@pytest.mark.parametrize("method, budget", [("epsilon", 16), ("comocma", 48)])
+@pytest.mark.parametrize("method, budget", [("epsilon", 16), ("comocma", 48), ("surrogate", 32)])
 def test_study_front_is_the_archive_of_every_feasible_evaluation(short, tmp_path, method, budget):
     study = pareto_study(PARAMS, short, 3, None, budget=budget, seed=3, out_dir=tmp_path, method=method)
     d = study.to_dict()
@@ -185,7 +185,7 @@ def test_study_measured_against_a_reference_front(short, tmp_path):
     assert theirs["staircase_gap"] == staircase_gap(pairs, known).to_dict()
 
 
-@pytest.mark.parametrize("method, budget", [("epsilon", 16), ("comocma", 48)])
+@pytest.mark.parametrize("method, budget", [("epsilon", 16), ("comocma", 48), ("surrogate", 32)])
 def test_seeded_study_is_the_same_with_one_or_two_workers(short, method, budget):
     serial = pareto_study(PARAMS, short, 3, None, budget=budget, seed=5, method=method).to_dict()
     engine = executors.local(2)
@@ -206,7 +206,8 @@ def _without_reuse(d: dict) -> dict:
             "corners": [strip(c) for c in d["corners"]]}
 
 
-@pytest.mark.parametrize("method, budget, stop_at", [("epsilon", 24, (2, 2)), ("comocma", 64, (None, 3))])
+@pytest.mark.parametrize("method, budget, stop_at", [("epsilon", 24, (2, 2)), ("comocma", 64, (None, 3)),
+                                                     ("surrogate", 48, (None, 3))])
 def test_interrupted_study_resumes_to_the_same_front(short, tmp_path, method, budget, stop_at):
     reference = pareto_study(PARAMS, short, 3, None, budget=budget, seed=1, method=method).to_dict()
     seen = []
@@ -226,6 +227,8 @@ def test_interrupted_study_resumes_to_the_same_front(short, tmp_path, method, bu
     # had evaluated before the interruption
     if method == "comocma":  # three iterations, each one kernel's incumbent and its 8 candidates
         assert again.reused_evaluations == 1 + 16 + 3 * (1 + 8)
+    elif method == "surrogate":  # the Sobol start of 16 and two rounds of 8
+        assert again.search.initial == 16 and again.reused_evaluations == 1 + 16 + 16 + 2 * 8
     else:  # the soft end's search (point 3) and point 2's first two generations of 8
         assert again.reused_evaluations == 1 + 16 + again.search.evaluations_per_point[3] + 2 * 8
     assert _without_reuse(again.to_dict()) == _without_reuse(reference)
@@ -350,3 +353,71 @@ def test_front_measures_with_and_without_a_reference_front():
     alone = front_measures([ref[0], ref[2]], (0.010, 1.0), sizes=(1,))
     assert alone["reference_front"] is None and "fraction_of_reference" not in alone["best_subsets"][0]
     assert front_measures(ref, None)["best_subsets"] == []
+
+
+# --- the surrogate-assisted method -------------------------------------------------------------
+
+def _zdt1(x):
+    """A two-objective problem with a known front: f1 = x0, f2 = g (1 - sqrt(x0 / g)),
+    g = 1 + sum((x_i - 0.5)^2); the front is x_i = 0.5 (i > 0), f2 = 1 - sqrt(f1), of HV 2/3
+    below (1, 1)."""
+    import numpy as np
+    g = 1 + np.sum((np.asarray(x[1:]) - 0.5) ** 2)
+    return (float(x[0]), float(g * (1 - np.sqrt(x[0] / g))))
+
+
+def test_surrogate_core_finds_the_front_of_an_analytic_problem():
+    import numpy as np
+    from seatrig.optimisation.surrogate import SurrogateCore
+    core = SurrogateCore(4, np.random.default_rng(0), initial=32)
+    told = 0
+    while told < 32 + 20 * 8:
+        x = core.ask(8)
+        assert len(x) == (32 if told == 0 else 8) and all(((0 <= v) & (v <= 1)).all() for v in x)
+        core.tell(x, [_zdt1(v) for v in x])
+        told += len(x)
+    front = core.front()
+    assert len(front) > 60
+    # the front's HV: 99 % of the continuous front's (a finite staircase cannot reach 100 %)
+    assert hypervolume([tuple(p) for p in front], (1.0, 1.0)) > 0.985 * 2 / 3
+    above = front[:, 1] - (1 - np.sqrt(front[:, 0]))  # >= 0: nothing beats the true front
+    assert above.min() >= -1e-12 and np.median(above) < 0.005
+    # random designs, as many, get nowhere near it
+    rng = np.random.default_rng(0)
+    random_front = [_zdt1(v) for v in rng.random((32 + 20 * 8, 4))]
+    assert hypervolume(random_front, (1.0, 1.0)) < 0.95 * 2 / 3
+
+
+def test_surrogate_hv_improvement_is_the_hypervolume_gained():
+    import numpy as np
+    from seatrig.optimisation.surrogate import hv_improvements, non_dominated_rows
+    rng = random.Random(5)
+    reference = (1.0, 1.0)
+    for _ in range(20):
+        front = non_dominated_rows(np.array([(rng.uniform(0, 1.2), rng.uniform(0, 1.2)) for _ in range(rng.randint(0, 8))]).reshape(-1, 2))
+        points = np.array([(rng.uniform(-0.1, 1.2), rng.uniform(-0.1, 1.2)) for _ in range(10)])
+        base = hypervolume([tuple(p) for p in front], reference)
+        expected = [hypervolume([tuple(p) for p in front] + [tuple(q)], reference) - base for q in points]
+        assert hv_improvements(front, points, reference) == pytest.approx(expected, abs=1e-12)
+
+
+def test_surrogate_study_draws_from_its_own_generator(short):
+    import numpy as np
+    np.random.seed(1)
+    first = pareto_study(PARAMS, short, 2, None, budget=16, seed=2, method="surrogate", fill=0).to_dict()
+    np.random.seed(99)  # numpy's global state changes nothing, and the method leaves it alone
+    state = np.random.get_state()[1].copy()
+    second = pareto_study(PARAMS, short, 2, None, budget=16, seed=2, method="surrogate", fill=0).to_dict()
+    assert (np.random.get_state()[1] == state).all()
+    assert second["front"] == first["front"] and second["search"] == first["search"]
+    other = pareto_study(PARAMS, short, 2, None, budget=16, seed=3, method="surrogate", fill=0).to_dict()
+    assert other["front"] != first["front"]
+
+
+def test_surrogate_study_is_the_same_on_worker_threads(short):
+    serial = pareto_study(PARAMS, short, 2, None, budget=16, seed=2, method="surrogate", fill=8).to_dict()
+    with executors.local(2, pool="threads") as engine:
+        threaded = pareto_study(PARAMS, short, 2, None, budget=16, seed=2, method="surrogate", fill=8,
+                                executor=engine).to_dict()
+    assert threaded["front"] == serial["front"] and threaded["hypervolume"] == serial["hypervolume"]
+    assert [p["design"] for p in threaded["points"]] == [p["design"] for p in serial["points"]]

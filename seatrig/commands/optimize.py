@@ -45,7 +45,8 @@ def register(sub) -> None:
                                    "design at U travel limits spread between the stiffest and the softest useful "
                                    "designs. --method epsilon (default): one CMA-ES per limit, each warm-started "
                                    "at the best design found so far within its limit; --method comocma: one "
-                                   "multi-objective COMO-CMA-ES search. "
+                                   "multi-objective COMO-CMA-ES search; --method surrogate: a Sobol start, then "
+                                   "batches where an RBF surrogate of both criteria predicts the most hypervolume. "
                                    "Every evaluation goes into one non-dominated archive, measured by its "
                                    "hypervolume; searches stop when that stops growing. Writes DIR/pareto.json, "
                                    "DIR/pareto.csv, DIR/front.csv, DIR/evaluations.csv and figures.")
@@ -58,7 +59,8 @@ def register(sub) -> None:
     q.add_argument("--method", choices=METHODS, default=DEFAULT_METHOD,
                    help=f"search method (default {DEFAULT_METHOD}): epsilon = one CMA-ES per travel limit "
                         "(ε-constraint, warm-started along the front); comocma = COMO-CMA-ES, one multi-objective "
-                        "search of the whole front (comocma package)")
+                        "search of the whole front (comocma package); surrogate = Sobol start, RBF surrogate of "
+                        "travel and TFE, simulations where it predicts the most hypervolume")
     q.add_argument("--hv-fraction", type=_fraction, default=DEFAULT_HV_FRACTION, metavar="F",
                    help="HV stopping rule: a search stops when the front's hypervolume grew by at most F "
                         f"(a fraction of it) over its last --hv-window evaluations (default {DEFAULT_HV_FRACTION:g}; "
@@ -153,7 +155,8 @@ def _add_search_options(p, default_budget: int, command: str) -> None:
         from ..optimisation.pareto import METHOD_BUDGETS
         p.add_argument("--budget", type=positive_int, default=None, metavar="N",
                        help="most evaluations of a search: per travel limit with --method epsilon (default "
-                            f"{METHOD_BUDGETS['epsilon']}), in all with comocma (default {METHOD_BUDGETS['comocma']})")
+                            f"{METHOD_BUDGETS['epsilon']}), in all with comocma (default {METHOD_BUDGETS['comocma']}) "
+                            f"and surrogate (default {METHOD_BUDGETS['surrogate']})")
     else:
         p.add_argument("--budget", type=positive_int, default=default_budget, metavar="N",
                        help=f"evaluations of the search (default {default_budget})")

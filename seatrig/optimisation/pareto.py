@@ -45,16 +45,19 @@ from .front_measures import front_measures
 from .gap_filling import DEFAULT_FILL_BUDGET, fill_gaps
 from .objective import design_values, in_bounds, to_unit
 from .outputs import write_study_files
-from .results import ComoSummary, EpsilonSummary, NamedPoint, OptimisationResult, ParetoResult, PointSearch
+from .results import ComoSummary, EpsilonSummary, NamedPoint, SurrogateSummary, OptimisationResult, ParetoResult, PointSearch
 from .settings import DEFAULT_POINTS, SIGMA0, WARM_SIGMA0, SearchSettings
 from .stopping import HypervolumeStopping
 
 #: The study's search methods (`--method`): the ε-constraint CMA-ES (one search per travel
-#: limit, warm-started along the front) and COMO-CMA-ES (one multi-objective search).
-METHODS = ("epsilon", "comocma")
+#: limit, warm-started along the front), COMO-CMA-ES (one multi-objective search) and the
+#: surrogate-assisted search (`surrogate`: Sobol start, RBF surrogate, HV-driven batches).
+METHODS = ("epsilon", "comocma", "surrogate")
 DEFAULT_METHOD = "epsilon"
-#: The default `budget` of each method: evaluations per travel limit (epsilon), in all (comocma).
-METHOD_BUDGETS = {"epsilon": 80, "comocma": 800}
+#: The default `budget` of each method: evaluations per travel limit (epsilon), in all (comocma,
+#: surrogate; the surrogate's leaves the study, with its 17 nominal and corner designs and the
+#: gap filling's 96 at most, under 800 evaluations).
+METHOD_BUDGETS = {"epsilon": 80, "comocma": 800, "surrogate": 600}
 
 #: The stiffest useful limit of an automatic Pareto range: this much above the smallest
 #: travel of the bounds' corner designs (at that travel only the corner itself is feasible).
@@ -264,8 +267,10 @@ class _Study:
         archive.extend(corners)
         if self.method == "epsilon":
             search = self.epsilon_constraint(archive, nominal, corners)
-        else:
+        elif self.method == "comocma":
             search = self.comocma(archive, nominal, corners)
+        else:
+            search = self.surrogate(archive, nominal, corners)
         lo, hi, limits = search.lo, search.hi, search.limits
         if self.fill > 0:
             filled = fill_gaps(self.evaluator, archive, self.search, self.fill, self.stopping,
@@ -392,6 +397,28 @@ class _Study:
         progress = self.point_progress(None)
         outcome = comocma_search(self.evaluator, archive, self.search, x0, box, self.stopping,
                                  lambda: self.reference(archive.sequence), progress, folder=self.folder)
+        return self.whole_front_search(archive, corner_travels, outcome.records, outcome.summary)
+
+    def surrogate(self, archive: FrontArchive, nominal: Evaluation, corners: list[Evaluation]) -> FrontSearch:
+        """The surrogate-assisted search over the whole front (`surrogate`), in COMO-CMA-ES's
+        search box, with the nominal and corner designs as the surrogate's first data; the
+        limits are then spread over the range the front spans (or the given one)."""
+        from .comocma_front import search_box
+        from .surrogate import surrogate_search
+        key = self.search.criterion_key
+        corner_travels = [c.travel for c in corners if c.travel is not None]
+        given_hi = self.travel_range[1] if self.travel_range is not None else None
+        box = search_box(nominal, corners, key, given_hi)
+        outcome = surrogate_search(self.evaluator, archive, self.search, box, self.stopping,
+                                   lambda: self.reference(archive.sequence), [nominal] + corners,
+                                   self.point_progress(None), folder=self.folder)
+        return self.whole_front_search(archive, corner_travels, outcome.records, outcome.summary)
+
+    def whole_front_search(self, archive: FrontArchive, corner_travels: list[float], records: list[Evaluation],
+                           summary) -> FrontSearch:
+        """A search of the whole front (COMO-CMA-ES, the surrogate) as a `FrontSearch`: its
+        range (the given one, else from the stiffest corner to the lowest-criterion design
+        found) and the limits spread over it."""
         if self.travel_range is None:
             lo = RANGE_LOW_MARGIN * min(corner_travels)
             hi = archive.best_within(None).travel
@@ -404,7 +431,7 @@ class _Study:
             (lo, hi), range_source = self.travel_range, "given by the user"
         limits = [float(v) for v in np.linspace(lo, hi, self.points)]
         limits[-1] = hi
-        return FrontSearch(lo, hi, limits, range_source, outcome.records, outcome.summary)
+        return FrontSearch(lo, hi, limits, range_source, records, summary)
 
     def named_points(self, archive: FrontArchive, limits: list[float], nominal: Evaluation,
                      per_point: dict[int, PointSearch]) -> list[NamedPoint]:
@@ -450,6 +477,8 @@ def _found_by(record: Evaluation) -> str:
         return "the gap filling"
     if record.method == "comocma":
         return "COMO-CMA-ES"
+    if record.method == "surrogate":
+        return "the surrogate search"
     if record.point is not None:
         return f"point {record.point}'s search"
     return "the nominal or a corner design"
@@ -468,6 +497,6 @@ class FrontSearch:
     limits: list[float]
     range_source: str
     records: list[Evaluation]
-    summary: EpsilonSummary | ComoSummary
+    summary: EpsilonSummary | ComoSummary | SurrogateSummary
     per_point: dict[int, PointSearch] = dataclasses.field(default_factory=dict)
     point_results: dict[int, dict] = dataclasses.field(default_factory=dict)

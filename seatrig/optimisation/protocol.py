@@ -4,12 +4,13 @@ A search method proposes candidates (`ask`), is told their evaluations in the or
 (`tell`), says when and why it is done (`stop`) and what it found (`result`). It never
 evaluates anything itself: `loop.run_search` owns the evaluation (the engine and the journal),
 the progress lines, the study's stopping rule and Ctrl-C. The methods: the ε-constraint CMA-ES
-of one travel limit (`cmaes.CmaesSearch`), COMO-CMA-ES (`comocma_front.ComoSearch`), the gap
+of one travel limit (`cmaes.CmaesSearch`), COMO-CMA-ES (`comocma_front.ComoSearch`), the
+surrogate-assisted search (`surrogate.SurrogateSearch`), the gap
 filling (`gap_filling.GapFilling`), the seated-body fit (`identification.body.BodyFit`) and a
 fixed list of designs (`FixedDesigns`: the nominal and corner designs, the named points).
 
 Each method draws its random numbers from its own `numpy.random.RandomState` (pycma's `randn`
-option), never from numpy's global state, so two searches in one process cannot disturb each
+option; the surrogate search: its own `numpy.random.Generator`), never from numpy's global state, so two searches in one process cannot disturb each
 other and a seeded search gives the same candidates wherever it runs.
 """
 

@@ -174,6 +174,26 @@ class ComoSummary:
 
 
 @dataclasses.dataclass(frozen=True)
+class SurrogateSummary:
+    """What the surrogate-assisted search did over a study's front (`surrogate`): its Sobol
+    start's size, rounds (the start included), evaluations, why it stopped and the HV rule's
+    window (evaluations) it stopped under."""
+
+    initial: int
+    rounds: int
+    evaluations: int
+    stop: str
+    hv_window: int
+    gap_filling: GapFillingSummary | None = None
+    method: str = dataclasses.field(default="surrogate", init=False)
+
+    def to_dict(self) -> dict:
+        out = {"method": self.method, "initial": self.initial, "rounds": self.rounds,
+               "evaluations": self.evaluations, "stop": self.stop, "hv_window": self.hv_window}
+        return out if self.gap_filling is None else {**out, "gap_filling": self.gap_filling.to_dict()}
+
+
+@dataclasses.dataclass(frozen=True)
 class NamedPoint:
     """One named point of a Pareto study: the archive's best design within `travel_limit` (m),
     simulated once more in full; `to_dict()` is what pareto.json holds for it (and
@@ -274,7 +294,7 @@ class ParetoResult:
     evaluations: int = 0
     #: what the search method did (`EpsilonSummary`: evaluations per point and why each stopped;
     #: `ComoSummary`: COMO-CMA-ES's iterations), with the gap filling's `GapFillingSummary`
-    search: EpsilonSummary | ComoSummary | None = None
+    search: "EpsilonSummary | ComoSummary | SurrogateSummary | None" = None
     #: `front_measures.front_measures`: the best 10-, 20-, 50-point subsets' HV, and with a
     #: reference front its HV fraction and the staircase gap (None when the nominal design failed)
     front_measures: dict | None = None
