@@ -67,9 +67,9 @@ class Config:
 
 
 #: What is compared (each with the default HV rule and gap filling): the ε-constraint method
-#: at three per-limit budgets and COMO-CMA-ES at two budgets in all.
+#: at three per-limit budgets, COMO-CMA-ES at two budgets in all and the surrogate search at its default.
 CONFIGS = (Config("epsilon", 32), Config("epsilon", 48), Config("epsilon", 80), Config("comocma", 400),
-           Config("comocma", 800))
+           Config("comocma", 800), Config("surrogate", 600))
 #: The large-budget runs whose union is the best-known front: today's method (10 x 240) and
 #: COMO-CMA-ES with 2400 evaluations, both without the HV rule and without gap filling.
 REFERENCES = (Config("epsilon", 240, hv_fraction=0.0, fill=0), Config("comocma", 2400, hv_fraction=0.0, fill=0))
@@ -137,12 +137,15 @@ def _say(message: str) -> None:
 
 
 def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, references=REFERENCES, executor=None,
-            say=_say) -> dict:
-    """Run everything (resuming what `out_dir` holds) and write front_quality.json and .png."""
+            say=_say, floors=None) -> dict:
+    """Run everything (resuming what `out_dir` holds) and write front_quality.json and .png;
+    `floors`: only these of `excitations` (default: both)."""
     out = files.ensure_writable_folder(out_dir)
     parameters = Parameters.nominal()
     report = {"machine": machine(), "quick": quick, "excitations": {}}
     for name, excitation in excitations(quick).items():
+        if floors is not None and name not in floors:
+            continue
         runs = []
         for config in [*references, *configs]:
             for seed in ([0] if config in references else seeds):
@@ -157,6 +160,8 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
         best_hv = hypervolume(every, ref)
         union_hv = hypervolume([p for r in runs for p in r["sequence"] if p is not None], ref)
         limits = runs[0]["study"]["travel_limits"]
+        best_known = FrontArchive()
+        best_known.extend(Evaluation({}, travel=p[0], tfe=p[1]) for p in every)
         ref_points = {p["point"]: p for p in runs[0]["study"]["points"]}
         rows = []
         for r in runs:
@@ -166,11 +171,14 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
             curve_time = [[_time_of(n, timing["generations"], timing["wall_s"]), f] for n, f in curve]
             archive = FrontArchive()
             archive.extend(Evaluation({}, travel=p[0], tfe=p[1]) for p in r["sequence"] if p is not None)
-            excess = []
+            excess, excess_known = [], []
             for i, limit in enumerate(limits, start=1):
                 best = archive.best_within(limit)
                 if i in ref_points and best is not None:
                     excess.append(100 * (best.tfe - ref_points[i]["tfe"]) / ref_points[i]["tfe"])
+                known = best_known.best_within(limit)
+                if best is not None and known is not None:
+                    excess_known.append(100 * (best.tfe - known.tfe) / known.tfe)
             pairs = [p for p in r["sequence"] if p is not None]
             gap = staircase_gap(pairs, every)
             subsets = {k: best_subset_hypervolume(pairs, ref, k)[0] / best_hv for k in SUBSET_SIZES}
@@ -181,6 +189,8 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
                          "resumed": timing.get("resumed", False),
                          "hv_fraction": curve[-1][1], "curve_evaluations": curve, "curve_wall_s": curve_time,
                          "worst_limit_excess_percent": max(excess) if excess else None,
+                         # against the best-known front's best design within each of those limits
+                         "worst_limit_excess_vs_best_known_percent": max(excess_known) if excess_known else None,
                          "search": r["study"].get("search")})
         summary = {}
         for config in [*references, *configs]:
@@ -196,6 +206,9 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
                 "median_staircase_gap_percent": _median_or_none(row["staircase_gap"]["percent"] for row in mine),
                 "median_best_subset_hv_fraction": {str(k): statistics.median(
                     row["best_subset_hv_fraction"][str(k)] for row in mine) for k in SUBSET_SIZES},
+                "median_worst_limit_excess_vs_best_known_percent": statistics.median(
+                    row["worst_limit_excess_vs_best_known_percent"] for row in mine)
+                if all(row["worst_limit_excess_vs_best_known_percent"] is not None for row in mine) else None,
                 "median_worst_limit_excess_percent": statistics.median(
                     row["worst_limit_excess_percent"] for row in mine if row["worst_limit_excess_percent"] is not None)
                 if any(row["worst_limit_excess_percent"] is not None for row in mine) else None}
@@ -212,6 +225,7 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
                 f"HV {100 * v['median_hv_fraction']:6.2f} %  "
                 f"(at 800 evaluations {100 * v['median_hv_fraction_at_800']:6.2f} %)"
                 f"  worst limit +{v['median_worst_limit_excess_percent'] or 0:.2f} % TFE"
+                f" (vs best-known {v['median_worst_limit_excess_vs_best_known_percent'] or 0:+.2f} %)"
                 f"  staircase gap {_percent(v['median_staircase_gap_percent'])}"
                 "  best " + "/".join(str(k) for k in SUBSET_SIZES) + " designs "
                 + "/".join(f"{100 * f:.2f}" for f in v["median_best_subset_hv_fraction"].values()) + " %")
@@ -287,17 +301,27 @@ def main(argv=None) -> int:
     parser.add_argument("--out", default="front_quality", help="output folder (runs are resumed from it)")
     parser.add_argument("--quick", action="store_true", help="short excitations, small budgets, one seed (tests)")
     parser.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core)")
+    parser.add_argument("--seeds", type=int, default=len(SEEDS), metavar="N",
+                        help=f"seeds of each configuration (default {len(SEEDS)}: {', '.join(map(str, SEEDS))})")
+    parser.add_argument("--floors", nargs="+", default=None, choices=("default", "shock"),
+                        help="only these excitations (default: both)")
+    parser.add_argument("--configs", nargs="+", default=None, metavar="METHOD[:BUDGET]",
+                        help="only these of the configurations, e.g. epsilon:80 surrogate (default: all; the "
+                             "references always run)")
     args = parser.parse_args(argv)
     from seatrig import executors
     engine = executors.local(args.workers)
     try:
         if args.quick:
             measure(args.out, quick=True, seeds=(0,), configs=(Config("epsilon", 16, points=3, fill=16),
-                                                               Config("comocma", 48, points=3, fill=16)),
+                                                               Config("comocma", 48, points=3, fill=16),
+                                                               Config("surrogate", 48, points=3, fill=16)),
                     references=(Config("epsilon", 24, points=3, hv_fraction=0.0, fill=0),
                                 Config("comocma", 64, points=3, hv_fraction=0.0, fill=0)), executor=engine)
         else:
-            measure(args.out, executor=engine)
+            configs = tuple(c for c in CONFIGS if args.configs is None
+                            or c.method in args.configs or f"{c.method}:{c.budget}" in args.configs)
+            measure(args.out, seeds=tuple(range(args.seeds)), configs=configs, executor=engine, floors=args.floors)
     finally:
         engine.shutdown()
     return 0

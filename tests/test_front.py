@@ -279,7 +279,10 @@ def test_front_quality_script_quick(tmp_path):
         assert len(large) == 2 and all(0 < run["hv_fraction"] <= 1 + 1e-12 for run in large)
         assert data["union_of_every_run_hypervolume"] >= data["best_known_hypervolume"] * (1 - 1e-12)
         assert all(run["hv_fraction"] > 0 for run in data["runs"])
-        assert {run["config"]["method"] for run in data["runs"]} == {"epsilon", "comocma"}
+        assert {run["config"]["method"] for run in data["runs"]} == {"epsilon", "comocma", "surrogate"}
+        for run in data["runs"]:  # the front's measures against the best-known front
+            assert run["staircase_gap"]["travel_range"][0] > 0
+            assert all(0 < f <= 1 + 1e-12 for f in run["best_subset_hv_fraction"].values())
         for run in data["runs"]:
             n = [c[0] for c in run["curve_evaluations"]]
             assert n[-1] == run["evaluations"] and n == sorted(n)

@@ -121,13 +121,17 @@ class SurrogateCore:
 
     def __init__(self, dimensions: int, generator: np.random.Generator, initial: int = INITIAL,
                  prior_x=(), prior_y=()):
-        from scipy.stats import qmc
         self.dimensions, self.generator = dimensions, generator
         self.x: list[np.ndarray] = [np.asarray(v, float) for v in prior_x]
         self.y: list[np.ndarray | None] = [None if v is None else np.asarray(v, float) for v in prior_y]
-        self._sobol = qmc.Sobol(dimensions, scramble=True, seed=generator)
-        self._start = list(self._sobol.random(initial)) if initial else []
+        self._start = list(self._sobol(initial)) if initial else []
         self.rounds = 0
+
+    def _sobol(self, n: int) -> np.ndarray:
+        """`n` points of a Sobol sequence scrambled afresh from the generator (each draw a
+        whole sequence's first n, so a power of 2 keeps its balance)."""
+        from scipy.stats import qmc
+        return qmc.Sobol(self.dimensions, scramble=True, seed=self.generator).random(n)
 
     def tell(self, x, y) -> None:
         for xi, yi in zip(x, y):
@@ -190,7 +194,7 @@ class SurrogateCore:
         local = centres[g.integers(len(centres), size=LOCAL_POOL)] + \
             steps[:, None] * g.standard_normal((LOCAL_POOL, self.dimensions))
         midpoints = (centres[1:] + centres[:-1]) / 2 if len(centres) > 1 else np.empty((0, self.dimensions))
-        pool = np.vstack([self._sobol.random(GLOBAL_POOL), np.clip(local, 0.0, 1.0), midpoints])
+        pool = np.vstack([self._sobol(GLOBAL_POOL), np.clip(local, 0.0, 1.0), midpoints])
         return pool
 
 
