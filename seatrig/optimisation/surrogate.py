@@ -50,8 +50,8 @@ from .stopping import HypervolumeStopping
 #: Sobol points over the box and points around the archive's front (Gaussian steps of
 #: these sizes, unit box), re-drawn each round.
 INITIAL = 64
-GLOBAL_POOL = 1024
-LOCAL_POOL = 3072
+GLOBAL_POOL = 512
+LOCAL_POOL = 1536
 LOCAL_STEPS = (0.01, 0.04, 0.12)
 #: Exploration designs per round, and how near the predicted front (scaled criterion) a pool
 #: point must be predicted to be a candidate for it.
@@ -155,10 +155,9 @@ class SurrogateCore:
         model = fit(X, Y)
         pool = self._pool(X, Y)
         # no design asked twice, none nearer a simulated one than MIN_DISTANCE
-        every = np.array(self.x)
-        near = np.min(((pool[:, None, :] - every[None, :, :]) ** 2).sum(axis=2), axis=1)
-        pool = pool[near > MIN_DISTANCE ** 2]
-        distance = np.sqrt(near[near > MIN_DISTANCE ** 2])
+        from scipy.spatial import cKDTree
+        near, _ = cKDTree(np.array(self.x)).query(pool)
+        pool, distance = pool[near > MIN_DISTANCE], near[near > MIN_DISTANCE]
         predicted = model(pool)
         front = non_dominated_rows(Y)
         picks, free = [], np.ones(len(pool), dtype=bool)
