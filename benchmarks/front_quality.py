@@ -17,7 +17,8 @@ HV-versus-evaluations and HV-versus-wall-time (the wall time of evaluation n fro
 progress record, interpolated within a generation). Also kept: each run's per-limit optima
 against today's (the first reference run's) at today's own limits (the archive's best within each),
 its staircase gap against the best-known front (`front_measures.staircase_gap`: the worst relative
-TFE gap over the best-known front's travel range) and the HV of its best 10-, 20- and 50-design
+TFE gap over the best-known front's travel range, and over the first reference run's range of
+travel limits) and the HV of its best 10-, 20- and 50-design
 subsets as fractions of the best-known HV.
 
 Written: `out/front_quality.json` (every curve and the medians over seeds) and
@@ -181,9 +182,12 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
                     excess_known.append(100 * (best.tfe - known.tfe) / known.tfe)
             pairs = [p for p in r["sequence"] if p is not None]
             gap = staircase_gap(pairs, every)
+            # over the reference run's travel range only (its named points' limits): the stiff end
+            # below it holds designs stiffer than any corner, which a run may not have tried
+            gap_limits = staircase_gap(pairs, every, (limits[0], limits[-1]))
             subsets = {k: best_subset_hypervolume(pairs, ref, k)[0] / best_hv for k in SUBSET_SIZES}
             rows.append({"name": r["name"], "config": r["config"], "seed": r["seed"], "folder": r["folder"],
-                         "staircase_gap": gap.to_dict(),
+                         "staircase_gap": gap.to_dict(), "staircase_gap_over_limits": gap_limits.to_dict(),
                          "best_subset_hv_fraction": {str(k): v for k, v in subsets.items()},
                          "evaluations": len(r["sequence"]), "wall_s": timing["wall_s"],
                          "resumed": timing.get("resumed", False),
@@ -204,6 +208,8 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
                 # the staircase gap against the best-known front (None: infinite, the run's front
                 # does not reach down to the best-known front's smallest travel)
                 "median_staircase_gap_percent": _median_or_none(row["staircase_gap"]["percent"] for row in mine),
+                "median_staircase_gap_over_limits_percent": _median_or_none(
+                    row["staircase_gap_over_limits"]["percent"] for row in mine),
                 "median_best_subset_hv_fraction": {str(k): statistics.median(
                     row["best_subset_hv_fraction"][str(k)] for row in mine) for k in SUBSET_SIZES},
                 "median_worst_limit_excess_vs_best_known_percent": statistics.median(
@@ -227,6 +233,7 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
                 f"  worst limit +{v['median_worst_limit_excess_percent'] or 0:.2f} % TFE"
                 f" (vs best-known {v['median_worst_limit_excess_vs_best_known_percent'] or 0:+.2f} %)"
                 f"  staircase gap {_percent(v['median_staircase_gap_percent'])}"
+                f" (over the limits {_percent(v['median_staircase_gap_over_limits_percent'])})"
                 "  best " + "/".join(str(k) for k in SUBSET_SIZES) + " designs "
                 + "/".join(f"{100 * f:.2f}" for f in v["median_best_subset_hv_fraction"].values()) + " %")
     files.write_json(out / "front_quality.json", report)

@@ -183,6 +183,8 @@ def test_study_measured_against_a_reference_front(short, tmp_path):
     pairs = [(r["travel"], r["tfe"]) for r in other["front"]]
     assert theirs["hv_fraction"] == pytest.approx(hypervolume(pairs, ref) / hypervolume(known, ref), rel=1e-12)
     assert theirs["staircase_gap"] == staircase_gap(pairs, known).to_dict()
+    lo, hi = other["travel_range"]
+    assert theirs["staircase_gap_over_limits"] == staircase_gap(pairs, known, (lo, hi)).to_dict()
 
 
 @pytest.mark.parametrize("method, budget", [("epsilon", 16), ("comocma", 48), ("surrogate", 32)])
@@ -317,6 +319,15 @@ def test_staircase_gap_of_a_missing_point_is_the_hand_computed_one():
     # a front whose stiffest design travels more than the reference's: infinite below it
     gap = staircase_gap(ref[1:], ref)
     assert gap.percent is None and gap.uncovered_to == 0.004 and gap.lo == 0.002
+    # ... and finite over a range that starts at its stiffest design; the range clips the worst
+    gap = staircase_gap([ref[1], (0.008, 0.69), ref[3]], ref, (0.004, 0.010))
+    assert (gap.lo, gap.hi) == (0.004, 0.010) and gap.percent == pytest.approx(100 * 0.1 / 0.7)
+    assert staircase_gap([ref[1], (0.008, 0.69), ref[3]], ref, (0.008, 0.0095)).percent == pytest.approx(
+        100 * (0.69 - 0.7) / 0.7)
+    # a range starting between the reference's travels: the reference's best there counts
+    assert staircase_gap([(0.003, 0.9)], ref, (0.003, 0.0035)).percent == pytest.approx(0.0)
+    with pytest.raises(ValueError, match="outside"):
+        staircase_gap(ref, ref, (0.02, 0.03))
 
 
 def test_best_subset_hypervolume_is_the_brute_force_optimum():

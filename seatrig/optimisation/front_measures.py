@@ -75,18 +75,24 @@ class StaircaseGap:
                 "uncovered_to": self.uncovered_to, "units": {"percent": "%", "at_travel": "m", "travel_range": "m"}}
 
 
-def staircase_gap(front: Iterable, reference_front: Iterable) -> StaircaseGap:
+def staircase_gap(front: Iterable, reference_front: Iterable,
+                  travel_range: tuple[float, float] | None = None) -> StaircaseGap:
     """The worst relative gap of `front`'s staircase over `reference_front`'s (module
-    docstring); ValueError for an empty reference front."""
+    docstring); `travel_range` (lo, hi m): over that part of the reference's range only (e.g. a
+    study's range of travel limits); ValueError for an empty reference front or range."""
     ref = non_dominated_pairs(reference_front)
     if not ref:
         raise ValueError("the reference front has no finite pair")
     mine = non_dominated_pairs(front)
     lo, hi = ref[0][0], ref[-1][0]
+    if travel_range is not None:
+        lo, hi = max(lo, float(travel_range[0])), min(hi, float(travel_range[1]))
+        if lo > hi:
+            raise ValueError(f"travel range {travel_range!r} m is outside the reference front's")
     if not mine or mine[0][0] > lo:
         return StaircaseGap(None, lo, lo, hi, uncovered_to=mine[0][0] if mine else None)
     worst, where = -math.inf, lo
-    for s in sorted({s for s, _ in ref} | {s for s, _ in mine if lo <= s <= hi}):
+    for s in sorted({lo} | {s for s, _ in ref + mine if lo <= s <= hi}):
         r = best_at(ref, s)
         gap = 100.0 * (best_at(mine, s) - r) / r
         if gap > worst:
@@ -132,11 +138,14 @@ def best_subset_hypervolume(front: Iterable, reference_point: tuple[float, float
 
 
 def front_measures(front: Iterable, reference_point: tuple[float, float] | None,
-                   reference_front: Iterable | None = None, sizes=SUBSET_SIZES) -> dict:
+                   reference_front: Iterable | None = None, sizes=SUBSET_SIZES,
+                   travel_range: tuple[float, float] | None = None) -> dict:
     """What pareto.json's `front_measures` holds: for each k of `sizes`, the best k-point
     subset's HV and its fraction of the front's own HV (and, with `reference_front`, of the
     reference front's HV); with `reference_front`: the front's HV as a fraction of the
-    reference's and the staircase gap. The HV target `HV_TARGET` beside them."""
+    reference's and the staircase gap, over the reference's travel range and (`travel_range`,
+    the study's range of travel limits) over that part of it (None where they do not meet).
+    The HV target `HV_TARGET` beside them."""
     from .front import hypervolume
     pairs = _pairs(front)
     out: dict = {"hv_target_fraction": HV_TARGET, "best_subsets": [], "reference_front": None}
@@ -154,7 +163,14 @@ def front_measures(front: Iterable, reference_point: tuple[float, float] | None,
     if ref_pairs:
         out["reference_front"] = {"pairs": len(non_dominated_pairs(ref_pairs)), "hypervolume": ref_hv,
                                   "hv_fraction": own / ref_hv if ref_hv else None,
-                                  "staircase_gap": staircase_gap(pairs, ref_pairs).to_dict()}
+                                  "staircase_gap": staircase_gap(pairs, ref_pairs).to_dict(),
+                                  "staircase_gap_over_limits": None}
+        if travel_range is not None:
+            try:
+                out["reference_front"]["staircase_gap_over_limits"] = \
+                    staircase_gap(pairs, ref_pairs, travel_range).to_dict()
+            except ValueError:  # the study's range lies outside the reference front's
+                pass
     return out
 
 

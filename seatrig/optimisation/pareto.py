@@ -290,7 +290,8 @@ class _Study:
                   "units": f"m x {'TFE' if key == 'tfe' else 'VDV ratio'}",
                   "attainment": [[n, v] for n, v in archive.attainment(reference)]}
         measures = None if reference is None else \
-            front_measures([(r.travel, r.value(key)) for r in archive.front], reference, self.reference_front)
+            front_measures([(r.travel, r.value(key)) for r in archive.front], reference, self.reference_front,
+                           travel_range=(lo, hi))
         front = [{"travel": r.travel, "tfe": r.tfe, "vdv_ratio": r.vdv_ratio, "design": r.design}
                  for r in archive.front]
         out = ParetoResult(points=kept, dominated=removed, travel_range=(lo, hi), nominal=nominal_summary(nominal),
