@@ -284,7 +284,9 @@ def test_front_quality_script_quick(tmp_path):
         assert {run["config"]["method"] for run in data["runs"]} == {"epsilon", "comocma", "surrogate"}
         for run in data["runs"]:  # the front's measures against the best-known front
             assert run["staircase_gap"]["travel_range"][0] > 0
-            assert all(0 < f <= 1 + 1e-12 for f in run["best_subset_hv_fraction"].values())
+            # (fractions of the best-known HV: a run may beat the large-budget runs, but no subset its own front)
+            subsets = [run["best_subset_hv_fraction"][k] for k in ("10", "20", "50")]
+            assert 0 < subsets[0] <= subsets[1] <= subsets[2] <= run["hv_fraction"] * (1 + 1e-12)
         for run in data["runs"]:
             n = [c[0] for c in run["curve_evaluations"]]
             assert n[-1] == run["evaluations"] and n == sorted(n)
