@@ -166,3 +166,28 @@ def test_the_readme_is_short_and_gives_the_two_commands_ci_runs():
     assert "\npip install . && seatrig pareto --out results\n" in README
     assert '\npip install ".[test]" && pytest -q\n' in README
     assert 'pip install ".[test]" && pytest -q\n' in (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+
+
+def test_the_surrogate_measurement_table_is_docs_front_quality_surrogate_json():
+    data = json.loads((ROOT / "docs" / "front_quality_surrogate.json").read_text(encoding="utf-8"))
+    names = {("default", "ε-constraint, budget 80 per limit (the default)"): "epsilon-10p-b80-hv0.001x24-fill96",
+             ("default", "**surrogate, budget 600 (its default)**"): "surrogate-10p-b600-hv0.001x24-fill96",
+             ("default", "surrogate, budget 600, no HV rule"): "surrogate-10p-b600-nohv-fill96",
+             ("shock", "ε-constraint, budget 80 per limit (the default)"): "epsilon-10p-b80-hv0.001x24-fill96",
+             ("shock", "surrogate, budget 600 (its default)"): "surrogate-10p-b600-hv0.001x24-fill96"}
+    rows = _table(OPTIMISATION, "| excitation | run | evaluations | HV / best-known | staircase gap over the limits |")
+    assert len(rows) == len(names)
+    for floor, run, evaluations, hv, gap, worst, subsets in rows:
+        found = {r["name"]: r for r in data["excitations"][floor]["runs"]}[names[(floor, run)]]
+        assert int(evaluations.strip("*")) == found["evaluations"]
+        assert _percent(hv.strip("*")) == round(100 * found["hv_fraction"], 2)
+        assert _percent(gap) == round(found["staircase_gap_over_limits"]["percent"], 2)
+        if worst != "–":
+            assert _percent(worst) == round(found["worst_limit_excess_percent"], 2)
+        shares = [float(v) for v in subsets.replace("%", "").split("/")]
+        assert shares == [round(100 * found["best_subset_hv_fraction"][k], 2) for k in ("10", "20", "50")]
+    default = {r["name"]: r for r in data["excitations"]["default"]["runs"]}
+    assert f"{100 * default['surrogate-10p-b600-nohv-fill96']['hv_fraction_at']['200']:.2f} % at 200" in OPTIMISATION
+    large = (f"reach {100 * default['epsilon-10p-b240-nohv-fill0']['hv_fraction']:.2f} % (ε 10 × 240) and "
+             f"{100 * default['comocma-10p-b2400-nohv-fill0']['hv_fraction']:.2f} % (COMO-CMA-ES 2400)")
+    assert large in " ".join(OPTIMISATION.split())
