@@ -410,7 +410,8 @@ def test_surrogate_hv_improvement_is_the_hypervolume_gained():
     rng = random.Random(5)
     reference = (1.0, 1.0)
     for _ in range(20):
-        front = non_dominated_rows(np.array([(rng.uniform(0, 1.2), rng.uniform(0, 1.2)) for _ in range(rng.randint(0, 8))]).reshape(-1, 2))
+        pairs = [(rng.uniform(0, 1.2), rng.uniform(0, 1.2)) for _ in range(rng.randint(0, 8))]
+        front = non_dominated_rows(np.array(pairs).reshape(-1, 2))
         points = np.array([(rng.uniform(-0.1, 1.2), rng.uniform(-0.1, 1.2)) for _ in range(10)])
         base = hypervolume([tuple(p) for p in front], reference)
         expected = [hypervolume([tuple(p) for p in front] + [tuple(q)], reference) - base for q in points]

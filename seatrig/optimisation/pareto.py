@@ -5,7 +5,8 @@ ratio) against travel, measured by its hypervolume, and its best design at each 
 `METHODS`: "epsilon", `cmaes.optimize` for `points` travel limits spread over the useful
 range (from the stiffest corner to the unconstrained optimum's travel, or a range the user
 gives), from the loosest limit down, each warm-started with a smaller step at the archive's
-best design within its limit; or "comocma", one COMO-CMA-ES search (`comocma_front`).
+best design within its limit; "comocma", one COMO-CMA-ES search (`comocma_front`); or
+"surrogate", a Sobol start and rounds where an RBF surrogate predicts the most HV (`surrogate`).
 Every evaluation goes into one non-dominated archive (`front.FrontArchive`); the gap
 filling (`gap_filling`) comes last; each search stops by the HV rule (`stopping`) or its budget. The named point of
 each limit is the archive's best design within it, simulated again in full.
@@ -45,7 +46,8 @@ from .front_measures import front_measures
 from .gap_filling import DEFAULT_FILL_BUDGET, fill_gaps
 from .objective import design_values, in_bounds, to_unit
 from .outputs import write_study_files
-from .results import ComoSummary, EpsilonSummary, NamedPoint, SurrogateSummary, OptimisationResult, ParetoResult, PointSearch
+from .results import (ComoSummary, EpsilonSummary, NamedPoint, OptimisationResult, ParetoResult, PointSearch,
+                      SurrogateSummary)
 from .settings import DEFAULT_POINTS, SIGMA0, WARM_SIGMA0, SearchSettings
 from .stopping import HypervolumeStopping
 
@@ -115,10 +117,11 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
     `travel_range` (lo, hi in m). Without a range: lo is RANGE_LOW_MARGIN times the smallest
     travel among the bounds' 16 corner designs (the stiffest useful design), hi is the travel
     of the unconstrained optimum (method "epsilon": its first search, without a limit) or of
-    the lowest-criterion design found ("comocma"). `method` "epsilon": one CMA-ES per limit,
+    the lowest-criterion design found ("comocma", "surrogate"). `method` "epsilon": one CMA-ES per limit,
     from the loosest down, each starting with step WARM_SIGMA0 at the archive's best design
     within its limit (the first at the best corner or nominal design, step SIGMA0), `budget`
     evaluations each at most; "comocma": one COMO-CMA-ES search of `budget` evaluations at
+    most; "surrogate": the surrogate-assisted search (`surrogate`), `budget` evaluations at
     most. Then `fill` evaluations at most fill the front's largest gaps (`gap_filling`).
     `stopping`: the HV rule every search obeys (default `HypervolumeStopping()`). Each
     limit's point is the archive's best design within it; points that repeat a neighbour's
@@ -151,7 +154,8 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
                    BatchEvaluator.on(executor, evaluate, parameters, excitation, search.timestep, journal,
                                      broken_hint="; the study can be continued with --resume"), method, stopping, fill,
                    new_outputs=new_outputs,
-                   reference_front=None if reference_front is None else [(float(a), float(b)) for a, b in reference_front])
+                   reference_front=None if reference_front is None
+                   else [(float(a), float(b)) for a, b in reference_front])
     try:
         return study.run()
     except OptimisationInterrupted:
