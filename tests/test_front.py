@@ -133,7 +133,7 @@ def _rows(path):
         return list(csv.DictReader(f))
 
 
-@pytest.mark.parametrize("method, budget", [("epsilon", 16), ("comocma", 48)])
+@pytest.mark.parametrize("method, budget", [("epsilon", 16), ("comocma", 48), ("surrogate", 32)])
 def test_study_front_is_the_archive_of_every_feasible_evaluation(short, tmp_path, method, budget):
     study = pareto_study(PARAMS, short, 3, None, budget=budget, seed=3, out_dir=tmp_path, method=method)
     d = study.to_dict()
@@ -156,9 +156,38 @@ def test_study_front_is_the_archive_of_every_feasible_evaluation(short, tmp_path
         assert p["tfe"] == min(r["tfe"] for r in within) and p["exposure"]["seat"]["a8"] > 0
     saved = json.loads((tmp_path / "pareto.json").read_text())
     assert saved["points"] == d["points"] and saved["hypervolume"] == hv and saved["method"] == method
+    # the best k-design subsets' HV (no reference front given: nothing measured against one)
+    from seatrig.optimisation.front_measures import best_subset_hypervolume
+    measures = saved["front_measures"]
+    assert measures == d["front_measures"] and measures["reference_front"] is None
+    pairs = [(r["travel"], r["tfe"]) for r in d["front"]]
+    assert [b["k"] for b in measures["best_subsets"]] == [10, 20, 50]
+    for b in measures["best_subsets"]:
+        assert b["hypervolume"] == best_subset_hypervolume(pairs, ref, b["k"])[0] <= hv["value"] * (1 + 1e-12)
+        assert b["fraction_of_front"] == pytest.approx(b["hypervolume"] / hv["value"], rel=1e-12)
 
 
-@pytest.mark.parametrize("method, budget", [("epsilon", 16), ("comocma", 48)])
+def test_study_measured_against_a_reference_front(short, tmp_path):
+    # the reference front: a first study's front.csv; a second study (another seed) against it,
+    # and the first one against its own front (zero gap, 100 %)
+    first = pareto_study(PARAMS, short, 3, None, budget=16, seed=3, out_dir=tmp_path / "a").to_dict()
+    from seatrig.optimisation.front_measures import read_reference_front, staircase_gap
+    known = read_reference_front(tmp_path / "a" / "front.csv")
+    assert known == [(r["travel"], r["tfe"]) for r in first["front"]]
+    itself = pareto_study(PARAMS, short, 3, None, budget=16, seed=3, reference_front=known).to_dict()
+    own = itself["front_measures"]["reference_front"]
+    assert own["hv_fraction"] == 1.0 and own["staircase_gap"]["percent"] == 0.0
+    other = pareto_study(PARAMS, short, 3, None, budget=16, seed=4, reference_front=known).to_dict()
+    theirs = other["front_measures"]["reference_front"]
+    ref = (other["hypervolume"]["reference_point"]["travel"], other["hypervolume"]["reference_point"]["tfe"])
+    pairs = [(r["travel"], r["tfe"]) for r in other["front"]]
+    assert theirs["hv_fraction"] == pytest.approx(hypervolume(pairs, ref) / hypervolume(known, ref), rel=1e-12)
+    assert theirs["staircase_gap"] == staircase_gap(pairs, known).to_dict()
+    lo, hi = other["travel_range"]
+    assert theirs["staircase_gap_over_limits"] == staircase_gap(pairs, known, (lo, hi)).to_dict()
+
+
+@pytest.mark.parametrize("method, budget", [("epsilon", 16), ("comocma", 48), ("surrogate", 32)])
 def test_seeded_study_is_the_same_with_one_or_two_workers(short, method, budget):
     serial = pareto_study(PARAMS, short, 3, None, budget=budget, seed=5, method=method).to_dict()
     engine = executors.local(2)
@@ -179,7 +208,8 @@ def _without_reuse(d: dict) -> dict:
             "corners": [strip(c) for c in d["corners"]]}
 
 
-@pytest.mark.parametrize("method, budget, stop_at", [("epsilon", 24, (2, 2)), ("comocma", 64, (None, 3))])
+@pytest.mark.parametrize("method, budget, stop_at", [("epsilon", 24, (2, 2)), ("comocma", 64, (None, 3)),
+                                                     ("surrogate", 48, (None, 3))])
 def test_interrupted_study_resumes_to_the_same_front(short, tmp_path, method, budget, stop_at):
     reference = pareto_study(PARAMS, short, 3, None, budget=budget, seed=1, method=method).to_dict()
     seen = []
@@ -199,6 +229,8 @@ def test_interrupted_study_resumes_to_the_same_front(short, tmp_path, method, bu
     # had evaluated before the interruption
     if method == "comocma":  # three iterations, each one kernel's incumbent and its 8 candidates
         assert again.reused_evaluations == 1 + 16 + 3 * (1 + 8)
+    elif method == "surrogate":  # the Sobol start of 16 and two rounds of 8
+        assert again.search.initial == 16 and again.reused_evaluations == 1 + 16 + 16 + 2 * 8
     else:  # the soft end's search (point 3) and point 2's first two generations of 8
         assert again.reused_evaluations == 1 + 16 + again.search.evaluations_per_point[3] + 2 * 8
     assert _without_reuse(again.to_dict()) == _without_reuse(reference)
@@ -249,9 +281,160 @@ def test_front_quality_script_quick(tmp_path):
         assert len(large) == 2 and all(0 < run["hv_fraction"] <= 1 + 1e-12 for run in large)
         assert data["union_of_every_run_hypervolume"] >= data["best_known_hypervolume"] * (1 - 1e-12)
         assert all(run["hv_fraction"] > 0 for run in data["runs"])
-        assert {run["config"]["method"] for run in data["runs"]} == {"epsilon", "comocma"}
+        assert {run["config"]["method"] for run in data["runs"]} == {"epsilon", "comocma", "surrogate"}
+        for run in data["runs"]:  # the front's measures against the best-known front
+            assert run["staircase_gap"]["travel_range"][0] > 0
+            # (fractions of the best-known HV: a run may beat the large-budget runs, but no subset its own front)
+            subsets = [run["best_subset_hv_fraction"][k] for k in ("10", "20", "50")]
+            assert 0 < subsets[0] <= subsets[1] <= subsets[2] <= run["hv_fraction"] * (1 + 1e-12)
         for run in data["runs"]:
             n = [c[0] for c in run["curve_evaluations"]]
             assert n[-1] == run["evaluations"] and n == sorted(n)
             assert [c[1] for c in run["curve_wall_s"]] == [c[1] for c in run["curve_evaluations"]]
     assert (tmp_path / "q" / "front_quality.png").stat().st_size > 10_000
+
+
+# --- measures of the front (issue 23) ----------------------------------------------------------
+
+def test_staircase_gap_of_a_front_equal_to_the_reference_is_zero():
+    from seatrig.optimisation.front_measures import staircase_gap
+    ref = [(0.002, 0.9), (0.004, 0.8), (0.007, 0.7), (0.010, 0.65)]
+    gap = staircase_gap(ref, ref)
+    assert gap.percent == 0.0 and (gap.lo, gap.hi) == (0.002, 0.010) and gap.uncovered_to is None
+    # dominated and repeated pairs of the front change nothing
+    assert staircase_gap(ref + [(0.005, 0.85), (0.004, 0.8)], ref).percent == 0.0
+
+
+def test_staircase_gap_of_a_missing_point_is_the_hand_computed_one():
+    from seatrig.optimisation.front_measures import staircase_gap
+    ref = [(0.002, 0.9), (0.004, 0.8), (0.007, 0.7), (0.010, 0.65)]
+    # without (4 mm, 0.8): on [4, 7) mm the front's best is 0.9 against 0.8: +12.5 %
+    gap = staircase_gap([ref[0], ref[2], ref[3]], ref)
+    assert gap.percent == pytest.approx(12.5, rel=1e-12) and gap.at_travel == 0.004
+    # without (7 mm, 0.7) but with (8 mm, 0.69): on [7, 8) mm 0.8 against 0.7 (+14.29 %)
+    gap = staircase_gap([ref[0], ref[1], (0.008, 0.69), ref[3]], ref)
+    assert gap.percent == pytest.approx(100 * 0.1 / 0.7, rel=1e-12) and gap.at_travel == 0.007
+    # a front better than the reference somewhere and equal elsewhere: 0 (the worst of the range)
+    assert staircase_gap([(0.002, 0.9), (0.003, 0.8), (0.007, 0.7), (0.010, 0.65)], ref).percent == 0.0
+    # a front better everywhere: negative, the worst where the reference comes closest (10 mm)
+    assert staircase_gap([(0.002, 0.45)], ref).percent == pytest.approx(100 * (0.45 - 0.65) / 0.65)
+    # a front whose stiffest design travels more than the reference's: infinite below it
+    gap = staircase_gap(ref[1:], ref)
+    assert gap.percent is None and gap.uncovered_to == 0.004 and gap.lo == 0.002
+    # ... and finite over a range that starts at its stiffest design; the range clips the worst
+    gap = staircase_gap([ref[1], (0.008, 0.69), ref[3]], ref, (0.004, 0.010))
+    assert (gap.lo, gap.hi) == (0.004, 0.010) and gap.percent == pytest.approx(100 * 0.1 / 0.7)
+    assert staircase_gap([ref[1], (0.008, 0.69), ref[3]], ref, (0.008, 0.0095)).percent == pytest.approx(
+        100 * (0.69 - 0.7) / 0.7)
+    # a range starting between the reference's travels: the reference's best there counts
+    assert staircase_gap([(0.003, 0.9)], ref, (0.003, 0.0035)).percent == pytest.approx(0.0)
+    with pytest.raises(ValueError, match="outside"):
+        staircase_gap(ref, ref, (0.02, 0.03))
+
+
+def test_best_subset_hypervolume_is_the_brute_force_optimum():
+    from seatrig.optimisation.front_measures import best_subset_hypervolume
+    rng = random.Random(23)
+    reference = (1.0, 1.0)
+    for trial in range(30):
+        n = rng.randint(1, 9)
+        xs = sorted(rng.uniform(0, 1.1) for _ in range(n))
+        ys = sorted((rng.uniform(-0.1, 1.1) for _ in range(n)), reverse=True)
+        front = list(zip(xs, ys)) + [(rng.uniform(0, 1), rng.uniform(0, 1)) for _ in range(2)]  # dominated ones too
+        for k in (1, 2, 3, 4, 10):
+            best = max(hypervolume(list(c), reference) for m in range(1, min(k, len(front)) + 1)
+                       for c in itertools.combinations(front, m))
+            hv, chosen = best_subset_hypervolume(front, reference, k)
+            assert hv == pytest.approx(best, rel=1e-12, abs=1e-15), (trial, k)
+            assert len(chosen) <= k and hypervolume(chosen, reference) == pytest.approx(hv, rel=1e-12, abs=1e-15)
+    # a front of 200 pairs on a convex curve: k = 200 is the whole front's HV, fewer keep less
+    front = [(t, (1 - t ** 0.5)) for t in (i / 200 for i in range(200))]
+    whole = hypervolume(front, reference)
+    assert best_subset_hypervolume(front, reference, 200)[0] == pytest.approx(whole, rel=1e-12)
+    assert best_subset_hypervolume(front, reference, 10)[0] < best_subset_hypervolume(front, reference, 20)[0] < whole
+
+
+def test_front_measures_with_and_without_a_reference_front():
+    from seatrig.optimisation.front_measures import front_measures
+    ref = [(0.002, 0.9), (0.004, 0.8), (0.007, 0.7)]
+    m = front_measures([ref[0], ref[2]], (0.010, 1.0), ref, sizes=(1, 2))
+    assert m["hv_target_fraction"] == 0.995
+    whole = hypervolume(ref, (0.010, 1.0))
+    mine = hypervolume([ref[0], ref[2]], (0.010, 1.0))
+    assert m["reference_front"]["hv_fraction"] == pytest.approx(mine / whole)
+    assert m["reference_front"]["staircase_gap"]["percent"] == pytest.approx(12.5)
+    assert [s["k"] for s in m["best_subsets"]] == [1, 2]
+    assert m["best_subsets"][1]["fraction_of_front"] == pytest.approx(1.0)
+    assert m["best_subsets"][1]["fraction_of_reference"] == pytest.approx(mine / whole)
+    alone = front_measures([ref[0], ref[2]], (0.010, 1.0), sizes=(1,))
+    assert alone["reference_front"] is None and "fraction_of_reference" not in alone["best_subsets"][0]
+    assert front_measures(ref, None)["best_subsets"] == []
+
+
+# --- the surrogate-assisted method -------------------------------------------------------------
+
+def _zdt1(x):
+    """A two-objective problem with a known front: f1 = x0, f2 = g (1 - sqrt(x0 / g)),
+    g = 1 + sum((x_i - 0.5)^2); the front is x_i = 0.5 (i > 0), f2 = 1 - sqrt(f1), of HV 2/3
+    below (1, 1)."""
+    import numpy as np
+    g = 1 + np.sum((np.asarray(x[1:]) - 0.5) ** 2)
+    return (float(x[0]), float(g * (1 - np.sqrt(x[0] / g))))
+
+
+def test_surrogate_core_finds_the_front_of_an_analytic_problem():
+    import numpy as np
+    from seatrig.optimisation.surrogate import SurrogateCore
+    core = SurrogateCore(4, np.random.default_rng(0), initial=32)
+    told = 0
+    while told < 32 + 20 * 8:
+        x = core.ask(8)
+        assert len(x) == (32 if told == 0 else 8) and all(((0 <= v) & (v <= 1)).all() for v in x)
+        core.tell(x, [_zdt1(v) for v in x])
+        told += len(x)
+    front = core.front()
+    assert len(front) > 60
+    # the front's HV: 99 % of the continuous front's (a finite staircase cannot reach 100 %)
+    assert hypervolume([tuple(p) for p in front], (1.0, 1.0)) > 0.985 * 2 / 3
+    above = front[:, 1] - (1 - np.sqrt(front[:, 0]))  # >= 0: nothing beats the true front
+    assert above.min() >= -1e-12 and np.median(above) < 0.005
+    # random designs, as many, get nowhere near it
+    rng = np.random.default_rng(0)
+    random_front = [_zdt1(v) for v in rng.random((32 + 20 * 8, 4))]
+    assert hypervolume(random_front, (1.0, 1.0)) < 0.95 * 2 / 3
+
+
+def test_surrogate_hv_improvement_is_the_hypervolume_gained():
+    import numpy as np
+    from seatrig.optimisation.surrogate import hv_improvements, non_dominated_rows
+    rng = random.Random(5)
+    reference = (1.0, 1.0)
+    for _ in range(20):
+        pairs = [(rng.uniform(0, 1.2), rng.uniform(0, 1.2)) for _ in range(rng.randint(0, 8))]
+        front = non_dominated_rows(np.array(pairs).reshape(-1, 2))
+        points = np.array([(rng.uniform(-0.1, 1.2), rng.uniform(-0.1, 1.2)) for _ in range(10)])
+        base = hypervolume([tuple(p) for p in front], reference)
+        expected = [hypervolume([tuple(p) for p in front] + [tuple(q)], reference) - base for q in points]
+        assert hv_improvements(front, points, reference) == pytest.approx(expected, abs=1e-12)
+
+
+def test_surrogate_study_draws_from_its_own_generator(short):
+    import numpy as np
+    np.random.seed(1)
+    first = pareto_study(PARAMS, short, 2, None, budget=16, seed=2, method="surrogate", fill=0).to_dict()
+    np.random.seed(99)  # numpy's global state changes nothing, and the method leaves it alone
+    state = np.random.get_state()[1].copy()
+    second = pareto_study(PARAMS, short, 2, None, budget=16, seed=2, method="surrogate", fill=0).to_dict()
+    assert (np.random.get_state()[1] == state).all()
+    assert second["front"] == first["front"] and second["search"] == first["search"]
+    other = pareto_study(PARAMS, short, 2, None, budget=16, seed=3, method="surrogate", fill=0).to_dict()
+    assert other["front"] != first["front"]
+
+
+def test_surrogate_study_is_the_same_on_worker_threads(short):
+    serial = pareto_study(PARAMS, short, 2, None, budget=16, seed=2, method="surrogate", fill=8).to_dict()
+    with executors.local(2, pool="threads") as engine:
+        threaded = pareto_study(PARAMS, short, 2, None, budget=16, seed=2, method="surrogate", fill=8,
+                                executor=engine).to_dict()
+    assert threaded["front"] == serial["front"] and threaded["hypervolume"] == serial["hypervolume"]
+    assert [p["design"] for p in threaded["points"]] == [p["design"] for p in serial["points"]]

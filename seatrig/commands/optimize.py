@@ -45,7 +45,8 @@ def register(sub) -> None:
                                    "design at U travel limits spread between the stiffest and the softest useful "
                                    "designs. --method epsilon (default): one CMA-ES per limit, each warm-started "
                                    "at the best design found so far within its limit; --method comocma: one "
-                                   "multi-objective COMO-CMA-ES search. "
+                                   "multi-objective COMO-CMA-ES search; --method surrogate: a Sobol start, then "
+                                   "batches where an RBF surrogate of both criteria predicts the most hypervolume. "
                                    "Every evaluation goes into one non-dominated archive, measured by its "
                                    "hypervolume; searches stop when that stops growing. Writes DIR/pareto.json, "
                                    "DIR/pareto.csv, DIR/front.csv, DIR/evaluations.csv and figures.")
@@ -58,7 +59,8 @@ def register(sub) -> None:
     q.add_argument("--method", choices=METHODS, default=DEFAULT_METHOD,
                    help=f"search method (default {DEFAULT_METHOD}): epsilon = one CMA-ES per travel limit "
                         "(ε-constraint, warm-started along the front); comocma = COMO-CMA-ES, one multi-objective "
-                        "search of the whole front (comocma package)")
+                        "search of the whole front (comocma package); surrogate = Sobol start, RBF surrogate of "
+                        "travel and TFE, simulations where it predicts the most hypervolume")
     q.add_argument("--hv-fraction", type=_fraction, default=DEFAULT_HV_FRACTION, metavar="F",
                    help="HV stopping rule: a search stops when the front's hypervolume grew by at most F "
                         f"(a fraction of it) over its last --hv-window evaluations (default {DEFAULT_HV_FRACTION:g}; "
@@ -69,6 +71,10 @@ def register(sub) -> None:
                    help="evaluations spent last on the front's largest gaps, each the design halfway between "
                         f"two neighbouring non-dominated designs (default {DEFAULT_FILL_BUDGET}; 0: none); "
                         "the HV rule stops it too")
+    q.add_argument("--reference-front", metavar="FILE",
+                   help="a best-known front (another study's front.csv or pareto.json): pareto.json's "
+                        "front_measures then also hold this front's HV as a fraction of it and the staircase gap "
+                        "(the worst relative criterion gap over its travel range); decides nothing")
     _add_search_options(q, None, "pareto")
     q.set_defaults(func=run_pareto)
 
@@ -150,7 +156,8 @@ def _add_search_options(p, default_budget: int, command: str) -> None:
         from ..optimisation.pareto import METHOD_BUDGETS
         p.add_argument("--budget", type=positive_int, default=None, metavar="N",
                        help="most evaluations of a search: per travel limit with --method epsilon (default "
-                            f"{METHOD_BUDGETS['epsilon']}), in all with comocma (default {METHOD_BUDGETS['comocma']})")
+                            f"{METHOD_BUDGETS['epsilon']}), in all with comocma (default {METHOD_BUDGETS['comocma']}) "
+                            f"and surrogate (default {METHOD_BUDGETS['surrogate']})")
     else:
         p.add_argument("--budget", type=positive_int, default=default_budget, metavar="N",
                        help=f"evaluations of the search (default {default_budget})")
@@ -398,6 +405,10 @@ def _run_pareto(args) -> int:
         travel_range = (lo, hi)
     inputs = _search_inputs(args)
     parameters, excitation = inputs.parameters, inputs.excitation
+    reference_front = None
+    if args.reference_front:
+        from ..optimisation.front_measures import read_reference_front
+        reference_front = read_reference_front(args.reference_front, "vdv_ratio" if args.criterion == "vdv" else "tfe")
     figures = _figure_writer() if inputs.model.name == "horizontal" else None
     if figures is not None:
         from .. import plots
@@ -414,7 +425,7 @@ def _run_pareto(args) -> int:
             study = pareto_study(parameters, excitation, args.points, travel_range, inputs.search, executor=engine,
                                  out_dir=args.out, resume=args.resume, progress=_search_progress(bar),
                                  method=args.method, stopping=HypervolumeStopping(args.hv_fraction, args.hv_window),
-                                 fill=args.fill,
+                                 fill=args.fill, reference_front=reference_front,
                                  **inputs.objective)
     except OptimisationInterrupted as exc:
         bar.finish()
@@ -430,6 +441,19 @@ def _run_pareto(args) -> int:
         print(f"front         {len(d['front'])} non-dominated designs, hypervolume {hv['value']:.6g} {hv['units']} "
               f"(reference: travel {_mm(ref['travel'])}, {'VDV ratio' if args.criterion == 'vdv' else inputs.model.criterion} "
               f"{ref['vdv_ratio' if args.criterion == 'vdv' else 'tfe']:.4f})")
+    measures = d.get("front_measures")
+    if measures:
+        print("best subsets  " + ", ".join(f"{s['k']} designs keep {100 * s['fraction_of_front']:.2f} %"
+                                           for s in measures["best_subsets"] if s["fraction_of_front"] is not None)
+              + " of its hypervolume")
+        known = measures.get("reference_front")
+        if known:
+            gap = known["staircase_gap"]
+            where = (f"worst {gap['percent']:+.3f} % at {_mm(gap['at_travel'])}" if gap["percent"] is not None else
+                     f"infinite below {_mm(gap['uncovered_to'])}")
+            print(f"vs reference  hypervolume {100 * known['hv_fraction']:.2f} % of the reference front's "
+                  f"(target {100 * measures['hv_target_fraction']:.1f} %); staircase gap {where} "
+                  f"over {_mm(gap['travel_range'][0])} to {_mm(gap['travel_range'][1])}")
     print(f"travel range  {_mm(study.travel_range[0])} to {_mm(study.travel_range[1])} ({study.range_source})")
     print(seat_line(parameters, args, "base"))
     base = parameters.seat_name

@@ -5,7 +5,8 @@ ratio) against travel, measured by its hypervolume, and its best design at each 
 `METHODS`: "epsilon", `cmaes.optimize` for `points` travel limits spread over the useful
 range (from the stiffest corner to the unconstrained optimum's travel, or a range the user
 gives), from the loosest limit down, each warm-started with a smaller step at the archive's
-best design within its limit; or "comocma", one COMO-CMA-ES search (`comocma_front`).
+best design within its limit; "comocma", one COMO-CMA-ES search (`comocma_front`); or
+"surrogate", a Sobol start and rounds where an RBF surrogate predicts the most HV (`surrogate`).
 Every evaluation goes into one non-dominated archive (`front.FrontArchive`); the gap
 filling (`gap_filling`) comes last; each search stops by the HV rule (`stopping`) or its budget. The named point of
 each limit is the archive's best design within it, simulated again in full.
@@ -41,19 +42,24 @@ from .loop import evaluate_candidates
 from .protocol import designs_as_candidates
 from .records import Evaluation, evaluations_of
 from .front import FrontArchive, simulated, reference_point
+from .front_measures import front_measures
 from .gap_filling import DEFAULT_FILL_BUDGET, fill_gaps
 from .objective import design_values, in_bounds, to_unit
 from .outputs import write_study_files
-from .results import ComoSummary, EpsilonSummary, NamedPoint, OptimisationResult, ParetoResult, PointSearch
+from .results import (ComoSummary, EpsilonSummary, NamedPoint, OptimisationResult, ParetoResult, PointSearch,
+                      SurrogateSummary)
 from .settings import DEFAULT_POINTS, SIGMA0, WARM_SIGMA0, SearchSettings
 from .stopping import HypervolumeStopping
 
 #: The study's search methods (`--method`): the ε-constraint CMA-ES (one search per travel
-#: limit, warm-started along the front) and COMO-CMA-ES (one multi-objective search).
-METHODS = ("epsilon", "comocma")
+#: limit, warm-started along the front), COMO-CMA-ES (one multi-objective search) and the
+#: surrogate-assisted search (`surrogate`: Sobol start, RBF surrogate, HV-driven batches).
+METHODS = ("epsilon", "comocma", "surrogate")
 DEFAULT_METHOD = "epsilon"
-#: The default `budget` of each method: evaluations per travel limit (epsilon), in all (comocma).
-METHOD_BUDGETS = {"epsilon": 80, "comocma": 800}
+#: The default `budget` of each method: evaluations per travel limit (epsilon), in all (comocma,
+#: surrogate; the surrogate's leaves the study, with its 17 nominal and corner designs and the
+#: gap filling's 96 at most, under 800 evaluations).
+METHOD_BUDGETS = {"epsilon": 80, "comocma": 800, "surrogate": 600}
 
 #: The stiffest useful limit of an automatic Pareto range: this much above the smallest
 #: travel of the bounds' corner designs (at that travel only the corner itself is feasible).
@@ -102,7 +108,7 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
                  executor: concurrent.futures.Executor | None = None, out_dir=None, resume: bool = False,
                  progress: Callable[[dict], None] | None = None, evaluate: Callable = evaluate_design,
                  method: str = DEFAULT_METHOD, stopping: HypervolumeStopping | None = None,
-                 fill: int = DEFAULT_FILL_BUDGET, **search_options) -> ParetoResult:
+                 fill: int = DEFAULT_FILL_BUDGET, reference_front=None, **search_options) -> ParetoResult:
     """The Pareto front of TFE against travel, and its best design at `points` travel limits.
 
     `search`: the `SearchSettings` of every search (its sigma0 is not used: see below), or
@@ -111,16 +117,19 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
     `travel_range` (lo, hi in m). Without a range: lo is RANGE_LOW_MARGIN times the smallest
     travel among the bounds' 16 corner designs (the stiffest useful design), hi is the travel
     of the unconstrained optimum (method "epsilon": its first search, without a limit) or of
-    the lowest-criterion design found ("comocma"). `method` "epsilon": one CMA-ES per limit,
+    the lowest-criterion design found ("comocma", "surrogate"). `method` "epsilon": one CMA-ES per limit,
     from the loosest down, each starting with step WARM_SIGMA0 at the archive's best design
     within its limit (the first at the best corner or nominal design, step SIGMA0), `budget`
     evaluations each at most; "comocma": one COMO-CMA-ES search of `budget` evaluations at
+    most; "surrogate": the surrogate-assisted search (`surrogate`), `budget` evaluations at
     most. Then `fill` evaluations at most fill the front's largest gaps (`gap_filling`).
     `stopping`: the HV rule every search obeys (default `HypervolumeStopping()`). Each
     limit's point is the archive's best design within it; points that repeat a neighbour's
     design are removed (and listed in `dominated`). `executor`, `out_dir`, `resume`,
     `progress` (info also has point and points; point is None for COMO-CMA-ES and "fill" for
-    the gap filling), `evaluate`: as for `optimize`.
+    the gap filling), `evaluate`: as for `optimize`. `reference_front`: (travel m, criterion)
+    pairs of a best-known front, or None; it decides nothing, and only adds its measures to
+    `front_measures` (`front_measures.front_measures`: HV fraction, staircase gap).
     """
     if isinstance(points, bool) or not isinstance(points, int) or points < 2:
         raise SeatrigError(f"points {points!r} is not allowed: a Pareto study needs at least 2 points")
@@ -144,7 +153,9 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
     study = _Study(parameters, excitation, points, travel_range, search, settings, folder, progress, evaluate,
                    BatchEvaluator.on(executor, evaluate, parameters, excitation, search.timestep, journal,
                                      broken_hint="; the study can be continued with --resume"), method, stopping, fill,
-                   new_outputs=new_outputs)
+                   new_outputs=new_outputs,
+                   reference_front=None if reference_front is None
+                   else [(float(a), float(b)) for a, b in reference_front])
     try:
         return study.run()
     except OptimisationInterrupted:
@@ -189,6 +200,7 @@ class _Study:
     fill: int = DEFAULT_FILL_BUDGET
     new_outputs: files.NewOutputs | None = None  # what a fresh study creates, taken back when it is refused
     nominal: Evaluation | None = None  # its evaluation, once made
+    reference_front: list | None = None  # a best-known front's (travel, criterion) pairs: measures only
 
     def point_progress(self, i: int | None) -> Callable[[dict], None] | None:
         """`progress` with the point's number and the study's point count added."""
@@ -261,8 +273,10 @@ class _Study:
         archive.extend(corners)
         if self.method == "epsilon":
             search = self.epsilon_constraint(archive, nominal, corners)
-        else:
+        elif self.method == "comocma":
             search = self.comocma(archive, nominal, corners)
+        else:
+            search = self.surrogate(archive, nominal, corners)
         lo, hi, limits = search.lo, search.hi, search.limits
         if self.fill > 0:
             filled = fill_gaps(self.evaluator, archive, self.search, self.fill, self.stopping,
@@ -283,13 +297,16 @@ class _Study:
                                        f"{label}: the nominal design's"),
                   "units": f"m x {label}",
                   "attainment": [[n, v] for n, v in archive.attainment(reference)]}
+        measures = None if reference is None else \
+            front_measures([(r.travel, r.value(key)) for r in archive.front], reference, self.reference_front,
+                           travel_range=(lo, hi))
         front = [{"travel": r.travel, "tfe": r.tfe, "vdv_ratio": r.vdv_ratio, "design": r.design}
                  for r in archive.front]
         out = ParetoResult(points=kept, dominated=removed, travel_range=(lo, hi), nominal=nominal_summary(nominal),
                            limits=limits, range_source=search.range_source, excitation=self.excitation.describe(),
                            settings=self.settings, corners=corners, reused_evaluations=self.evaluator.reused,
                            method=self.method, hypervolume=hv, front=front, evaluations=len(archive),
-                           search=search.summary)
+                           search=search.summary, front_measures=measures)
         if self.folder is not None:  # evaluations.csv: every evaluation, in the order of the attainment curve
             records = [nominal.updated(kind="nominal")] + [c.updated(kind="corner") for c in corners] + \
                 [r.updated(kind=r.kind or "candidate") for r in search.records]
@@ -389,6 +406,28 @@ class _Study:
         progress = self.point_progress(None)
         outcome = comocma_search(self.evaluator, archive, self.search, x0, box, self.stopping,
                                  lambda: self.reference(archive.sequence), progress, folder=self.folder)
+        return self.whole_front_search(archive, corner_travels, outcome.records, outcome.summary)
+
+    def surrogate(self, archive: FrontArchive, nominal: Evaluation, corners: list[Evaluation]) -> FrontSearch:
+        """The surrogate-assisted search over the whole front (`surrogate`), in COMO-CMA-ES's
+        search box, with the nominal and corner designs as the surrogate's first data; the
+        limits are then spread over the range the front spans (or the given one)."""
+        from .comocma_front import search_box
+        from .surrogate import surrogate_search
+        key = self.search.criterion_key
+        corner_travels = [c.travel for c in corners if c.travel is not None]
+        given_hi = self.travel_range[1] if self.travel_range is not None else None
+        box = search_box(nominal, corners, key, given_hi)
+        outcome = surrogate_search(self.evaluator, archive, self.search, box, self.stopping,
+                                   lambda: self.reference(archive.sequence), [nominal] + corners,
+                                   self.point_progress(None), folder=self.folder)
+        return self.whole_front_search(archive, corner_travels, outcome.records, outcome.summary)
+
+    def whole_front_search(self, archive: FrontArchive, corner_travels: list[float], records: list[Evaluation],
+                           summary) -> FrontSearch:
+        """A search of the whole front (COMO-CMA-ES, the surrogate) as a `FrontSearch`: its
+        range (the given one, else from the stiffest corner to the lowest-criterion design
+        found) and the limits spread over it."""
         if self.travel_range is None:
             lo = RANGE_LOW_MARGIN * min(corner_travels)
             hi = archive.best_within(None).travel
@@ -401,7 +440,7 @@ class _Study:
             (lo, hi), range_source = self.travel_range, "given by the user"
         limits = [float(v) for v in np.linspace(lo, hi, self.points)]
         limits[-1] = hi
-        return FrontSearch(lo, hi, limits, range_source, outcome.records, outcome.summary)
+        return FrontSearch(lo, hi, limits, range_source, records, summary)
 
     def named_points(self, archive: FrontArchive, limits: list[float], nominal: Evaluation,
                      per_point: dict[int, PointSearch]) -> list[NamedPoint]:
@@ -447,6 +486,8 @@ def _found_by(record: Evaluation) -> str:
         return "the gap filling"
     if record.method == "comocma":
         return "COMO-CMA-ES"
+    if record.method == "surrogate":
+        return "the surrogate search"
     if record.point is not None:
         return f"point {record.point}'s search"
     return "the nominal or a corner design"
@@ -465,6 +506,6 @@ class FrontSearch:
     limits: list[float]
     range_source: str
     records: list[Evaluation]
-    summary: EpsilonSummary | ComoSummary
+    summary: EpsilonSummary | ComoSummary | SurrogateSummary
     per_point: dict[int, PointSearch] = dataclasses.field(default_factory=dict)
     point_results: dict[int, dict] = dataclasses.field(default_factory=dict)

@@ -183,6 +183,26 @@ class ComoSummary:
 
 
 @dataclasses.dataclass(frozen=True)
+class SurrogateSummary:
+    """What the surrogate-assisted search did over a study's front (`surrogate`): its Sobol
+    start's size, rounds (the start included), evaluations, why it stopped and the HV rule's
+    window (evaluations) it stopped under."""
+
+    initial: int
+    rounds: int
+    evaluations: int
+    stop: str
+    hv_window: int
+    gap_filling: GapFillingSummary | None = None
+    method: str = dataclasses.field(default="surrogate", init=False)
+
+    def to_dict(self) -> dict:
+        out = {"method": self.method, "initial": self.initial, "rounds": self.rounds,
+               "evaluations": self.evaluations, "stop": self.stop, "hv_window": self.hv_window}
+        return out if self.gap_filling is None else {**out, "gap_filling": self.gap_filling.to_dict()}
+
+
+@dataclasses.dataclass(frozen=True)
 class NamedPoint:
     """One named point of a Pareto study: the archive's best design within `travel_limit` (m),
     simulated once more in full; `to_dict()` is what pareto.json holds for it (and
@@ -288,14 +308,18 @@ class ParetoResult:
     evaluations: int = 0
     #: what the search method did (`EpsilonSummary`: evaluations per point and why each stopped;
     #: `ComoSummary`: COMO-CMA-ES's iterations), with the gap filling's `GapFillingSummary`
-    search: EpsilonSummary | ComoSummary | None = None
+    search: "EpsilonSummary | ComoSummary | SurrogateSummary | None" = None
+    #: `front_measures.front_measures`: the best 10-, 20-, 50-point subsets' HV, and with a
+    #: reference front its HV fraction and the staircase gap (None when the nominal design failed)
+    front_measures: dict | None = None
 
     def to_dict(self) -> dict:
         return {"model": self.settings.get("model"), "points": [p.to_dict() for p in self.points], "dominated": [p.to_dict() for p in self.dominated],
                 "travel_range": list(self.travel_range),
                 "travel_limits": list(self.limits), "range_source": self.range_source, "nominal": self.nominal,
                 "excitation": self.excitation, "corners": [c.to_record() for c in self.corners],
-                "method": self.method, "hypervolume": self.hypervolume, "front": self.front,
+                "method": self.method, "hypervolume": self.hypervolume, "front_measures": self.front_measures,
+                "front": self.front,
                 "search": self.search.to_dict() if self.search is not None else {}, "stopping": self.settings.get("stopping"),
                 "evaluations": self.evaluations,
                 "reused_evaluations": self.reused_evaluations,
