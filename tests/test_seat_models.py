@@ -91,10 +91,11 @@ def test_vertical_optimize_meets_its_limit_and_beats_the_nominal_seat(floor, tmp
                  resume=True)
 
 
-def test_vertical_pareto_front_is_monotone_and_its_points_feasible(floor, tmp_path):
+@pytest.mark.parametrize("method, budget", [("epsilon", 14), ("comocma", 40), ("surrogate", 80)])
+def test_vertical_pareto_front_is_monotone_and_its_points_feasible(floor, tmp_path, method, budget):
     model = seat_model("vertical", "giacomin")
-    study = pareto_study(VerticalParameters(), floor, 3, None, SearchSettings(bounds=model.bounds(), budget=14, seed=1),
-                         evaluate=model.evaluation, out_dir=tmp_path / "study", fill=0)
+    study = pareto_study(VerticalParameters(), floor, 3, None, SearchSettings(bounds=model.bounds(), budget=budget, seed=1),
+                         evaluate=model.evaluation, out_dir=tmp_path / "study", fill=0, method=method)
     assert len(study.points) >= 2 and all(p.feasible and p.travel <= p.travel_limit for p in study.points)
     travels, values = [p.travel for p in study.points], [p.tfe for p in study.points]
     assert travels == sorted(travels) and values == sorted(values, reverse=True)

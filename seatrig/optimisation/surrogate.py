@@ -34,7 +34,6 @@ from typing import Callable
 
 import numpy as np
 
-from ..parameters import DESIGN_VARIABLES
 from .batch import BatchEvaluator
 from .front import FrontArchive, front_progress, simulated
 from .journal import journal_key
@@ -220,7 +219,7 @@ class SurrogateSearch(SearchMethod):
         key = search.criterion_key
         known = [r for r in prior if in_bounds(r.design, search.bounds)]
         self.initial = initial_size(search.budget) if initial is None else min(initial, search.budget)
-        self.core = SurrogateCore(len(DESIGN_VARIABLES), np.random.default_rng(search.seed), self.initial,
+        self.core = SurrogateCore(len(search.bounds.variables), np.random.default_rng(search.seed), self.initial,
                                   [to_unit(r.design, search.bounds) for r in known],
                                   [self._scaled(r) if simulated(r, key) else None for r in known])
         self.since, self.records, self.generation = len(archive), [], 0
