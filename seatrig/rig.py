@@ -103,9 +103,21 @@ def _keep_physics_only(spec: mujoco.MjSpec) -> None:
     dynamics, and so every number of a simulation, are those of the full model bit for bit."""
     for tendon in list(spec.tendons):
         if tendon.name in DRAWN_TENDONS:
-            spec.delete(tendon)
+            delete_element(spec, tendon)
     for element in (*spec.geoms, *spec.sites, *spec.cameras):
+        delete_element(spec, element)
+
+
+def delete_element(spec: mujoco.MjSpec, element) -> None:
+    """Remove `element` (a body with what it holds, a geom, site, camera, tendon) from `spec`:
+    `MjSpec.delete` where MuJoCo has it; before it (3.3.0, the floor), the element's own
+    `delete`, and `MjSpec.detach_body` for a body."""
+    if hasattr(spec, "delete"):
         spec.delete(element)
+    elif isinstance(element, mujoco.MjsBody):
+        spec.detach_body(element)
+    else:
+        element.delete()
 
 
 @dataclasses.dataclass(frozen=True)

@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 
 from ..errors import SeatrigError
-from ..rig import INTEGRATORS, model_file
+from ..rig import INTEGRATORS, delete_element, model_file
 from .occupants import Occupant
 from .parameters import VerticalParameters
 
@@ -48,7 +48,7 @@ def build_spec(parameters: VerticalParameters, occupant: Occupant, timestep: flo
     for i, (body_name, joint_name) in enumerate(SPRUNG):
         body = spec.body(body_name)
         if i >= len(occupant.masses):
-            spec.delete(body)
+            delete_element(spec, body)
             continue
         body.mass, body.inertia = occupant.masses[i], np.full(3, _INERTIA)
         joint = spec.joint(joint_name)
