@@ -318,20 +318,7 @@ class DesignBounds:
 
     def with_text_bounds(self, items: list[str]) -> "DesignBounds":
         """Apply `NAME=LO:HI` strings (the CLI's `--bounds`)."""
-        lower, upper = dict(self.lower), dict(self.upper)
-        for item in items:
-            name, sep, rng = item.partition("=")
-            lo_text, sep2, hi_text = rng.partition(":")
-            if not sep or not sep2:
-                raise SeatrigError(f"--bounds {item!r} is not NAME=LO:HI (for example --bounds d_s=1.4e-3:2.2e-3)")
-            name = name.strip()
-            if name not in DESIGN_VARIABLES:
-                raise SeatrigError(f"unknown design variable {name!r} in --bounds: allowed are {', '.join(DESIGN_VARIABLES)}")
-            try:
-                lower[name], upper[name] = float(lo_text), float(hi_text)
-            except ValueError:
-                raise SeatrigError(f"--bounds {item!r}: LO and HI must be numbers") from None
-        return DesignBounds(lower, upper)
+        return DesignBounds(*text_bounds(items, self.lower, self.upper, DESIGN_VARIABLES, "d_s=1.4e-3:2.2e-3"))
 
     @property
     def variables(self) -> tuple[str, ...]:
@@ -340,3 +327,23 @@ class DesignBounds:
 
     def to_dict(self) -> dict[str, list[float]]:
         return {name: [self.lower[name], self.upper[name]] for name in DESIGN_VARIABLES}
+
+
+def text_bounds(items: list[str], lower: dict, upper: dict, variables: tuple[str, ...], example: str,
+                where: str = "") -> tuple[dict, dict]:
+    """(lower, upper) with `NAME=LO:HI` strings (the CLI's `--bounds`) applied over `variables`
+    (`where`: whose variables, for the message; `example`: a valid item)."""
+    lower, upper = dict(lower), dict(upper)
+    for item in items:
+        name, sep, rng = item.partition("=")
+        lo_text, sep2, hi_text = rng.partition(":")
+        if not sep or not sep2:
+            raise SeatrigError(f"--bounds {item!r} is not NAME=LO:HI (for example --bounds {example})")
+        name = name.strip()
+        if name not in variables:
+            raise SeatrigError(f"unknown design variable {name!r} in --bounds{where}: allowed are {', '.join(variables)}")
+        try:
+            lower[name], upper[name] = float(lo_text), float(hi_text)
+        except ValueError:
+            raise SeatrigError(f"--bounds {item!r}: LO and HI must be numbers") from None
+    return lower, upper

@@ -55,7 +55,9 @@ def model_file(name: str = "scene.xml") -> str:
     return str(path)
 
 
-def _set(element, attribute: str, value: float):
+def set_value(element, attribute: str, value: float) -> None:
+    """Write `value` into a spec element's `attribute` (a joint's or tendon's stiffness or damping,
+    a body's mass): the polynomial's first coefficient where MuJoCo keeps one."""
     current = getattr(element, attribute)
     if isinstance(current, np.ndarray):  # MuJoCo >= 3.3 keeps spring/damper polynomials
         new = np.zeros_like(current)
@@ -76,7 +78,7 @@ def build_spec(parameters: Parameters, timestep: float = 1e-3, integrator: str =
         element = find[kind](name)
         if element is None:
             raise SeatrigError(f"the MJCF model has no {kind} named {name!r}")
-        _set(element, attribute, float(getattr(parameters, parameter)))
+        set_value(element, attribute, float(getattr(parameters, parameter)))
     # Slide-only bodies: rotational inertia never enters, but must be positive.
     for name in ("seat_frame", "backrest_body", "head_body"):
         spec.body(name).inertia = np.full(3, 1e-3)

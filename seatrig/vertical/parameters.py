@@ -16,7 +16,7 @@ from typing import Any
 
 from .. import forces
 from ..errors import SeatrigError, finite, shown
-from ..parameters import MASS, NON_NEGATIVE, POSITIVE, UNIT_INTERVAL, _p
+from ..parameters import MASS, NON_NEGATIVE, POSITIVE, UNIT_INTERVAL, _p, text_bounds
 
 ASSUMED = "assumption (no open source for a vertical seat); docs/model.md §17"
 PAPER_DAMPER = "horizontal paper Table 2, used for the vertical damper; docs/model.md §5, §17"
@@ -241,21 +241,8 @@ class VerticalDesignBounds:
 
     def with_text_bounds(self, items: list[str]) -> "VerticalDesignBounds":
         """Apply `NAME=LO:HI` strings (the CLI's `--bounds`), as `DesignBounds.with_text_bounds`."""
-        lower, upper = dict(self.lower), dict(self.upper)
-        for item in items:
-            name, sep, rng = item.partition("=")
-            lo_text, sep2, hi_text = rng.partition(":")
-            if not sep or not sep2:
-                raise SeatrigError(f"--bounds {item!r} is not NAME=LO:HI (for example --bounds spring_rate=5e3:20e3)")
-            name = name.strip()
-            if name not in VERTICAL_DESIGN_VARIABLES:
-                raise SeatrigError(f"unknown design variable {name!r} in --bounds of the vertical seat: allowed are "
-                                   f"{', '.join(VERTICAL_DESIGN_VARIABLES)}")
-            try:
-                lower[name], upper[name] = float(lo_text), float(hi_text)
-            except ValueError:
-                raise SeatrigError(f"--bounds {item!r}: LO and HI must be numbers") from None
-        return VerticalDesignBounds(lower, upper)
+        return VerticalDesignBounds(*text_bounds(items, self.lower, self.upper, VERTICAL_DESIGN_VARIABLES,
+                                                 "spring_rate=5e3:20e3", " of the vertical seat"))
 
     def to_dict(self) -> dict[str, list[float]]:
         return {name: [self.lower[name], self.upper[name]] for name in VERTICAL_DESIGN_VARIABLES}

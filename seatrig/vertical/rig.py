@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 
 from ..errors import SeatrigError
-from ..rig import INTEGRATORS, delete_element, model_file
+from ..rig import INTEGRATORS, delete_element, model_file, set_value
 from .occupants import Occupant
 from .parameters import VerticalParameters
 
@@ -24,16 +24,6 @@ PLATFORM_BODY = "platform"
 SPRUNG = (("occupant_a", "occupant_a_slide"), ("occupant_b", "occupant_b_slide"))
 #: Slide-only bodies: rotational inertia never enters, but must be positive.
 _INERTIA = 1e-3
-
-
-def _set(element, attribute: str, value: float):
-    current = getattr(element, attribute)
-    if isinstance(current, np.ndarray):  # MuJoCo >= 3.3 keeps spring/damper polynomials
-        new = np.zeros_like(current)
-        new[0] = value
-        setattr(element, attribute, new)
-    else:
-        setattr(element, attribute, value)
 
 
 def build_spec(parameters: VerticalParameters, occupant: Occupant, timestep: float = 1e-3,
@@ -52,8 +42,8 @@ def build_spec(parameters: VerticalParameters, occupant: Occupant, timestep: flo
             continue
         body.mass, body.inertia = occupant.masses[i], np.full(3, _INERTIA)
         joint = spec.joint(joint_name)
-        _set(joint, "stiffness", occupant.stiffnesses[i])
-        _set(joint, "damping", occupant.dampings[i])
+        set_value(joint, "stiffness", occupant.stiffnesses[i])
+        set_value(joint, "damping", occupant.dampings[i])
         # MuJoCo's joint spring pulls towards springref: at q = 0 it carries the mass's weight
         joint.springref = occupant.masses[i] * g / occupant.stiffnesses[i]
     spec.option.gravity = [0.0, 0.0, -g]
