@@ -23,7 +23,8 @@ from numba.core.caching import FunctionCache
 
 #: The modules of this package whose code numba compiles (each uses `jit`); their sources
 #: key every compiled entry (paths relative to the package). A test checks the list against the package.
-COMPILED_MODULES = ("compiled.py", "forces.py", "simulation.py", "identification/suspension.py")
+COMPILED_MODULES = ("compiled.py", "forces.py", "simulation.py", "vertical/simulation.py",
+                    "identification/suspension.py")
 
 _PACKAGE = Path(__file__).resolve().parent
 
