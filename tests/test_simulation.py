@@ -98,6 +98,17 @@ def test_step_size_convergence(noise, design):
     assert coarse.travel == pytest.approx(fine.travel, rel=0.05 if p.delta_f <= 0.5 else 0.10)
 
 
+@pytest.mark.parametrize("design", [{}, {"d_s": 1.5e-3, "delta_f": 0.3}, {"d_o": 0.8e-3}])
+def test_the_physics_only_model_steps_the_scene_s_record_bit_for_bit(noise, design):
+    """Simulations step the mechanism without what is only drawn (rig._keep_physics_only);
+    the video's scene, everything drawn, must give the same record to the last bit."""
+    from seatrig.simulation import Stepper
+    p = Parameters.nominal().with_design(**design)
+    bare, scene = (Stepper(p, noise, scene=flag) for flag in (False, True))
+    assert bare.model.ngeom == bare.model.nsite == 0 and bare.model.ntendon == 1 < scene.model.ntendon
+    assert np.array_equal(bare.run().record, scene.run().record)
+
+
 def test_starts_at_rest_and_records_every_channel(noise):
     r = simulate(Parameters.nominal(), ex.band_limited_noise(duration=5.0))
     for name in ("q1", "q2", "q3", "v1", "u", "w", "F_k", "F_fk"):
