@@ -28,30 +28,33 @@ from typing import Any, Iterable, Mapping
 
 from . import files
 from .errors import SeatrigError, shown
-from .parameters import DESIGN_VARIABLES, OPTION_CHOICES, Parameters
+from .parameters import DESIGN_VARIABLES, Parameters
 
 
-def read_values(path: str | Path) -> dict[str, Any]:
-    """The `name: value` pairs of a parameters file, each checked for its name and type."""
+def read_values(path: str | Path, parameters_class=None) -> dict[str, Any]:
+    """The `name: value` pairs of a parameters file, each checked for its name and type
+    (names and types of `parameters_class`: default `Parameters`, the horizontal seat)."""
+    cls = parameters_class or Parameters
     path = Path(path)
     text = files.read_input_text(path, "parameters file")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SeatrigError(f"parameters file {path} is not valid TOML: {exc}") from None
-    names = Parameters.names()
+    names = cls.names()
     for name, value in data.items():
         if name not in names:
-            what = "table" if isinstance(value, dict) else "parameter"
+            what = "table" if isinstance(value, dict) else cls.KIND
             raise SeatrigError(f"parameters file {path}: unknown {what} {name!r}: allowed are top-level "
                                f"NAME = VALUE lines with the names {', '.join(names)}")
-    return _typed(data, f"parameters file {path}", "(a quoted string)")
+    return _typed(data, f"parameters file {path}", "(a quoted string)", cls)
 
 
-def _typed(data: Mapping[str, Any], where: str, string_note: str = "") -> dict[str, Any]:
+def _typed(data: Mapping[str, Any], where: str, string_note: str = "", parameters_class=None) -> dict[str, Any]:
     """`data` (known parameter names) with each value checked for its field's type: a bool
     for a switch, a string for an option, a number (made a float) for the rest."""
-    nominal = Parameters.nominal()
+    cls = parameters_class or Parameters
+    nominal = cls.nominal()
     values: dict[str, Any] = {}
     for name, value in data.items():
         current = getattr(nominal, name)
@@ -61,9 +64,9 @@ def _typed(data: Mapping[str, Any], where: str, string_note: str = "") -> dict[s
         elif isinstance(current, str):
             if not isinstance(value, str):
                 raise SeatrigError(f"{where}: {name} = {shown(value)} is not allowed: must be one of "
-                                   f"{', '.join(repr(c) for c in OPTION_CHOICES.get(name, ()))} {string_note}".rstrip())
+                                   f"{', '.join(repr(c) for c in cls.option_choices.get(name, ()))} {string_note}".rstrip())
         else:
-            described = Parameters.describe(name)
+            described = cls.describe(name)
             allowed = f"must be a number in {described['unit']} ({described['rule']})"
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise SeatrigError(f"{where}: {name} = {shown(value)} is not allowed: {allowed}")
@@ -74,6 +77,13 @@ def _typed(data: Mapping[str, Any], where: str, string_note: str = "") -> dict[s
                                    f"the largest number (about 1.8e308); {allowed}") from None
         values[name] = value
     return values
+
+
+def load_file(path: str | Path, parameters_class=None):
+    """The seat of the parameters file at `path` over `parameters_class`'s nominal seat
+    (default `Parameters`), validated together."""
+    cls = parameters_class or Parameters
+    return _validated(cls.nominal(), read_values(path, cls), f"parameters file {path}")
 
 
 def apply_file(base: Parameters, path: str | Path) -> Parameters:

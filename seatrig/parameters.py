@@ -57,6 +57,11 @@ class Parameters:
     `.replace(name=value)`. Construction validates every field.
     """
 
+    #: What its fields are called in messages, and the allowed strings of its option fields
+    #: (class attributes, not fields; `check_fields`, `text_settings` and the parameters files use them).
+    KIND = "parameter"
+    option_choices = OPTION_CHOICES
+
     # Seated body and cushioned seat (docs/model.md §2)
     m1: float = _p(15.1, "kg", "seat upper frame mass", BODY, MASS)
     m2: float = _p(53.4, "kg", "body part in contact with the backrest", BODY, MASS)
@@ -111,25 +116,7 @@ class Parameters:
         "description": "[choice] k2, c2 (hands) act between m2 and the inertial frame or the floor"})
 
     def __post_init__(self):
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if f.name in OPTION_CHOICES:
-                if value not in OPTION_CHOICES[f.name]:
-                    raise SeatrigError(f"parameter {f.name} = {shown(value)} is not allowed: "
-                                       f"must be one of {', '.join(OPTION_CHOICES[f.name])}")
-                continue
-            if f.type in ("bool", bool):
-                if not isinstance(value, bool):
-                    raise SeatrigError(f"parameter {f.name} = {shown(value)} is not allowed: must be true or false")
-                continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise SeatrigError(f"parameter {f.name} = {shown(value)} is not allowed: must be a number "
-                                   f"({f.metadata['rule']}, {f.metadata['unit']})")
-            unit, rule = f.metadata["unit"], f.metadata["rule"]
-            if not finite(value) or not f.metadata["ok"](value):
-                allowed = "finite" if rule == "finite" else f"finite and {rule}"
-                raise SeatrigError(f"parameter {f.name} = {shown(value)} {unit} is not allowed: must be {allowed} "
-                                   f"({f.metadata['description']})".replace("  ", " "))
+        check_fields(self)
         # Relations between fields.
         if self.d_s >= self.D_s:
             raise SeatrigError(f"parameter d_s = {shown(self.d_s)} m is not allowed: the wire diameter must be "
@@ -206,16 +193,7 @@ class Parameters:
 
     def with_text_settings(self, settings: list[str]) -> "Parameters":
         """Apply `NAME=VALUE` strings (the CLI's `--set`), converting each value by its field type."""
-        changes: dict[str, Any] = {}
-        for item in settings:
-            name, sep, text = item.partition("=")
-            name, text = name.strip(), text.strip()
-            if not sep or not name:
-                raise SeatrigError(f"--set {item!r} is not NAME=VALUE (for example --set d_s=1.6e-3)")
-            if name not in self.names():
-                raise SeatrigError(f"unknown parameter {name!r} in --set: allowed names are {', '.join(self.names())}")
-            changes[name] = _convert(name, text, getattr(self, name))
-        return self.replace(**changes)
+        return text_settings(self, settings, "d_s=1.6e-3")
 
     def differences(self, other: "Parameters | None" = None) -> dict[str, Any]:
         """The fields whose value differs from `other`'s (default: the paper's seat), with this seat's values."""
@@ -269,6 +247,45 @@ class Parameters:
     def friction_stiffness(self) -> float:
         """Bouc-Wen stiffness k_f = a_f (m1 + m2 + m3) + b_f in N/m (docs/model.md §6)."""
         return self.a_f * self.suspended_mass + self.b_f
+
+
+def check_fields(p) -> None:
+    """Each field of parameters dataclass `p` against its metadata (an option against
+    `p.option_choices`, a switch a bool, a number finite and within its rule): SeatrigError."""
+    for f in dataclasses.fields(p):
+        value = getattr(p, f.name)
+        if f.name in p.option_choices:
+            if value not in p.option_choices[f.name]:
+                raise SeatrigError(f"parameter {f.name} = {shown(value)} is not allowed: "
+                                   f"must be one of {', '.join(p.option_choices[f.name])}")
+            continue
+        if f.type in ("bool", bool):
+            if not isinstance(value, bool):
+                raise SeatrigError(f"parameter {f.name} = {shown(value)} is not allowed: must be true or false")
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise SeatrigError(f"parameter {f.name} = {shown(value)} is not allowed: must be a number "
+                               f"({f.metadata['rule']}, {f.metadata['unit']})")
+        unit, rule = f.metadata["unit"], f.metadata["rule"]
+        if not finite(value) or not f.metadata["ok"](value):
+            allowed = "finite" if rule == "finite" else f"finite and {rule}"
+            raise SeatrigError(f"parameter {f.name} = {shown(value)} {unit} is not allowed: must be {allowed} "
+                               f"({f.metadata['description']})".replace("  ", " "))
+
+
+def text_settings(p, settings: list[str], example: str):
+    """`p` (a parameters dataclass) with `NAME=VALUE` strings (the CLI's `--set`) applied, each
+    value converted by its field's type; `example`: a valid item, for the message."""
+    changes: dict[str, Any] = {}
+    for item in settings:
+        name, sep, text = item.partition("=")
+        name, text = name.strip(), text.strip()
+        if not sep or not name:
+            raise SeatrigError(f"--set {item!r} is not NAME=VALUE (for example --set {example})")
+        if name not in p.names():
+            raise SeatrigError(f"unknown {p.KIND} {name!r} in --set: allowed names are {', '.join(p.names())}")
+        changes[name] = _convert(name, text, getattr(p, name))
+    return p.replace(**changes)
 
 
 def _plain(law):

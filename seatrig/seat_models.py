@@ -259,8 +259,8 @@ def read_vertical_parameters(path):
             return VerticalParameters.from_dict(data["parameters"])
         except (TypeError, SeatrigError) as exc:
             raise SeatrigError(f"{path}: {exc}") from None
-    from .commands.seat_test import read_parameters
-    return read_parameters(path)
+    from .parameter_files import load_file
+    return load_file(path, VerticalParameters)
 
 
 class ModelEvaluation:

@@ -5,16 +5,15 @@ a verdict against the user's limits), written as seat_test.json, run_K.csv and f
 from __future__ import annotations
 
 import io
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from .. import files
-from ..errors import SeatrigError, shown
+from ..errors import SeatrigError
 from ..excitation.classes import CLASSES, input_class
 from ..vertical.occupants import OCCUPANTS, occupant
-from ..vertical.parameters import OPTION_CHOICES, VerticalParameters
+from ..vertical.parameters import VerticalParameters
 from ..vertical.seat_test import (DEFAULT_DURATION_S, DEFAULT_RUNS, NO_LIMITS, RUN_AGREEMENT,
                                   parse_limits, seat_test)
 from .common import finite_float, positive_int
@@ -54,27 +53,10 @@ def register(sub) -> None:
 
 
 def read_parameters(path) -> VerticalParameters:
-    """The vertical seat of a TOML file of top-level NAME = VALUE lines (SeatrigError otherwise)."""
-    text = files.read_input_text(path, "parameters file")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise SeatrigError(f"parameters file {path} is not valid TOML: {exc}") from None
-    names = VerticalParameters.names()
-    for name, value in data.items():
-        if name not in names:
-            raise SeatrigError(f"parameters file {path}: unknown vertical seat parameter {name!r}: allowed are "
-                               f"top-level NAME = VALUE lines with the names {', '.join(names)}")
-        if name in OPTION_CHOICES:
-            if not isinstance(value, str):
-                raise SeatrigError(f"parameters file {path}: {name} = {shown(value)} is not allowed: must be one of "
-                                   f"{', '.join(repr(c) for c in OPTION_CHOICES[name])} (a quoted string)")
-        elif isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise SeatrigError(f"parameters file {path}: {name} = {shown(value)} is not allowed: must be a number")
-    try:
-        return VerticalParameters().replace(**data)
-    except (OverflowError, SeatrigError) as exc:
-        raise SeatrigError(f"parameters file {path}: {exc}") from None
+    """The vertical seat of a parameters file (TOML, the names of `VerticalParameters`) or of
+    a vertical run's result JSON (`seat_models.read_vertical_parameters`)."""
+    from ..seat_models import read_vertical_parameters
+    return read_vertical_parameters(path)
 
 
 def run_csv(result) -> str:

@@ -16,7 +16,8 @@ from typing import Any
 
 from .. import forces
 from ..errors import SeatrigError, finite, shown
-from ..parameters import MASS, NON_NEGATIVE, POSITIVE, UNIT_INTERVAL, _p, text_bounds
+from ..parameters import (MASS, NON_NEGATIVE, POSITIVE, UNIT_INTERVAL, _p, _plain, check_fields, text_bounds,
+                          text_settings)
 
 ASSUMED = "assumption (no open source for a vertical seat); docs/model.md §17"
 PAPER_DAMPER = "horizontal paper Table 2, used for the vertical damper; docs/model.md §5, §17"
@@ -38,6 +39,9 @@ class VerticalParameters:
     (`preload`). Build the defaults with `VerticalParameters()` and change fields with
     `.replace(name=value)`; construction validates every field.
     """
+
+    KIND = "vertical seat parameter"  # (as Parameters: for messages, and its option strings)
+    option_choices = OPTION_CHOICES
 
     m_frame: float = _p(15.1, "kg", "suspended seat mass (frame, cushion) moving with the seat",
                         "horizontal paper Table 1's upper frame, assumed for the vertical seat; docs/model.md §17", MASS)
@@ -79,21 +83,7 @@ class VerticalParameters:
                         POSITIVE)
 
     def __post_init__(self):
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if f.name in OPTION_CHOICES:
-                if value not in OPTION_CHOICES[f.name]:
-                    raise SeatrigError(f"parameter {f.name} = {shown(value)} is not allowed: must be one of "
-                                       f"{', '.join(OPTION_CHOICES[f.name])}")
-                continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise SeatrigError(f"parameter {f.name} = {shown(value)} is not allowed: must be a number "
-                                   f"({f.metadata['rule']}, {f.metadata['unit']})")
-            if not finite(value) or not f.metadata["ok"](value):
-                rule = f.metadata["rule"]
-                allowed = "finite" if rule == "finite" else f"finite and {rule}"
-                raise SeatrigError(f"parameter {f.name} = {shown(value)} {f.metadata['unit']} is not allowed: must "
-                                   f"be {allowed} ({f.metadata['description']})".replace("  ", " "))
+        check_fields(self)
         if self.q_T <= self.q_C:
             raise SeatrigError(f"parameter q_T = {shown(self.q_T)} m is not allowed: the transition travel must "
                                f"exceed the free travel q_C = {shown(self.q_C)} m")
@@ -101,7 +91,8 @@ class VerticalParameters:
             raise SeatrigError(f"parameter gamma_f = {shown(self.gamma_f)} 1/m is not allowed: Bouc-Wen needs "
                                f"-beta_f < gamma_f <= beta_f = {shown(self.beta_f)} 1/m")
         try:
-            c = forces.mounted_damper_tangent(0.0, self.mounting_ratio, *self.damper_arguments())
+            # the law's plain Python: a check need not start numba (as Parameters' checks)
+            c = _plain(forces.mounted_damper_tangent)(0.0, self.mounting_ratio, *self.damper_arguments())
         except (OverflowError, ZeroDivisionError):
             c = math.nan
         if not (math.isfinite(c) and c > 0):
@@ -128,23 +119,7 @@ class VerticalParameters:
 
     def with_text_settings(self, settings: list[str]) -> "VerticalParameters":
         """Apply `NAME=VALUE` strings (the CLI's `--set`) by the vertical seat's names."""
-        changes: dict[str, Any] = {}
-        for item in settings:
-            name, sep, text = item.partition("=")
-            name, text = name.strip(), text.strip()
-            if not sep or not name:
-                raise SeatrigError(f"--set {item!r} is not NAME=VALUE (for example --set spring_rate=12e3)")
-            if name not in self.names():
-                raise SeatrigError(f"unknown vertical seat parameter {name!r} in --set: allowed names are "
-                                   f"{', '.join(self.names())}")
-            if name in OPTION_CHOICES:
-                changes[name] = text
-                continue
-            try:
-                changes[name] = float(text)
-            except ValueError:
-                raise SeatrigError(f"parameter {name} = {text!r} is not a number") from None
-        return self.replace(**changes)
+        return text_settings(self, settings, "spring_rate=12e3")
 
     @classmethod
     def nominal(cls) -> "VerticalParameters":
