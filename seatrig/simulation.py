@@ -410,19 +410,9 @@ def _design_text(p: Parameters) -> str:
     return ", ".join(f"{k}={v:.4g}" for k, v in p.design.items())
 
 
-@dataclasses.dataclass(frozen=True, eq=False)
-class SimulationResult:
-    """Time histories and criteria of one simulation. Arrays are in SI units; `t` in s.
-
-    Channels: q1..q3 (m), v1..v3 (m/s), a1..a3 (m/s^2) absolute; u, w deflection and relative
-    velocity; F_k, F_b, F_c, F_f the spring, buffer, damper and friction forces (N, positive
-    resisting +u/+w), F_fk the Bouc-Wen state, F_fa the active force.
-    """
-
-    parameters: Parameters
-    excitation: Excitation
-    timestep: float
-    record: np.ndarray
+class RecordTime:
+    """The time axis and the floor's motion of a run's record, for a result with `excitation`
+    and `timestep` (s): the horizontal and the vertical rig's results alike."""
 
     @property
     def sample_rate(self) -> float:
@@ -438,6 +428,21 @@ class SimulationResult:
     def floor_v(self): return self.excitation.v
     @property
     def floor_a(self): return self.excitation.a
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class SimulationResult(RecordTime):
+    """Time histories and criteria of one simulation. Arrays are in SI units; `t` in s.
+
+    Channels: q1..q3 (m), v1..v3 (m/s), a1..a3 (m/s^2) absolute; u, w deflection and relative
+    velocity; F_k, F_b, F_c, F_f the spring, buffer, damper and friction forces (N, positive
+    resisting +u/+w), F_fk the Bouc-Wen state, F_fa the active force.
+    """
+
+    parameters: Parameters
+    excitation: Excitation
+    timestep: float
+    record: np.ndarray
 
     # --- criteria ---------------------------------------------------------------------------
     @cached_property
@@ -512,7 +517,7 @@ class SimulationResult:
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class CriteriaRun:
+class CriteriaRun(RecordTime):
     """What a criteria-only simulation keeps: the seat frame's absolute acceleration `a1`
     (m/s^2, one value per sample of `excitation`, as `SimulationResult.a1`) and the
     suspension travel `travel` = max u - min u (m, as `SimulationResult.travel`). The
@@ -524,10 +529,6 @@ class CriteriaRun:
     timestep: float
     a1: np.ndarray
     travel: float
-
-    @property
-    def sample_rate(self) -> float:
-        return 1.0 / self.timestep
 
 
 def simulate(parameters: Parameters, excitation: Excitation, timestep: float = DEFAULT_TIMESTEP_S) -> SimulationResult:

@@ -31,7 +31,7 @@ from ..errors import SeatrigError, SimulationDiverged
 from ..excitation import Excitation
 from ..simulation import (DAMPER_THETA, P_BETA, P_DELTA, P_DO, P_FFS, P_GAMMA, P_H, P_KB1, P_KB3, P_KF,
                           P_M1, P_QC, P_QT, P_RATE, P_SCALE_STATIC, P_SIZE, P_THETA, P_ULIM, P_VS,
-                          _discrete_friction, _mj_step, _mujoco_warnings_logged)
+                          RecordTime, _discrete_friction, _mj_step, _mujoco_warnings_logged)
 from .occupants import Occupant, occupant as occupant_named
 from .parameters import VerticalParameters
 from .rig import VerticalRig, build_vertical_rig
@@ -268,7 +268,7 @@ class VerticalStepper:
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class VerticalResult:
+class VerticalResult(RecordTime):
     """Time histories and criteria of one vertical run (SI units; `t` in s). The channels
     (CHANNELS) are attributes; `floor_a` is the platform's acceleration, `seat_a` the
     cushion/occupant interface's, `deflection` u from mid-stroke."""
@@ -279,20 +279,6 @@ class VerticalResult:
     timestep: float
     record: np.ndarray
 
-    @property
-    def sample_rate(self) -> float:
-        return 1.0 / self.timestep
-
-    @property
-    def t(self) -> np.ndarray:
-        return self.excitation.t
-
-    @property
-    def floor_x(self): return self.excitation.x
-    @property
-    def floor_v(self): return self.excitation.v
-    @property
-    def floor_a(self): return self.excitation.a
     @property
     def seat_a(self): return self.a
     @property
