@@ -100,6 +100,13 @@ def changed_run(tmp_path_factory, seat_test_folder):
                 "--timestep", "0.0005", "--workers", "1", "--seat-test", str(seat_test_folder))
 
 
+def test_the_front_s_best_subsets_are_a_sentence_of_their_own(report_run):
+    _, data, html = report_run
+    text = " ".join(unescape(re.sub(r"<[^>]+>", " ", html)).split())
+    subsets = data["pareto"]["front_measures"]["best_subsets"]
+    assert "within its travel limit. The best " + ", ".join(str(b["k"]) for b in subsets) + " of its designs keep" in text
+
+
 def test_a_seat_test_becomes_a_section_with_its_own_numbers(changed_run, report_run, seat_test_folder):
     out, data, html = changed_run
     summary = json.loads((seat_test_folder / "seat_test.json").read_text())
