@@ -7,6 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.ticker import NullFormatter
 
 from .. import criteria, iso2631
 from ..excitation.classes import BAND_LOW_HZ, input_class
@@ -66,6 +67,10 @@ def seat_test_figures(test, folder, fmt: str = "png") -> list[Path]:
     ax.axhline(1.0, color="0.5", lw=0.8)
     ax.set(xscale="log", xlabel="frequency (Hz)", ylabel="|seat / platform|",
            title=f"damping test: ±{d.amplitude * 1e3:.0f} mm platform displacement")
+    # frequencies as a data sheet gives them (0.5, 1, 2, 5 Hz), not as powers of ten
+    ticks = [f for f in (0.2, 0.5, 1, 2, 3, 5, 10, 20) if d.frequencies.min() <= f <= d.frequencies.max()]
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xticks(ticks, [f"{f:g}" for f in ticks])
     ax.legend()
     written.append(save(fig, _target(folder, "damping_test", fmt)))
     return written
