@@ -49,7 +49,7 @@ nitpick_ignore_regex = [
     # numpydoc splits a dataclass field's type such as dict[str, float] at its comma
     ("py:class", r"(dict|list|tuple|set)\[.*"),
     # internal types that public signatures name; not part of the documented API
-    ("py:class", r"seatrig\.(simulation\.CriteriaRun|evaluation\.ExcitationRef)"),
+    ("py:class", r"seatrig\.(simulation\.(CriteriaRun|RecordTime)|evaluation\.ExcitationRef)"),
 ]
 
 sphinx_gallery_conf = {
