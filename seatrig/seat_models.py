@@ -19,9 +19,11 @@ A `SeatModel` is what the evaluation, the searches (`optimize`, `pareto`), `comp
   as `seat-test` reports it). The VDV ratio (`--criterion vdv`) uses the same weighting.
 
 `seat_model(name, occupant=...)` gives one by name; the vertical seat carries its occupant
-(`seatrig.vertical.occupants`), which is not a seat parameter. `describe()` is what the
-result files and the journals record as "model", so that a resume refuses a journal of the
-other model (or of another occupant).
+(`seatrig.vertical.occupants`), which is not a seat parameter, and optionally its body mass
+(`body_mass`, kg; None: the occupant's own 75 kg, as every command takes it; `seatrig
+explore`'s body-mass slider sets it). `describe()` is what the result files and the
+journals record as "model", so that a resume refuses a journal of the other model (or of
+another occupant).
 """
 
 from __future__ import annotations
@@ -114,10 +116,12 @@ class SeatModel:
         return isinstance(other, SeatModel) and self.describe() == other.describe()
 
     def __hash__(self) -> int:
-        return hash((self.name, self.occupant))
+        return hash((self.name, self.occupant, getattr(self, "body_mass", None)))
 
     def __repr__(self) -> str:
-        return f"<SeatModel {self.name}{f' ({self.occupant})' if self.occupant else ''}>"
+        mass = getattr(self, "body_mass", None)
+        occupant = f"{self.occupant}{f', {mass:g} kg' if mass is not None else ''}" if self.occupant else ""
+        return f"<SeatModel {self.name}{f' ({occupant})' if occupant else ''}>"
 
 
 class HorizontalModel(SeatModel):
@@ -184,11 +188,31 @@ class VerticalModel(SeatModel):
     weighting = "Wk"
     units = {"spring_rate": "N/m", "d_o": "m", "delta_f": "-"}
 
-    def __init__(self, occupant: str = "giacomin"):
-        from .vertical.occupants import OCCUPANTS
+    def __init__(self, occupant: str = "giacomin", body_mass: float | None = None):
+        from .vertical.occupants import OCCUPANTS, occupant as occupant_named
         if not isinstance(occupant, str) or occupant not in OCCUPANTS:
             raise SeatrigError(f"unknown occupant {occupant!r}: allowed are {', '.join(OCCUPANTS)}")
         self.occupant = occupant
+        #: The occupant's body mass (kg), None for its own (`occupants.DEFAULT_BODY_MASS_KG`)
+        self.body_mass = None if body_mass is None else float(body_mass)
+        occupant_named(occupant, self.body_mass)  # a mass the occupant cannot take is refused here
+
+    @property
+    def person(self):
+        """The `Occupant` on the seat (`occupants.occupant(occupant, body_mass)`)."""
+        from .vertical.occupants import occupant
+        return occupant(self.occupant, self.body_mass)
+
+    def with_body_mass(self, body_mass: float | None) -> "VerticalModel":
+        """This model with the occupant at `body_mass` (kg; its own mass gives body_mass None)."""
+        from .vertical.occupants import DEFAULT_BODY_MASS_KG
+        return VerticalModel(self.occupant, None if body_mass in (None, DEFAULT_BODY_MASS_KG) else body_mass)
+
+    def describe(self) -> dict:
+        out = super().describe()
+        if self.body_mass is not None:
+            out["body_mass"] = self.body_mass
+        return out
 
     @property
     def variables(self):
@@ -215,7 +239,8 @@ class VerticalModel(SeatModel):
 
     def simulate(self, parameters, excitation, timestep):
         from .vertical.simulation import simulate_vertical
-        r = simulate_vertical(parameters, self.occupant, excitation, timestep)
+        r = simulate_vertical(parameters, self.occupant if self.body_mass is None else self.person, excitation,
+                              timestep)
         return ModelRun(r.seat_percent / 100.0, vertical_vdv_ratio(r), float(r.travel), float(abs(r.u).max()),
                         bool(r.buffer_contact), r)
 
@@ -272,7 +297,7 @@ class ModelEvaluation:
         self.seat_model = model
 
     def __getstate__(self):
-        return self.seat_model.name, self.seat_model.occupant
+        return self.seat_model.name, self.seat_model.occupant, getattr(self.seat_model, "body_mass", None)
 
     def __setstate__(self, state):
         self.seat_model = seat_model(*state)
@@ -302,14 +327,17 @@ class ModelEvaluation:
         return f"<ModelEvaluation {self.seat_model!r}>"
 
 
-def seat_model(name: str = DEFAULT_MODEL, occupant: str | None = None) -> SeatModel:
-    """The model `name` (MODEL_NAMES); `occupant` only for the vertical seat (default giacomin)."""
+def seat_model(name: str = DEFAULT_MODEL, occupant: str | None = None, body_mass: float | None = None) -> SeatModel:
+    """The model `name` (MODEL_NAMES); `occupant` and its `body_mass` (kg) only for the
+    vertical seat (default giacomin at its own 75 kg)."""
     if name == "horizontal":
         if occupant is not None:
             raise SeatrigError("--occupant applies to the vertical seat: give --model vertical too")
+        if body_mass is not None:
+            raise SeatrigError("a body mass applies to the vertical seat's occupant: not to the horizontal seat")
         return HorizontalModel()
     if name == "vertical":
-        return VerticalModel("giacomin" if occupant is None else occupant)
+        return VerticalModel("giacomin" if occupant is None else occupant, body_mass)
     raise SeatrigError(f"unknown model {name!r}: allowed are {', '.join(MODEL_NAMES)}")
 
 
@@ -317,7 +345,7 @@ def model_from(described: dict | None) -> SeatModel:
     """The model a result file or journal header records (`SeatModel.describe()`; None, as
     in the files of seatrig before the model choice: the horizontal seat)."""
     described = described or {}
-    return seat_model(described.get("name", DEFAULT_MODEL), described.get("occupant"))
+    return seat_model(described.get("name", DEFAULT_MODEL), described.get("occupant"), described.get("body_mass"))
 
 
 def model_of(evaluate: Callable) -> SeatModel:
@@ -349,13 +377,22 @@ def design_variables_of(design: dict) -> tuple[str, ...]:
                        + "; ".join(f"{m} needs {', '.join(seat_model(m).variables)}" for m in MODEL_NAMES))
 
 
-def check_recorded_model(data, path, expected: str = DEFAULT_MODEL, where: str = "") -> None:
+def check_recorded_model(data, path, expected: str = DEFAULT_MODEL, where: str = "",
+                         occupant: str | None = None) -> None:
     """A one-line SeatrigError when a result file (`data`, read from `path`) records a
     "model" other than `expected`: a file of the other seat is never read as this one's
-    (`where`: what reads it, e.g. "explore", when that cannot read the other model at all).
-    A file without "model" is the horizontal seat's."""
+    (`where`: what reads it, e.g. "--from", when that cannot read the other model at all).
+    With `occupant` (the vertical seat's), a file of another occupant is refused too (a
+    vertical file that names none is the default occupant's, giacomin). A file without
+    "model" is the horizontal seat's."""
     model = data.get("model") if isinstance(data, dict) else None
     name = model.get("name", DEFAULT_MODEL) if isinstance(model, dict) else DEFAULT_MODEL
     if name != expected:
         hint = f"{where} reads only the {expected} seat's results (yet)" if where else f"give --model {name} to read it"
         raise SeatrigError(f"{path} is the result of a --model {name} run, not of the {expected} seat: {hint}")
+    if occupant is not None:
+        theirs = model.get("occupant") if isinstance(model, dict) else None
+        theirs = "giacomin" if theirs is None else theirs
+        if theirs != occupant:
+            raise SeatrigError(f"{path} is the result of a --model {name} run with --occupant {theirs}, not with "
+                               f"--occupant {occupant}: give --occupant {theirs} to read it")

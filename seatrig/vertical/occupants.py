@@ -144,12 +144,21 @@ def wei_griffin(body_mass: float = DEFAULT_BODY_MASS_KG) -> Occupant:
 OCCUPANTS = {"rigid75": rigid75, "giacomin": giacomin, "wei_griffin": wei_griffin}
 
 
+#: The occupants whose model is one fixed mass (their body mass cannot be chosen).
+FIXED_MASS = ("rigid75",)
+
+
+def scales_with_body_mass(name: str) -> bool:
+    """Whether the occupant `name` (OCCUPANTS) takes a body mass (rigid75 is 75 kg)."""
+    return name in OCCUPANTS and name not in FIXED_MASS
+
+
 def occupant(name: str, body_mass: float | None = None) -> Occupant:
     """The occupant called `name` (OCCUPANTS), scaled to `body_mass` (kg) where it scales."""
     make = OCCUPANTS.get(name) if isinstance(name, str) else None
     if make is None:
         raise SeatrigError(f"unknown occupant {shown(name)}: allowed are {', '.join(OCCUPANTS)}")
-    if name == "rigid75":
+    if not scales_with_body_mass(name):
         if body_mass is not None and body_mass != INERT_MASS_KG:
             raise SeatrigError(f"occupant rigid75 is {INERT_MASS_KG:g} kg: a body mass of {shown(body_mass)} kg does not apply")
         return make()
