@@ -79,7 +79,12 @@ def design_summary(source: str | Path, label: str, loaded: LoadedParameters, res
     s["exposure"] = exposure.exposure_of(result, hours)
     return {"source": str(source), "label": label, "parameters_from": loaded.origin,
             "differs_from_paper": loaded.parameters.differences(),
-            **s, "buffer_contact_fraction": float(np.mean(np.abs(result.u) > loaded.parameters.q_C))}
+            **s, "buffer_contact_fraction": buffer_contact_fraction(result.u, loaded.parameters.q_C)}
+
+
+def buffer_contact_fraction(u, q_C: float) -> float:
+    """The share of the samples of deflection `u` (m) beyond the free travel `q_C` (m): in buffer contact."""
+    return float(np.mean(np.abs(u) > q_C))
 
 
 def compare(paths: Sequence[str | Path], excitation: Excitation, timestep: float,
@@ -213,21 +218,23 @@ def model_designs(paths: Sequence[str | Path], model, excitation: Excitation, ti
             run = model.simulate(seat, excitation, timestep)
         except SimulationDiverged as exc:
             raise SimulationDiverged(f"design {path}: {exc}", time_s=exc.time_s) from None
-        out.append({"source": str(path), "label": label, "model": model.describe(), "design": dict(seat.design),
-                    "differs": seat.differences(), "criterion": run.criterion, "vdv_ratio": run.vdv_ratio,
-                    "travel": run.travel, "max_deflection": run.max_deflection, "buffer_contact": run.buffer_contact,
-                    "summary": run.summary()})
+        out.append(model_design(path, label, model, seat, run))
     return out
 
 
-def model_table_lines(designs: Sequence[dict], model) -> list[str]:
-    """`model_designs`' designs as columns: the design variables, the criterion, travel,
-    max |u|, end-stop contact and the VDV ratio."""
-    lines = []
-    for i, d in enumerate(designs, 1):
-        text = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in d["differs"].items())
-        lines.append(f"design {i}      {d['source']}: " + (f"differs from the {model.name} seat's defaults in {text}"
-                                                          if text else f"the {model.name} seat's defaults"))
+def model_design(source: str | Path, label: str, model, seat, run) -> dict:
+    """What `compare --model NAME --json` writes for one design: `seat` (of `model`) and its
+    `run` (`model.simulate`'s `ModelRun`) by the criteria every model has, with `source`,
+    `label`, its design and how it differs from the model's defaults."""
+    return {"source": str(source), "label": label, "model": model.describe(), "design": dict(seat.design),
+            "differs": seat.differences(), "criterion": run.criterion, "vdv_ratio": run.vdv_ratio,
+            "travel": run.travel, "max_deflection": run.max_deflection, "buffer_contact": run.buffer_contact,
+            "summary": run.summary()}
+
+
+def model_rows(model) -> list[tuple]:
+    """The rows of `model_table_lines` (as ROWS: label, value of a `model_design`, format): the
+    design variables, the criterion, travel, max |u|, end-stop contact and the VDV ratio."""
     rows = [(f"{n} ({model.units.get(n, '-')})", (lambda n: lambda d: d["design"][n])(n), "{:.4g}")
             for n in model.variables]
     rows += [(f"{model.criterion} (-)", lambda d: d["criterion"], "{:.4f}"),
@@ -235,6 +242,17 @@ def model_table_lines(designs: Sequence[dict], model) -> list[str]:
              ("max |u| (mm)", lambda d: d["max_deflection"] * 1e3, "{:.2f}"),
              ("buffer contact", lambda d: "yes" if d["buffer_contact"] else "no", "{}"),
              (f"VDV ratio {model.weighting} (-)", lambda d: d["vdv_ratio"], "{:.4f}")]
+    return rows
+
+
+def model_table_lines(designs: Sequence[dict], model) -> list[str]:
+    """`model_designs`' designs as columns (`model_rows`)."""
+    lines = []
+    for i, d in enumerate(designs, 1):
+        text = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in d["differs"].items())
+        lines.append(f"design {i}      {d['source']}: " + (f"differs from the {model.name} seat's defaults in {text}"
+                                                          if text else f"the {model.name} seat's defaults"))
+    rows = model_rows(model)
     width = max(MIN_COLUMN, min(MAX_COLUMN, max(len(d["label"]) for d in designs)))
     lines.append(f"{'model ' + model.name:{LABEL_WIDTH}s}" + "".join(f" {_heading(d['label'], width):>{width}s}"
                                                                    for d in designs))
