@@ -155,7 +155,7 @@ def test_optimize_and_compare_model_vertical(short_csv, tmp_path):
     (["optimize", "--model", "vertical", "--travel-limit", "0.02", "--bounds", "d_s=1e-3:2e-3", "--out", "x"],
      "unknown design variable 'd_s' in --bounds of the vertical seat"),
     (["render", "--model", "vertical", "--out", "x"], "seatrig render does not take --model vertical (yet): allowed is --model horizontal"),
-    (["explore", "--model", "vertical"], "seatrig explore does not take --model vertical (yet)"),
+    (["explore", "--model", "vertical", "--occupant", "nobody"], "unknown occupant 'nobody'"),
     (["simulate", "--model", "vertical", "--csv", "h.csv"], "--csv writes the horizontal seat's records"),
 ])
 def test_bad_model_combinations_exit_2_with_one_line(args, message, tmp_path):
@@ -227,4 +227,4 @@ def test_a_vertical_result_is_never_read_as_a_horizontal_seat(tmp_path, capsys):
     assert not (tmp_path / "r").exists()
     pytest.importorskip("bokeh")
     assert main(["explore", "--study", str(study), "--no-browser"]) == 2
-    assert "explore reads only the horizontal seat's results (yet)" in capsys.readouterr().err
+    assert "give --model vertical to read it" in capsys.readouterr().err

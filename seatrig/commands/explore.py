@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 from ..errors import SeatrigError
-from ..parameters import DesignBounds
-from .common import add_model_options, check_timestep, excitation_from, parameters_from, whole_number
+from .common import add_model_options, check_timestep, excitation_from, parameters_from, seat_model_from, whole_number
 from .engine_options import add_engine_options, check_engine_options, engine_from
 
 DEFAULT_PORT = 5006
@@ -20,10 +19,12 @@ def register(sub) -> None:
                                    "engineering figures with transmissibility, PSDs, deflection and force "
                                    "characteristics; pin up to four designs to compare; run a search under a "
                                    "travel limit; download the design as a parameters file. The address carries "
-                                   "the design (?d_s=...&d_o=...&l_o=...&delta_f=...). Stop with Ctrl-C.")
+                                   "the design (?d_s=...&d_o=...&l_o=...&delta_f=...; with --model vertical "
+                                   "?spring_rate=...&d_o=...&delta_f=..., SEAT/100 for TFE). Stop with Ctrl-C.")
     p.add_argument("--study", metavar="DIR", help="a `seatrig pareto --out` folder: draw its front and list its "
-                                                  "named points (selecting one loads its seat)")
-    add_model_options(p, models=("horizontal",))
+                                                  "named points (selecting one loads its seat); a study of "
+                                                  "the --model and --occupant given")
+    add_model_options(p)
     add_engine_options(p)  # where the page's searches evaluate, as for optimize
     p.add_argument("--host", default="127.0.0.1", help="address to serve on (default 127.0.0.1, this machine only)")
     p.add_argument("--port", type=_port, default=DEFAULT_PORT,
@@ -40,7 +41,8 @@ def run(args) -> int:
     from ..explore.study import read_study
     check_timestep(args)
     check_engine_options(args)
-    study = read_study(args.study) if args.study else None
+    model = seat_model_from(args)
+    study = read_study(args.study, model) if args.study else None
     parameters = parameters_from(args)
     excitation = excitation_from(args)
     from ..explore.app import ExploreSettings
@@ -53,10 +55,11 @@ def run(args) -> int:
         return engines[0]
 
     settings = ExploreSettings(parameters, excitation, args.timestep, study,
-                               study.bounds if study is not None else DesignBounds(), engine=engine)
+                               study.bounds if study is not None else model.bounds(), engine=engine, model=model)
     try:
         # the first view compiles the kernel and refuses a seat that cannot run, before any page opens
-        serve(settings, args.host, args.port, browser=not args.no_browser, ready=lambda: settings.view(parameters))
+        serve(settings, args.host, args.port, browser=not args.no_browser,
+              ready=lambda: settings.view(settings.opening()))
     finally:
         for started in engines:
             started.shutdown(wait=False, cancel_futures=True)

@@ -2,6 +2,8 @@
 
 One concept per module:
 
+- `models`: what differs by seat model (`--model horizontal|vertical`): the sliders beside the
+  design's, the numbers, the curves' laws and the labels (`page_model`);
 - `study`: a `seatrig pareto` folder read back (named points, front, nominal seat);
 - `live`: what one design shows (`SeatView`) and the worker that simulates the newest
   slider position off the event loop;

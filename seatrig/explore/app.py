@@ -5,6 +5,9 @@ Simulations never run on the server's event loop: the live design on `live.LiveW
 thread, a search on `search.PageSearch`'s; each hands its outcome to the document's next tick
 (`doc.add_next_tick_callback`), where a live view is applied only if no newer change was
 made meanwhile. The numbers are applied before the plots' curves are computed, so they show first.
+
+What differs between the seat models (the design variables, the seat's other sliders, the
+numbers, the curves' laws, the labels) the page asks its `models.PageModel` (`--model`).
 """
 
 from __future__ import annotations
@@ -17,29 +20,30 @@ from bokeh.document import Document
 from bokeh.layouts import column, row
 from bokeh.models import (Button, ColumnDataSource, CustomJS, Div, InlineStyleSheet, NumericInput, Slider)
 
-from ..cases import REFERENCE_OPERATOR_MASS_KG, scale_operator
 from ..errors import SeatrigError, one_line
 from ..excitation import Excitation
 from ..optimisation.settings import DEFAULT_BUDGET
-from ..parameters import DESIGN_VARIABLES, DesignBounds, Parameters
+from ..parameters import DesignBounds, Parameters
+from ..seat_models import SeatModel
 from .figures import COLOURS, MAX_PINS, Figures, FrontFigure, slot_name
-from .live import LiveWorker, SeatView, seat_view
-from .readout import SEAT_QUERY, design_toml, opening_design, opening_seat, pins_html, readout_html
+from .live import LiveWorker, SeatView
+from .models import MASS_RANGE_KG, Seat, operator_mass, page_model  # (operator_mass: as before, from here too)
+from .readout import design_toml, opening_design, opening_seat, pins_html, readout_html
 from .search import PageSearch
 from .study import Study
 
 #: The design sliders show lengths in mm (what a data sheet gives, and what noUiSlider's
-#: two-decimal aria-valuetext can say); the design itself stays in SI. Scale: slider / SI.
-SCALES = {"d_s": 1e3, "d_o": 1e3, "l_o": 1e3, "delta_f": 1.0}
-#: One slider step (ArrowRight) of each design variable, in SI (m, m, m, -).
-STEPS = {"d_s": 1e-5, "d_o": 1e-5, "l_o": 1e-4, "delta_f": 0.01}
-FORMATS = {"d_s": "0.00", "d_o": "0.00", "l_o": "0.0", "delta_f": "0.00"}
+#: two-decimal aria-valuetext can say), the vertical seat's spring rate in N/m; the design
+#: itself stays in SI. Scale: slider / SI. (d_o and delta_f mean the same in both seats.)
+SCALES = {"d_s": 1e3, "d_o": 1e3, "l_o": 1e3, "delta_f": 1.0, "spring_rate": 1.0}
+#: One slider step (ArrowRight) of each design variable, in SI (m, m, m, -, N/m).
+STEPS = {"d_s": 1e-5, "d_o": 1e-5, "l_o": 1e-4, "delta_f": 0.01, "spring_rate": 10.0}
+FORMATS = {"d_s": "0.00", "d_o": "0.00", "l_o": "0.0", "delta_f": "0.00", "spring_rate": "0"}
 TITLES = {"d_s": "d_s, spring wire diameter (mm)", "d_o": "d_o, orifice diameter (mm)",
-          "l_o": "l_o, orifice length (mm)", "delta_f": "delta_f, friction reduction ratio (-)"}
+          "l_o": "l_o, orifice length (mm)", "delta_f": "delta_f, friction reduction ratio (-)",
+          "spring_rate": "spring_rate, coil spring rate (N/m)"}
 #: The operator's mass slider (kg): ISO 7096's light and heavy operators lie inside.
-OPERATOR_MASS_RANGE_KG = (45.0, 120.0)
-#: The static friction force slider F_fs (N).
-FRICTION_RANGE_N = (0.0, 300.0)
+OPERATOR_MASS_RANGE_KG = MASS_RANGE_KG
 CONTROLS_WIDTH_PX = 420
 #: Designs whose views are kept (all sessions together): reopening or re-pinning one is instant
 #: (each holds its curves, some 100 kB).
@@ -90,20 +94,30 @@ class ExploreSettings:
     and step (s) it simulates on, the study (or None) and the sliders' design bounds;
     `engine()`: the engine searches from the page evaluate on (the command's `--workers`,
     `--pool`, `--scheduler` or `--dask-local`, started at the first search; None: in the
-    search's own thread)."""
+    search's own thread); `model`: the seat model (`--model`, `--occupant`; None: the paper's
+    seat), whose `models.PageModel` is `page`, and whose default bounds `bounds` None stands
+    for. `view(seat)` simulates a `models.Seat`."""
 
     parameters: Parameters
     excitation: Excitation
     timestep: float
     study: Study | None = None
-    bounds: DesignBounds = DesignBounds()
+    bounds: DesignBounds | None = None
     engine: Callable[[], object] | None = None
+    model: SeatModel | None = None
 
     def __post_init__(self):
+        object.__setattr__(self, "page", page_model(self.model))
+        if self.bounds is None:  # the model's defaults
+            object.__setattr__(self, "bounds", self.page.seat_model.bounds())
         object.__setattr__(self, "view", functools.lru_cache(CACHED_VIEWS)(self._view))
 
-    def _view(self, p: Parameters) -> SeatView:
-        return seat_view(p, self.excitation, self.timestep)
+    def _view(self, seat: Seat) -> SeatView:
+        return self.page.view(seat, self.excitation, self.timestep)
+
+    def opening(self) -> Seat:
+        """The seat the pages open with (`parameters`, of the model)."""
+        return Seat(self.parameters, self.page.seat_model)
 
 
 def to_slider(name: str, value: float) -> float:
@@ -115,13 +129,6 @@ def from_slider(name: str, value: float) -> float:
     return round(float(value) / SCALES[name], 12)
 
 
-def operator_mass(p: Parameters) -> float:
-    """The operator mass (kg) `p`'s body stands for: the paper's subject is
-    REFERENCE_OPERATOR_MASS_KG, and `cases.scale_operator` scales m2 and m3 alike."""
-    nominal = Parameters.nominal()
-    return REFERENCE_OPERATOR_MASS_KG * (p.m2 + p.m3) / (nominal.m2 + nominal.m3)
-
-
 class Page:
     """One session's document: the sliders, the readout, the plots, pins, search and export."""
 
@@ -129,6 +136,8 @@ class Page:
         """`schedule(fn)`: run `fn` on the document's thread (default: its next tick; a test
         without a server runs it at once)."""
         self.doc, self.settings = doc, settings
+        self.described = settings.page  # what differs by seat model
+        self.variables = self.described.variables
         self._schedule = schedule or doc.add_next_tick_callback
         self.style = InlineStyleSheet(css=CSS)  # a model belongs to one document: one per page
         self.bounds = settings.bounds
@@ -142,21 +151,21 @@ class Page:
                                  lambda g, view: self._next_tick(self._draw, g, view))
         self.search = PageSearch(lambda done, total: self._next_tick(self._progress, done, total),
                                  self._search_done)
-        self.figures = Figures()
+        self.figures = Figures(self.described)
         self.front = FrontFigure(settings.study) if settings.study is not None else None
         self._build_widgets()
         messages: list[str] = []
         start = self._clamped(self.base.design, messages)
-        design, asked = opening_design(self._arguments(), start, self.bounds)
+        design, asked = opening_design(self._arguments(), start, self.bounds, tuple(self.seat_sliders))
         self._set_sliders(design, self.base)
-        self.opening = {"operator_mass_kg": self.base_mass, "F_fs": self.base.F_fs}
+        self.opening = self.described.seat_values(self.base)
         seat, asked_seat = opening_seat(self._arguments(), self.opening,
-                                        {"operator_mass_kg": (self.mass.start, self.mass.end),
-                                         "F_fs": (self.friction.start, self.friction.end)})
+                                        {name: (s.start, s.end) for name, s in self.seat_sliders.items()})
         self.messages += messages + asked + asked_seat
         self._loading = True
         try:
-            self.mass.value, self.friction.value = seat["operator_mass_kg"], seat["F_fs"]
+            for name, slider in self.seat_sliders.items():
+                slider.value = seat[name]
         finally:
             self._loading = False
         doc.add_root(self._layout())
@@ -172,15 +181,15 @@ class Page:
         self.sliders = {n: Slider(start=to_slider(n, b.lower[n]), end=to_slider(n, b.upper[n]),
                                   value=to_slider(n, b.lower[n]), step=to_slider(n, STEPS[n]),
                                   title=TITLES[n], format=FORMATS[n], sizing_mode="stretch_width")
-                        for n in DESIGN_VARIABLES}
+                        for n in self.variables}
         self._set_at: dict[str, tuple[float, float]] = {}  # name: (slider value set, its exact SI value)
-        lo, hi = OPERATOR_MASS_RANGE_KG
-        self.mass = Slider(start=lo, end=hi, value=lo, step=0.5, format="0.0", sizing_mode="stretch_width",
-                           title="operator mass (kg); the body scales at constant frequencies")
-        lo, hi = FRICTION_RANGE_N
-        self.friction = Slider(start=lo, end=hi, value=lo, step=1.0, format="0", sizing_mode="stretch_width",
-                               title="F_fs, static friction force of the seat (N)")
-        for slider in (*self.sliders.values(), self.mass, self.friction):
+        # the seat's other sliders (the operator's or occupant's mass where it applies, F_fs), by address name
+        self.seat_sliders = {s.name: Slider(start=s.range[0], end=s.range[1], value=s.range[0], step=s.step,
+                                            format=s.format, sizing_mode="stretch_width", title=s.title)
+                             for s in self.described.seat_sliders()}
+        self.mass = self.seat_sliders.get(self.described.MASS)  # (None where the mass is fixed)
+        self.friction = self.seat_sliders["F_fs"]
+        for slider in (*self.sliders.values(), *self.seat_sliders.values()):
             slider.on_change("value", lambda attr, old, new: self._changed())
         self.readout = self._div("<p class='seatrig-hint'>simulating...</p>", sizing_mode="stretch_width")
         self.readout.js_on_change("text", CustomJS(args={"readout": self.readout}, code=URL_JS))
@@ -196,7 +205,8 @@ class Page:
             button.on_click(functools.partial(self.unpin, slot))
             self.unpin_buttons.append(button)
         self.pins_div = self._div(pins_html([], COLOURS), sizing_mode="stretch_width")
-        self.limit = NumericInput(title="travel limit (mm)", value=8.0, low=0.5, high=100.0, mode="float", width=120)
+        self.limit = NumericInput(title="travel limit (mm)", value=self.described.travel_limit_mm, low=0.5,
+                                  high=100.0, mode="float", width=120)
         self.budget = NumericInput(title="evaluations", value=DEFAULT_BUDGET, low=8, high=5000, mode="int", width=100)
         self.search_button = Button(label="Search", button_type="success", width=80, align="end")
         self.search_button.on_click(self.start_search)
@@ -215,7 +225,7 @@ class Page:
     def _layout(self):
         header = self._div(f"<b style='font-size:16px'>seatrig explore</b> &nbsp; <span class='seatrig-hint'>"
                       f"{self._excitation_line()}</span>", sizing_mode="stretch_width")
-        controls = [header, *self.sliders.values(), self.mass, self.friction, self.readout,
+        controls = [header, *self.sliders.values(), *self.seat_sliders.values(), self.readout,
                     row(self.pin_button, self.export), row(*self.unpin_buttons),
                     self._div("<b>Search</b> <span class='seatrig-hint'>(seatrig optimize from this seat)</span>"),
                     row(self.limit, self.budget, self.search_button, self.cancel_button), self.progress_div]
@@ -231,6 +241,7 @@ class Page:
     def _excitation_line(self) -> str:
         e = self.settings.excitation
         line = f"excitation: {e.source.get('kind', 'floor')}, {e.duration:g} s at {e.sample_rate:g} Hz"
+        line += self.described.header()
         study = self.settings.study
         if study is not None and study.excitation and study.excitation.get("kind") != e.source.get("kind"):
             line += f"; the study's front was found on its own ({study.excitation.get('kind')})"
@@ -247,7 +258,7 @@ class Page:
 
     def _clamped(self, design: dict, messages: list[str]) -> dict:
         out = {}
-        for n in DESIGN_VARIABLES:
+        for n in self.variables:
             lo, hi = self.bounds.lower[n], self.bounds.upper[n]
             out[n] = min(max(design[n], lo), hi)
             if out[n] != design[n]:
@@ -260,28 +271,25 @@ class Page:
         self._loading = True
         try:
             self.base = base
-            for n in DESIGN_VARIABLES:
+            for n in self.variables:
                 # a design off the sliders' grid (a named point, the address) is shown exactly
                 self._set_at[n] = (to_slider(n, design[n]), design[n])
                 self.sliders[n].value = self._set_at[n][0]
-            self.base_mass = operator_mass(base)
-            self.mass.start, self.mass.end = min(OPERATOR_MASS_RANGE_KG[0], self.base_mass), \
-                max(OPERATOR_MASS_RANGE_KG[1], self.base_mass)
-            self.mass.value = self.base_mass
-            self.friction.end = max(FRICTION_RANGE_N[1], base.F_fs)
-            self.friction.value = base.F_fs
+            # the seat's other sliders at `base`'s values, their ranges widened to take them
+            ranges = {s.name: s.range for s in self.described.seat_sliders()}
+            for name, value in self.described.seat_values(base).items():
+                slider, (lo, hi) = self.seat_sliders[name], ranges[name]
+                slider.start, slider.end = min(lo, value), max(hi, value)
+                slider.value = value
         finally:
             self._loading = False
 
-    def seat(self) -> Parameters:
-        """The seat the sliders show: `base` with the design, the operator's mass and F_fs."""
-        p = self.base.with_design(**{n: self._design_value(n) for n in DESIGN_VARIABLES})
-        mass = float(self.mass.value)
-        if mass != self.base_mass:
-            p = scale_operator(p, mass / self.base_mass)
-        if float(self.friction.value) != p.F_fs:
-            p = p.replace(F_fs=float(self.friction.value))
-        return p
+    def seat(self) -> Seat:
+        """The seat the sliders show: `base` with the design and the seat's other sliders
+        (the operator's mass and F_fs; for the vertical seat the occupant's body mass)."""
+        design = {n: self._design_value(n) for n in self.variables}
+        values = {name: float(s.value) for name, s in self.seat_sliders.items()}
+        return self.described.seat(self.base, design, values)
 
     def _design_value(self, name: str) -> float:
         value = float(self.sliders[name].value)
@@ -289,9 +297,9 @@ class Page:
         return exact if value == set_at else from_slider(name, value)
 
     def _changed_seat(self) -> dict[str, float]:
-        """The sliders of SEAT_QUERY that differ from the seat the page opened with."""
-        shown = {"operator_mass_kg": float(self.mass.value), "F_fs": float(self.friction.value)}
-        return {name: shown[name] for name in SEAT_QUERY if shown[name] != self.opening[name]}
+        """The seat's other sliders that differ from the seat the page opened with."""
+        shown = {name: float(s.value) for name, s in self.seat_sliders.items()}
+        return {name: shown[name] for name in shown if shown[name] != self.opening[name]}
 
     def _changed(self) -> None:
         if not self._loading:
@@ -303,8 +311,8 @@ class Page:
         except SeatrigError as exc:
             self.say(one_line(exc))
 
-    def _compute(self, p: Parameters) -> SeatView:
-        return self.settings.view(p)
+    def _compute(self, seat: Seat) -> SeatView:
+        return self.settings.view(seat)
 
     def _next_tick(self, fn: Callable, *args) -> None:
         try:
@@ -319,8 +327,9 @@ class Page:
             self.say(f"not simulated: {outcome}")
             return
         self.view = outcome
-        self.readout.text = readout_html(outcome, self._changed_seat())
-        self.export_source.data = {"text": [design_toml(outcome, self.settings.excitation.source.get("kind", "?"))]}
+        self.readout.text = readout_html(outcome, self._changed_seat(), self.described)
+        self.export_source.data = {"text": [design_toml(outcome, self.settings.excitation.source.get("kind", "?"),
+                                                        self.described)]}
 
     def _draw(self, generation: int, view: SeatView) -> None:
         if not self.worker.is_current(generation):
@@ -369,7 +378,7 @@ class Page:
             if pinned is not None:
                 views.append(pinned)
                 colours.append(COLOURS[slot])
-        self.pins_div.text = pins_html(views, colours)
+        self.pins_div.text = pins_html(views, colours, self.described)
 
     # --- the study ----------------------------------------------------------------------
     def load_point(self, index: int) -> None:
@@ -390,12 +399,14 @@ class Page:
             limit_mm = float(self.limit.value)
             budget = int(self.budget.value)
             engine = self.settings.engine() if self.settings.engine is not None else None
-            self.search.start(self.seat(), self.settings.excitation, limit_mm * 1e-3, budget,
-                              self.settings.timestep, self.bounds, executor=engine)
+            seat = self.seat()
+            self.search.start(seat.parameters, self.settings.excitation, limit_mm * 1e-3, budget,
+                              self.settings.timestep, self.bounds, executor=engine,
+                              model=self.described.search_model(seat))
         except (SeatrigError, TypeError, ValueError) as exc:
             self.say(f"search not started: {one_line(exc)}")
             return
-        self._search_limit_mm = limit_mm
+        self._search_limit_mm, self._search_model = limit_mm, seat.model
         self.search_button.disabled, self.cancel_button.disabled = True, False
         self._progress(0, budget)
 
@@ -408,8 +419,8 @@ class Page:
         """On the search's thread: simulate the answer here too, then pin it on the page."""
         if not isinstance(outcome, str):
             try:
-                p = Parameters.from_dict(outcome.parameters)
-                view = self.settings.view(p)
+                p = self.described.from_dict(outcome.parameters)
+                view = self.settings.view(Seat(p, self._search_model))
                 view.curves  # (computed here, off the event loop)
                 feasible = "" if outcome.feasible else ", limit not met"
                 outcome = (view, f"search ≤ {self._search_limit_mm:g} mm{feasible}")
@@ -423,7 +434,8 @@ class Page:
             self.progress_div.text = f"<span class='seatrig-hint'>{outcome}</span>"
             return
         view, label = outcome
-        self.progress_div.text = (f"<span class='seatrig-hint'>done: TFE {view.summary['tfe']:.4f}, travel "
+        self.progress_div.text = (f"<span class='seatrig-hint'>done: {self.described.criterion} "
+                                  f"{view.summary['tfe']:.4f}, travel "
                                   f"{1e3 * view.summary['travel']:.2f} mm; pinned as '{label}'</span>")
         self.pin(view, label)
 

@@ -1,5 +1,7 @@
-"""The page's plots: transmissibility with W_d, acceleration PSDs, the deflection history with
-the free-travel and buffer lines, the force characteristics, and a study's front.
+"""The page's plots: transmissibility with the criterion's weighting (W_d; W_k for the vertical
+seat), acceleration PSDs, the deflection history with the free-travel and buffer lines, the
+force characteristics, and a study's front; the labels that differ by seat model come from
+the page's `models.PageModel`.
 
 Each plot has one data source per slot (slot 0: the live design; 1..MAX_PINS: the pinned
 ones), made once; showing a design replaces a slot's data, never the figure (a Bokeh
@@ -50,21 +52,25 @@ def _small_legend(plot) -> None:
 class Figures:
     """The plots and their sources; `show(slot, view)` draws a design, `clear(slot)` removes it."""
 
-    def __init__(self):
-        self.transmissibility = _figure("transmissibility (H1); TFE is W_d-weighted", "frequency (Hz)",
-                                        "|seat / floor acceleration| (-)", x_range=(0, 20))
+    def __init__(self, page=None):
+        if page is None:
+            from .models import PageModel
+            page = PageModel()
+        w = page.weighting_label
+        self.transmissibility = _figure(f"transmissibility (H1); {page.criterion.split('/')[0]} is {w}-weighted",
+                                        "frequency (Hz)", "|seat / floor acceleration| (-)", x_range=(0, 20))
         self.psd = _figure("power spectral density of acceleration", "frequency (Hz)",
                            "acceleration PSD ((m/s²)²/Hz)", y_axis_type="log", x_range=(0, 20))
         self.deflection = _figure("suspension deflection history", "time (s)", "deflection u (mm)")
-        self.elastic = _figure("spring + end-stop buffer force", "deflection u (mm)", "force F_k + F_b (N)")
-        self.damper = _figure("throttle damper force", "relative velocity w (m/s)", "damper force F_c (N)")
+        self.elastic = _figure(page.elastic_title, "deflection u (mm)", "force F_k + F_b (N)")
+        self.damper = _figure(page.damper_title, "relative velocity w (m/s)", "damper force F_c (N)")
         self.sources = {name: [ColumnDataSource({c: [] for c in columns}) for _ in range(MAX_PINS + 1)]
                         for name, columns in CURVE_PLOTS.items()}
         self.floor_psd = ColumnDataSource({"f": [], "floor": []})
         self.psd.line("f", "floor", source=self.floor_psd, color="black", line_width=1, legend_label="floor")
-        w_d = ColumnDataSource(weighting_curve())
-        self.transmissibility.line("f", "h", source=w_d, color="grey", line_dash="dotted", line_width=1.5,
-                                   legend_label="W_d weighting")
+        weighting = ColumnDataSource(weighting_curve(page.weighting))
+        self.transmissibility.line("f", "h", source=weighting, color="grey", line_dash="dotted", line_width=1.5,
+                                   legend_label=f"{w} weighting")
         self.transmissibility.add_layout(Span(location=1.0, dimension="width", line_color="black", line_width=0.6))
         for slot in range(MAX_PINS + 1):
             style = {"color": COLOURS[slot], "line_dash": DASHES[slot], "line_width": 2 if slot == 0 else 1.6}
@@ -121,7 +127,7 @@ class FrontFigure:
 
     def __init__(self, study):
         self.plot = _figure("the study's front (on its excitation); tap a named point to load it",
-                            "suspension travel s_tx (mm)", "TFE (-)")
+                            "suspension travel s_tx (mm)", f"{study.criterion} (-)")
         front = ColumnDataSource({"travel": [1e3 * t for t, _ in study.front], "tfe": [f for _, f in study.front]})
         self.plot.scatter("travel", "tfe", source=front, size=5, color="#999999", legend_label="non-dominated")
         self.points = ColumnDataSource({"travel": [1e3 * p.travel for p in study.points],

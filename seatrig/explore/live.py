@@ -21,7 +21,7 @@ from ..excitation import Excitation
 from ..exposure import REFERENCE_HOURS
 from ..parameter_files import LoadedParameters
 from ..parameters import Parameters
-from ..plots.characteristics import buffer_curve, damper_curve, spring_curve
+from ..seat_models import HorizontalModel
 from ..plots.responses import EXCITED_FRACTION, PSD_DYNAMIC_RANGE, SPECTRUM_MAX_HZ
 from ..simulation import simulate
 
@@ -32,15 +32,17 @@ HISTORY_BINS = 1500
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class SeatView:
-    """What the page shows for one seat: `summary` (`comparison.design_summary`, the numbers
-    of `seatrig compare` and `simulate --json`) and `curves`, {plot: {column: array}}
-    in the plots' units (Hz, mm, N, m/s), computed when first asked for (the numbers are
-    shown before), after which the simulation's record (MB) is let go."""
+    """What the page shows for one seat: `summary` (the numbers of `seatrig compare` and
+    `simulate --json`: `comparison.design_summary` for the paper's seat, `models.VerticalPage.view`'s
+    for the vertical one) and `curves`, {plot: {column: array}} in the plots' units (Hz, mm,
+    N, m/s), computed when first asked for (the numbers are shown before), after which the
+    simulation's record (MB) is let go; `model`: the seat model (None: the paper's seat)."""
 
     parameters: Parameters
     label: str
     summary: dict
     result: object = dataclasses.field(default=None, repr=False)
+    model: object = None
     # the live worker draws a view while the page may pin it: the curves are computed once,
     # under this lock (the record is let go once they are), whichever thread asks first
     _lock: threading.Lock = dataclasses.field(default_factory=threading.Lock, repr=False)
@@ -50,7 +52,7 @@ class SeatView:
         with self._lock:
             curves = self.__dict__.get("_curves")
             if curves is None:
-                curves = curves_of(self.result, self.parameters)
+                curves = curves_of(self.result, self.parameters, self.model)
                 object.__setattr__(self, "_curves", curves)
                 object.__setattr__(self, "result", None)
             return curves
@@ -75,32 +77,33 @@ def _envelope(t: np.ndarray, u: np.ndarray, bins: int = HISTORY_BINS) -> tuple[n
     return np.repeat(mid, 2), np.column_stack([lo, hi]).ravel()
 
 
-def curves_of(result, p: Parameters) -> dict:
-    """The plots' data of one simulation: transmissibility |H1| where the floor is excited,
-    seat and floor PSDs, the deflection history (mm) and the force characteristics."""
-    f, H, _ = result.transmissibility
-    _, floor_psd = result.psd_floor
+def curves_of(result, p: Parameters, model=None) -> dict:
+    """The plots' data of one simulation of `model` (None: the paper's seat): transmissibility
+    |H1| where the floor is excited, seat and floor PSDs, the deflection history (mm) and the
+    force characteristics (`models.PageModel.spectra`, `characteristics`)."""
+    from .models import page_model
+    described = page_model(model)
+    (f, H, _), (_, floor_psd), (f_psd, seat_psd) = described.spectra(result)
     excited = (f > 0) & (f <= SPECTRUM_MAX_HZ) & (floor_psd >= EXCITED_FRACTION * np.max(floor_psd))
-    f_psd, seat_psd = result.psd_seat
     shown = (f_psd > 0) & (f_psd <= SPECTRUM_MAX_HZ)
     # as the PNG figures: six decades below the peak (the floor's roll-off is not of interest)
     floor_level = PSD_DYNAMIC_RANGE * max(np.max(floor_psd[shown]), np.max(seat_psd[shown]))
     t, u = _envelope(result.t, result.u)
-    u_spring, F_spring = spring_curve(p)
-    _, F_buffer = buffer_curve(p, u_spring)
-    w, F_damper = damper_curve(p)
+    forces = described.characteristics(p, model)
+    (u_elastic, F_elastic), (w, F_damper) = forces["elastic"], forces["damper"]
     return {"transmissibility": {"f": f[excited], "h": np.abs(H[excited])},
             "psd": {"f": f_psd[shown], "seat": np.where(seat_psd >= floor_level, seat_psd, np.nan)[shown],
                     "floor": np.where(floor_psd >= floor_level, floor_psd, np.nan)[shown]},
             "deflection": {"t": t, "u": 1e3 * u},
-            "elastic": {"u": 1e3 * u_spring, "F": F_spring + F_buffer},
+            "elastic": {"u": 1e3 * u_elastic, "F": F_elastic},
             "damper": {"w": w, "F": F_damper}}
 
 
-def weighting_curve() -> dict:
-    """|W_d(f)| over the spectra's range, drawn beside the transmissibility."""
+def weighting_curve(curve: str = "Wd") -> dict:
+    """|W(f)| of the criterion's weighting `curve` (W_d, W_k) over the spectra's range, drawn
+    beside the transmissibility."""
     f = np.linspace(0.1, SPECTRUM_MAX_HZ, 400)
-    return {"f": f, "h": np.abs(iso2631.frequency_response("Wd", f))}
+    return {"f": f, "h": np.abs(iso2631.frequency_response(curve, f))}
 
 
 def seat_view(p: Parameters, excitation: Excitation, timestep: float, label: str = "current",
@@ -109,7 +112,7 @@ def seat_view(p: Parameters, excitation: Excitation, timestep: float, label: str
     result = simulate(p, excitation, timestep=timestep)
     loaded = LoadedParameters(p, "explore", "the design studio's seat", tuple(p.differences()))
     summary = comparison.design_summary("explore", label, loaded, result, hours)
-    return SeatView(p, label, summary, result)
+    return SeatView(p, label, summary, result, HorizontalModel())
 
 
 class LiveWorker:

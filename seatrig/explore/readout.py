@@ -2,11 +2,16 @@
 and scripts read), the pinned designs' table (the rows of `seatrig compare`), the design as
 a parameters file, and the opening design read from the address's query parameters.
 
-Element ids (stable, documented in docs/explore.md): `seatrig-tfe` (TFE, 5 decimals),
-`seatrig-travel` (travel in mm, 3 decimals), `seatrig-design` (`d_s=... d_o=... l_o=...
-delta_f=...`, SI, each value as Python writes the float); `seatrig-seat` (the operator's mass
-and F_fs as `operator_mass_kg=... F_fs=...`, only those changed from the seat the page opened
-with: with the design they make the address that reopens the seat).
+Element ids (stable, documented in docs/explore.md): `seatrig-tfe` (the criterion, the records'
+`tfe`: TFE, or SEAT/100 for the vertical seat; 5 decimals), `seatrig-travel` (travel in mm,
+3 decimals), `seatrig-design` (`d_s=... d_o=... l_o=... delta_f=...`, or the vertical seat's
+`spring_rate=... d_o=... delta_f=...`, SI, each value as Python writes the float);
+`seatrig-seat` (the seat's other sliders, the operator's mass and F_fs as `operator_mass_kg=...
+F_fs=...` (the vertical seat: `body_mass_kg=... F_fs=...`), only those changed from the seat
+the page opened with: with the design they make the address that reopens the seat).
+
+What differs between the seat models (the rows, the parameters file) comes from the page's
+`models.PageModel`, passed in; without one, the paper's seat's.
 """
 
 from __future__ import annotations
@@ -15,91 +20,99 @@ import html
 import math
 from typing import Mapping, Sequence
 
-from .. import comparison, engineering, exposure, parameter_files
-from ..parameters import DESIGN_VARIABLES, DesignBounds
+from .. import comparison
+from ..parameters import DesignBounds
+from ..seat_models import design_variables_of
 from .live import SeatView
 
-#: Decimals of the readout: TFE (-) and travel (mm); the tests' tolerances follow from them.
+#: Decimals of the readout: the criterion (TFE, SEAT/100; -) and travel (mm); the tests'
+#: tolerances follow from them.
 TFE_DECIMALS = 5
 TRAVEL_DECIMALS_MM = 3
 #: The seat's other sliders the address may carry besides the design: the operator's mass (kg)
-#: and the static friction force F_fs (N). A link names them only when they differ from the
-#: seat the page opened with, so a design-only link stays `?d_s=...&d_o=...&l_o=...&delta_f=...`.
+#: and the static friction force F_fs (N) (the vertical seat's: `models.VerticalPage.seat_sliders`,
+#: the occupant's body mass and F_fs). A link names them only when they differ from the seat
+#: the page opened with, so a design-only link stays `?d_s=...&d_o=...&l_o=...&delta_f=...`.
 SEAT_QUERY = ("operator_mass_kg", "F_fs")
 _BOKEH_ARGUMENTS = {"bokeh-session-id", "bokeh-autoload-element", "bokeh-absolute-url", "bokeh-app-path"}
 
 
 def design_text(design: Mapping[str, float]) -> str:
-    """'d_s=0.0016 d_o=0.0011 l_o=0.02 delta_f=0.5' (SI; repr of each float)."""
-    return " ".join(f"{name}={float(design[name])!r}" for name in DESIGN_VARIABLES)
+    """'d_s=0.0016 d_o=0.0011 l_o=0.02 delta_f=0.5' (SI; repr of each float), in the order of
+    its model's design variables ('spring_rate=10000.0 d_o=0.001 delta_f=0.3')."""
+    return " ".join(f"{name}={float(design[name])!r}" for name in design_variables_of(design))
 
 
-def seat_text(seat: Mapping[str, float]) -> str:
-    """'operator_mass_kg=90.0 F_fs=40.0' for those of SEAT_QUERY in `seat` ('' for none)."""
-    return " ".join(f"{name}={float(seat[name])!r}" for name in SEAT_QUERY if name in seat)
+def seat_text(seat: Mapping[str, float], names: Sequence[str] = SEAT_QUERY) -> str:
+    """'operator_mass_kg=90.0 F_fs=40.0' for those of `names` in `seat` ('' for none)."""
+    return " ".join(f"{name}={float(seat[name])!r}" for name in names if name in seat)
 
 
-def query_string(design: Mapping[str, float], seat: Mapping[str, float] | None = None) -> str:
-    """The address's query of a design (and the seat's changed sliders, SEAT_QUERY)."""
+def query_string(design: Mapping[str, float], seat: Mapping[str, float] | None = None,
+                 names: Sequence[str] = SEAT_QUERY) -> str:
+    """The address's query of a design (and the seat's changed sliders, `names`)."""
     values = {**design, **(seat or {})}
-    return "?" + "&".join(f"{name}={float(values[name])!r}" for name in (*DESIGN_VARIABLES, *SEAT_QUERY)
+    return "?" + "&".join(f"{name}={float(values[name])!r}" for name in (*design_variables_of(design), *names)
                           if name in values)
 
 
-def _hours(h) -> str:
+def hours_text_with_unit(h) -> str:
     """As `seatrig compare` shows hours, with the unit."""
     text = comparison.hours_text(h)
     return text if text == "never" else f"{text} h"
 
 
-def readout_html(view: SeatView, changed_seat: Mapping[str, float] | None = None) -> str:
-    """The live design's numbers, one per line; `changed_seat`: the sliders of SEAT_QUERY changed from
-    the opening seat (shown, and carried into the address)."""
+def criterion_row(name: str, value: float, note: str) -> tuple[str, str, str]:
+    """The readout's row of the criterion (the records' `tfe`), with its stable id."""
+    return name, f'<span id="seatrig-tfe">{value:.{TFE_DECIMALS}f}</span>', note
+
+
+def travel_row(summary: Mapping) -> tuple[str, str, str]:
+    return "travel s_tx", f'<span id="seatrig-travel">{1e3 * summary["travel"]:.{TRAVEL_DECIMALS_MM}f}</span> mm', ""
+
+
+def deflection_rows(view: SeatView) -> list[tuple[str, str, str]]:
+    """max |u| against the free travel, and the buffer contact with its share of the time."""
     s = view.summary
-    seat = s["exposure"]["seat"]
-    fig = s["engineering"]
-    v = engineering.DAMPER_TEST_VELOCITY_M_S
     contact = f"yes, {100 * s['buffer_contact_fraction']:.1f} % of the time" if s["buffer_contact"] else "no"
-    rows = [
-        ("TFE", f'<span id="seatrig-tfe">{s["tfe"]:.{TFE_DECIMALS}f}</span>', "seat / floor, W_d"),
-        ("travel s_tx", f'<span id="seatrig-travel">{1e3 * s["travel"]:.{TRAVEL_DECIMALS_MM}f}</span> mm', ""),
-        ("max |u|", f'{1e3 * s["max_deflection"]:.2f} mm', f"q_C {1e3 * view.parameters.q_C:g} mm"),
-        ("buffer contact", contact, ""),
-        ("seat A(8)", f'{seat["a8"]:.4f} m/s²', f'{s["exposure"]["hours"]:g} h, k = {exposure.K_HEALTH_X:g}'),
-        ("to EU action value", _hours(seat["hours_to_eav"]), f"A(8) {exposure.A8_ACTION_M_S2:g} m/s²"),
-        ("spring rate", f'{fig[engineering.SPRING_RATE]:.0f} N/m', ""),
-        ("damper force", f'{fig[engineering.DAMPER_FORCE_NEGATIVE]:+.1f} N / {fig[engineering.DAMPER_FORCE_POSITIVE]:+.1f} N',
-         f"at -{v:g} / +{v:g} m/s"),
-        ("breakaway force", f'{fig[engineering.BREAKAWAY_FRICTION]:.1f} N',
-         f'sliding {fig[engineering.SLIDING_FRICTION]:.1f} N'),
-    ]
+    return [("max |u|", f'{1e3 * s["max_deflection"]:.2f} mm', f"q_C {1e3 * view.parameters.q_C:g} mm"),
+            ("buffer contact", contact, "")]
+
+
+def _page(page):
+    if page is None:
+        from .models import PageModel
+        return PageModel()
+    return page
+
+
+def readout_html(view: SeatView, changed_seat: Mapping[str, float] | None = None, page=None) -> str:
+    """The live design's numbers, one per line (`page.readout_rows`); `changed_seat`: the seat's
+    sliders changed from the opening seat (shown, and carried into the address)."""
+    rows = _page(page).readout_rows(view)
     body = "".join(f"<tr><th>{name}</th><td>{value}</td><td class='note'>{note}</td></tr>" for name, value, note in rows)
-    changed = f' <span id="seatrig-seat">{seat_text(changed_seat)}</span>' if changed_seat else ""
+    changed = f' <span id="seatrig-seat">{seat_text(changed_seat, tuple(changed_seat))}</span>' if changed_seat else ""
     return (f'<table class="seatrig-readout">{body}</table>'
             f'<div class="seatrig-design-line">shown: <span id="seatrig-design">{design_text(view.parameters.design)}'
             f'</span>{changed}</div>')
 
 
-def pins_html(views: Sequence[SeatView], colours: Sequence[str]) -> str:
-    """The live and pinned designs side by side, the rows of `seatrig compare`."""
+def pins_html(views: Sequence[SeatView], colours: Sequence[str], page=None) -> str:
+    """The live and pinned designs side by side, the rows of `seatrig compare` (`page.pin_rows`)."""
     if len(views) < 2:
         return "<p class='seatrig-hint'>Pin designs to compare them here (up to four), side by side and overlaid in every plot.</p>"
+    page = _page(page)
     head = "".join(f"<th><span style='color:{c}'>&#9632;</span> {html.escape(v.label)}</th>"
                    for v, c in zip(views, colours))
     rows = "".join(f"<tr><th>{html.escape(label)}</th>"
                    + "".join(f"<td>{comparison.cell_text(v.summary, value, fmt)}</td>" for v in views) + "</tr>"
-                   for label, value, fmt in comparison.ROWS)
-    return (f"<table class='seatrig-pins'><tr><th>({views[0].summary['exposure']['hours']:g} h of exposure)</th>"
-            f"{head}</tr>{rows}</table>")
+                   for label, value, fmt in page.pin_rows())
+    return f"<table class='seatrig-pins'><tr><th>{page.pins_corner(views)}</th>{head}</tr>{rows}</table>"
 
 
-def design_toml(view: SeatView, excitation_kind: str) -> str:
+def design_toml(view: SeatView, excitation_kind: str, page=None) -> str:
     """The seat as the parameters file the commands write (design.toml: every parameter)."""
-    s = view.summary
-    header = ["seatrig: a seat from seatrig explore",
-              f"TFE {s['tfe']:.6g}, travel {s['travel'] * 1e3:.6g} mm; excitation: {' '.join(excitation_kind.split())}",
-              "every parameter, SI units; use with --parameters (simulate, optimize, compare, ...)", ""]
-    return parameter_files.to_toml(view.parameters.to_dict(), header)
+    return _page(page).design_toml(view, excitation_kind)
 
 
 def _address_value(arguments: Mapping[str, Sequence[bytes]], name: str, current: float, lo: float, hi: float,
@@ -126,23 +139,25 @@ def _address_value(arguments: Mapping[str, Sequence[bytes]], name: str, current:
 
 
 def opening_design(arguments: Mapping[str, Sequence[bytes]], start: Mapping[str, float],
-                   bounds: DesignBounds) -> tuple[dict[str, float], list[str]]:
+                   bounds: DesignBounds, seat_names: Sequence[str] = SEAT_QUERY) -> tuple[dict[str, float], list[str]]:
     """The design the address asks for (`?d_s=...&d_o=...`; `start` for the rest), each value
-    clamped into `bounds`, and one message for each value changed or ignored."""
+    clamped into `bounds` (of its model's design variables), and one message for each value
+    changed or ignored (`seat_names`: the seat's other sliders' names, known too)."""
     messages: list[str] = []
+    variables = tuple(bounds.variables)
     design = {name: _address_value(arguments, name, start[name], bounds.lower[name], bounds.upper[name], messages)
-              for name in DESIGN_VARIABLES}
-    unknown = sorted(set(arguments) - set(DESIGN_VARIABLES) - set(SEAT_QUERY) - _BOKEH_ARGUMENTS)
+              for name in variables}
+    unknown = sorted(set(arguments) - set(variables) - set(seat_names) - _BOKEH_ARGUMENTS)
     if unknown:
         messages.append(f"ignored in the address: {', '.join(unknown)} "
-                        f"(known: {', '.join((*DESIGN_VARIABLES, *SEAT_QUERY))})")
+                        f"(known: {', '.join((*variables, *seat_names))})")
     return design, messages
 
 
 def opening_seat(arguments: Mapping[str, Sequence[bytes]], start: Mapping[str, float],
                  ranges: Mapping[str, tuple[float, float]]) -> tuple[dict[str, float], list[str]]:
-    """The seat's other sliders (SEAT_QUERY) as the address gives them, each clamped into its
-    slider's range (`ranges`; `start` where the address is silent), and the messages."""
+    """The seat's other sliders (those of `ranges`, in its order) as the address gives them,
+    each clamped into its slider's range (`start` where the address is silent), and the messages."""
     messages: list[str] = []
-    seat = {name: _address_value(arguments, name, start[name], *ranges[name], messages) for name in SEAT_QUERY}
+    seat = {name: _address_value(arguments, name, start[name], *ranges[name], messages) for name in ranges}
     return seat, messages

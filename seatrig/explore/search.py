@@ -1,7 +1,8 @@
-"""A search started from the page: `seatrig.api.optimize` (the CMA-ES of `seatrig optimize`)
-under one travel limit, on a thread of its own, reporting each generation and stoppable
-between generations through the search loop's stopping rule (`stop_rule`), so that a cancel
-leaves no evaluation half done and the page's event loop is never blocked.
+"""A search started from the page: `seatrig.api.optimize` (the CMA-ES of `seatrig optimize`,
+for the page's seat model) under one travel limit, on a thread of its own, reporting each
+generation and stoppable between generations through the search loop's stopping rule
+(`stop_rule`), so that a cancel leaves no evaluation half done and the page's event loop is
+never blocked.
 """
 
 from __future__ import annotations
@@ -33,28 +34,29 @@ class PageSearch:
         return self._thread is not None and self._thread.is_alive()
 
     def start(self, parameters: Parameters, excitation: Excitation, travel_limit: float, budget: int,
-              timestep: float, bounds: DesignBounds, executor=None) -> None:
+              timestep: float, bounds: DesignBounds, executor=None, model=None) -> None:
         """Search the design of `parameters`' seat under `travel_limit` (m), starting at its
         design, with `budget` evaluations, on `executor` (an engine of `seatrig.executors`, as
-        `optimize` takes it; None: in this search's thread); SeatrigError if one is running already."""
+        `optimize` takes it; None: in this search's thread), for `model` (a `SeatModel`, as
+        `api.optimize` takes it; None: the paper's seat); SeatrigError if one is running already."""
         if self.running:
             raise SeatrigError("a search is running: cancel it first")
         self._cancel.clear()
         self._thread = threading.Thread(target=self._run, name="seatrig-explore-search", daemon=True,
                                         args=(parameters, excitation, travel_limit, budget, timestep, bounds,
-                                              executor))
+                                              executor, model))
         self._thread.start()
 
     def cancel(self) -> None:
         self._cancel.set()
 
-    def _run(self, parameters, excitation, travel_limit, budget, timestep, bounds, executor) -> None:
+    def _run(self, parameters, excitation, travel_limit, budget, timestep, bounds, executor, model) -> None:
         def progress(info: dict) -> None:
             self._on_progress(int(info.get("evaluations", 0)), int(info.get("budget", budget)))
 
         try:
             result = api.optimize(parameters, excitation, travel_limit, budget=budget, timestep=timestep,
-                                  bounds=bounds, progress=progress, executor=executor,
+                                  bounds=bounds, progress=progress, executor=executor, model=model,
                                   stop_rule=lambda records: CANCELLED if self._cancel.is_set() else None)
             outcome = CANCELLED if result.stop == CANCELLED else result
         except (SeatrigError, SimulationDiverged) as exc:

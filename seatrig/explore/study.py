@@ -4,7 +4,8 @@ points/NN/design.toml), the archive's non-dominated evaluations and the nominal 
 What `optimisation.outputs.write_study_files` writes is the contract: pareto.json (schema
 `seatrig-pareto/N`, the named points sorted by travel and the front), pareto_study.json (the
 nominal seat, the bounds), points/NN/design.toml. A folder without a readable pareto.json is
-refused in one line; the files are read as JSON and TOML only.
+refused in one line, and so is a study of another seat model or occupant than the page's
+(`seat_models.check_recorded_model`); the files are read as JSON and TOML only.
 """
 
 from __future__ import annotations
@@ -15,8 +16,7 @@ from pathlib import Path
 
 from ..errors import SeatrigError
 from ..optimisation.outputs import DESIGN_FILE, PARETO_SCHEMA
-from ..parameter_files import read_any
-from ..parameters import DESIGN_VARIABLES, DesignBounds, Parameters
+from ..parameters import DesignBounds, Parameters
 from ..results import check_version, read_json
 
 
@@ -30,18 +30,20 @@ class StudyPoint:
     tfe: float
     travel: float
     parameters: Parameters
+    criterion: str = "TFE"  # what `tfe` is (the model's criterion: TFE, SEAT/100)
 
     @property
     def label(self) -> str:
         limit = "" if self.travel_limit is None else f", limit {self.travel_limit * 1e3:.2f} mm"
-        return f"point {self.number}: TFE {self.tfe:.4f}, travel {self.travel * 1e3:.2f} mm{limit}"
+        return f"point {self.number}: {self.criterion} {self.tfe:.4f}, travel {self.travel * 1e3:.2f} mm{limit}"
 
 
 @dataclasses.dataclass(frozen=True)
 class Study:
     """A Pareto study: `points` in the study's order (by travel), `front` as (travel m, TFE)
     pairs by travel, the nominal seat's (travel, TFE) or None, the search's bounds and the
-    excitation the study ran on (its `describe()`, {} when not recorded)."""
+    excitation the study ran on (its `describe()`, {} when not recorded); `criterion`: what
+    its `tfe` is (TFE, SEAT/100)."""
 
     folder: Path
     points: tuple[StudyPoint, ...]
@@ -49,6 +51,7 @@ class Study:
     nominal: tuple[float, float] | None
     bounds: DesignBounds
     excitation: dict
+    criterion: str = "TFE"
 
 
 def _number(value) -> float | None:
@@ -56,8 +59,11 @@ def _number(value) -> float | None:
         and math.isfinite(value) else None
 
 
-def read_study(folder: str | Path) -> Study:
-    """The study in `folder` (a `seatrig pareto --out` folder), or a one-line SeatrigError."""
+def read_study(folder: str | Path, model=None) -> Study:
+    """The study in `folder` (a `seatrig pareto --out` folder) of `model` (a `SeatModel`;
+    None: the paper's seat), or a one-line SeatrigError."""
+    from ..seat_models import HorizontalModel, check_recorded_model
+    model = model or HorizontalModel()
     folder = Path(folder)
     if not folder.is_dir():
         raise SeatrigError(f"--study {folder} is not a folder: give the folder `seatrig pareto --out DIR` wrote")
@@ -71,9 +77,8 @@ def read_study(folder: str | Path) -> Study:
             and isinstance(data.get("points"), list)):
         raise SeatrigError(f"{path} is not a seatrig Pareto study (expected schema {PARETO_SCHEMA} with 'points')")
     check_version(data["points"][0] if data["points"] and isinstance(data["points"][0], dict) else {}, path)
-    from ..seat_models import check_recorded_model
-    check_recorded_model(data, path, where="explore")
-    points = tuple(_point(folder, p, i) for i, p in enumerate(data["points"], 1))
+    check_recorded_model(data, path, model.name, occupant=model.occupant)
+    points = tuple(_point(folder, p, i, model) for i, p in enumerate(data["points"], 1))
     front = sorted((t, f) for t, f in ((_number(r.get("travel")), _number(r.get("tfe")))
                                        for r in data.get("front") or [] if isinstance(r, dict))
                    if t is not None and f is not None)
@@ -84,10 +89,10 @@ def read_study(folder: str | Path) -> Study:
     nominal = study.get("nominal") if isinstance(study.get("nominal"), dict) else {}
     travel, tfe = _number(nominal.get("travel")), _number(nominal.get("tfe"))
     return Study(folder, points, tuple(front), (travel, tfe) if travel is not None and tfe is not None else None,
-                 _bounds(study.get("bounds"), path), study.get("excitation") or {})
+                 _bounds(study.get("bounds"), path, model), study.get("excitation") or {}, model.criterion)
 
 
-def _point(folder: Path, entry, index: int) -> StudyPoint:
+def _point(folder: Path, entry, index: int, model) -> StudyPoint:
     where = f"{folder / 'pareto.json'}: point {index}"
     if not isinstance(entry, dict):
         raise SeatrigError(f"{where} is not an object")
@@ -96,27 +101,29 @@ def _point(folder: Path, entry, index: int) -> StudyPoint:
     if not isinstance(number, int) or tfe is None or travel is None:
         raise SeatrigError(f"{where} lacks its point number, a finite tfe or a finite travel")
     design_file = folder / "points" / f"{number:02d}" / DESIGN_FILE
+    variables = tuple(model.variables)
     if design_file.is_file():  # the whole seat, as `simulate --parameters` reads it
-        parameters = read_any(design_file).parameters
-    else:  # an older study: the point's design on the paper's seat
+        parameters = model.parameters_from(design_file, [])[0]
+    else:  # an older study: the point's design on the model's default seat
         design = entry.get("design") if isinstance(entry.get("design"), dict) else {}
-        values = {n: _number(design.get(n)) for n in DESIGN_VARIABLES}
+        values = {n: _number(design.get(n)) for n in variables}
         if any(v is None for v in values.values()):
-            raise SeatrigError(f"{where} has neither {design_file} nor a design with {', '.join(DESIGN_VARIABLES)}")
+            raise SeatrigError(f"{where} has neither {design_file} nor a design with {', '.join(variables)}")
         try:
-            parameters = Parameters.nominal().with_design(**values)
+            parameters = model.nominal().with_design(**values)
         except SeatrigError as exc:
             raise SeatrigError(f"{where}: {exc}") from None
-    return StudyPoint(number, _number(entry.get("travel_limit")), tfe, travel, parameters)
+    return StudyPoint(number, _number(entry.get("travel_limit")), tfe, travel, parameters, model.criterion)
 
 
-def _bounds(recorded, path: Path) -> DesignBounds:
-    """The bounds the study searched within (pareto_study.json), else the defaults."""
+def _bounds(recorded, path: Path, model) -> DesignBounds:
+    """The bounds the study searched within (pareto_study.json), else the model's defaults."""
     if not isinstance(recorded, dict):
-        return DesignBounds()
+        return model.bounds()
+    variables = tuple(model.variables)
     try:
-        return DesignBounds({n: float(recorded[n][0]) for n in DESIGN_VARIABLES},
-                            {n: float(recorded[n][1]) for n in DESIGN_VARIABLES})
+        return type(model.bounds())({n: float(recorded[n][0]) for n in variables},
+                                    {n: float(recorded[n][1]) for n in variables})
     except (KeyError, TypeError, ValueError, IndexError):
         raise SeatrigError(f"{path.parent / 'pareto_study.json'}: its 'bounds' are not NAME: [LO, HI] "
-                           f"for {', '.join(DESIGN_VARIABLES)}") from None
+                           f"for {', '.join(variables)}") from None
