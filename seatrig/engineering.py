@@ -30,6 +30,8 @@ DAMPER_FORCE_NEGATIVE = f"damper_force_N_at_-{DAMPER_TEST_VELOCITY_M_S:g}_m_per_
 DAMPER_FORCE_POSITIVE = f"damper_force_N_at_+{DAMPER_TEST_VELOCITY_M_S:g}_m_per_s"
 BREAKAWAY_FRICTION = "breakaway_friction_force_N"
 SLIDING_FRICTION = "sliding_friction_force_N"
+#: The vertical seat's spring preload (`seatrig.vertical.engineering`), named here beside the others.
+PRELOAD = "preload_N"
 #: Every key of `engineering_figures`, in the order they are printed.
 KEYS = (SPRING_RATE, DAMPER_FORCE_NEGATIVE, DAMPER_FORCE_POSITIVE, BREAKAWAY_FRICTION, SLIDING_FRICTION)
 
@@ -57,8 +59,12 @@ def engineering_figures(p: Parameters) -> dict[str, float]:
 
 def format_engineering(fig: dict[str, float]) -> str:
     """`engineering_figures` on one line, e.g. 'spring 4959 N/m; damper -161.9 N at -0.1 m/s,
-    +131.1 N at +0.1 m/s; friction breakaway 150.0 N, sliding 90.3 N'."""
+    +131.1 N at +0.1 m/s; friction breakaway 150.0 N, sliding 90.3 N'; the vertical seat's
+    (`vertical.engineering`) with its preload and without the sliding force it does not have:
+    'spring 10000 N/m, preload 883.5 N; damper ...; friction breakaway 45.0 N'."""
     v = DAMPER_TEST_VELOCITY_M_S
-    return (f"spring {fig[SPRING_RATE]:.0f} N/m; damper {fig[DAMPER_FORCE_NEGATIVE]:+.1f} N at -{v:g} m/s, "
-            f"{fig[DAMPER_FORCE_POSITIVE]:+.1f} N at +{v:g} m/s; friction breakaway {fig[BREAKAWAY_FRICTION]:.1f} N, "
-            f"sliding {fig[SLIDING_FRICTION]:.1f} N")
+    preload = f", preload {fig[PRELOAD]:.1f} N" if PRELOAD in fig else ""
+    sliding = f", sliding {fig[SLIDING_FRICTION]:.1f} N" if SLIDING_FRICTION in fig else ""
+    return (f"spring {fig[SPRING_RATE]:.0f} N/m{preload}; damper {fig[DAMPER_FORCE_NEGATIVE]:+.1f} N at -{v:g} m/s, "
+            f"{fig[DAMPER_FORCE_POSITIVE]:+.1f} N at +{v:g} m/s; friction breakaway {fig[BREAKAWAY_FRICTION]:.1f} N"
+            f"{sliding}")

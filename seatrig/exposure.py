@@ -1,8 +1,8 @@
 """ISO 2631-1:1997 evaluation of one frequency-weighted acceleration record, and what it
 means for an operator's working day.
 
-Built on the W_d weighting of `seatrig.iso2631` (fore-aft on the seat surface; the one
-digital filter seatrig has). For one record:
+Built on the weightings of `seatrig.iso2631` (W_d fore-aft on the seat surface, W_k
+vertical). For one record:
 
 - basic method (ISO 2631-1 §6.1): weighted RMS a_w (m/s^2) over the whole record;
 - additional methods (§6.3): running RMS with linear integration, tau = 1 s, and its
@@ -20,7 +20,9 @@ digital filter seatrig has). For one record:
 - the seat surface's three axes (`evaluate_axes`, `axes_assessment`): x and y weighted by
   W_d, z by W_k, each summarised as above with its own k (health 1.4, 1.4, 1); health on
   the highest axis (Directive 2002/44/EC: the highest of 1.4 a_wx, 1.4 a_wy, a_wz, and of
-  the VDVs alike), comfort by the vector sum a_v (ISO 2631-1 §6.5, k = 1 on the seat).
+  the VDVs alike), comfort by the vector sum a_v (ISO 2631-1 §6.5, k = 1 on the seat);
+- a simulated run (`exposure_of`): the floor against the seat on the run's axis, fore-aft
+  (W_d, k = 1.4) for the horizontal seat, vertical z (W_k, k = 1) for the vertical seat.
 
 The running RMS uses the record only (samples before t = 0 count as zero), so its first
 second ramps up and never exceeds a full window's value of a stationary signal. The W_d
@@ -301,8 +303,9 @@ def axes_assessment(evaluations: dict, hours: float = REFERENCE_HOURS) -> dict:
 # --- seat against floor ---------------------------------------------------------------------
 
 def seat_percent(seat: RecordEvaluation, floor: RecordEvaluation) -> float:
-    """SEAT (ISO 10326-1) = 100 x seat a_w / floor a_w (both W_d; for seatrig's model the
-    seat-frame acceleration, so SEAT = 100 TFE)."""
+    """SEAT (ISO 10326-1) = 100 x seat a_w / floor a_w, both weighted alike (W_d for the
+    horizontal seat, whose seat is the seat frame, so SEAT = 100 TFE; W_k for the vertical
+    seat, SEAT = 100 x its criterion SEAT/100)."""
     if not floor.a_w > 0:
         raise SeatrigError("the floor's weighted acceleration is zero: SEAT is undefined")
     return 100.0 * seat.a_w / floor.a_w
@@ -315,22 +318,43 @@ def seat_percent_vdv(seat: RecordEvaluation, floor: RecordEvaluation) -> float:
     return 100.0 * seat.vdv / floor.vdv
 
 
-def assessment(floor: RecordEvaluation | None, seat: RecordEvaluation, hours: float = REFERENCE_HOURS) -> dict:
+def _axis_spec(axis: str | None) -> dict:
+    """AXES[axis]; None is the fore-aft x of the one-axis assessment."""
+    if axis is not None and axis not in AXES:
+        raise SeatrigError(f"unknown axis {axis!r}: the seat surface's axes are {', '.join(AXES)}")
+    return AXES["x" if axis is None else axis]
+
+
+def assessment(floor: RecordEvaluation | None, seat: RecordEvaluation, hours: float = REFERENCE_HOURS,
+               axis: str | None = None) -> dict:
     """The whole assessment: `floor` (None when only the seat is judged) and `seat` record
-    summaries, top-level SEAT values (None without a floor), and the exposure time."""
-    out = {"hours": _check_hours(hours), "k_health": K_HEALTH_X, "k_comfort": K_COMFORT_X, "weighting": "Wd",
-           "floor": record_summary(floor, hours) if floor is not None else None,
-           "seat": record_summary(seat, hours),
+    summaries, top-level SEAT values (None without a floor), and the exposure time.
+
+    `axis` None: fore-aft, the records weighted by W_d, k = 1.4 for health (what `assess`
+    and the horizontal seat's runs write, with no "axis" key). `axis` "x", "y" or "z": that
+    axis of `AXES`, the records weighted by its curve (`evaluate(..., curve=AXES[axis]
+    ["weighting"])`: W_k for z), its k for health and comfort (z: 1 and 1), and "axis" recorded.
+    """
+    spec = _axis_spec(axis)
+    k, k_comfort = spec["k_health"], spec["k_comfort"]
+    out = {"hours": _check_hours(hours), "k_health": k, "k_comfort": k_comfort, "weighting": spec["weighting"],
+           "floor": record_summary(floor, hours, k, k_comfort) if floor is not None else None,
+           "seat": record_summary(seat, hours, k, k_comfort),
            "seat_percent": seat_percent(seat, floor) if floor is not None else None,
            "seat_percent_vdv": seat_percent_vdv(seat, floor) if floor is not None else None}
-    return out
+    return out if axis is None else {"axis": axis, **out}
 
 
 def exposure_of(result, hours: float = REFERENCE_HOURS) -> dict:
-    """The assessment of a `SimulationResult`: floor acceleration against the seat frame's
-    (what `simulate --json` writes under "exposure")."""
-    rate = result.sample_rate
-    return assessment(evaluate(result.floor_a, rate), evaluate(result.a1, rate), hours)
+    """The assessment of a run, the floor's acceleration against the seat's `seat_a` (what
+    `simulate --json` writes under "exposure"), on the run's own axis `EXPOSURE_AXIS`: a
+    `SimulationResult` (the horizontal seat) has none, so fore-aft (W_d, k = 1.4; the seat
+    frame's acceleration a1); a `VerticalResult` has "z" (W_k, k = 1; the platform against
+    the cushion/occupant interface), so its SEAT here is its criterion SEAT/100 times 100."""
+    axis = getattr(result, "EXPOSURE_AXIS", None)
+    curve, rate = _axis_spec(axis)["weighting"], result.sample_rate
+    return assessment(evaluate(result.floor_a, rate, curve=curve), evaluate(result.seat_a, rate, curve=curve),
+                      hours, axis)
 
 
 def scaled_to_floor_level(excitation, floor_a_w: float):

@@ -100,6 +100,11 @@ class SeatModel:
         """What a design stands for in engineering figures, where the model has them."""
         return None
 
+    #: The keys of `engineering`'s figures, in the order they are shown (pareto.csv's columns)
+    engineering_keys: tuple[str, ...] = ()
+    #: What the moving base is called in output (the rig's floor, the vertical seat's platform)
+    floor: str = "floor"
+
     def write_parameters(self, path, values: dict, header) -> None:
         """A parameters file of the whole seat (`values`: every parameter), checked first."""
         raise NotImplementedError
@@ -179,6 +184,11 @@ class HorizontalModel(SeatModel):
         from .parameters import Parameters
         return engineering_figures(Parameters.from_dict(parameters))
 
+    @property
+    def engineering_keys(self):
+        from .engineering import KEYS
+        return KEYS
+
 
 class VerticalModel(SeatModel):
     """The vertical seat of docs/model.md §17 with its occupant (`seatrig.vertical`)."""
@@ -248,6 +258,22 @@ class VerticalModel(SeatModel):
     def evaluation(self):
         return ModelEvaluation(self)
 
+    floor = "platform"
+
+    def engineering(self, parameters):
+        """`vertical.engineering.engineering_figures` of the seat (a dict of its parameters)
+        with this model's occupant on it (its body mass sets the preload)."""
+        if parameters is None:
+            return None
+        from .vertical.engineering import engineering_figures
+        from .vertical.parameters import VerticalParameters
+        return engineering_figures(VerticalParameters.from_dict(parameters), self.person)
+
+    @property
+    def engineering_keys(self):
+        from .vertical.engineering import KEYS
+        return KEYS
+
     def write_parameters(self, path, values, header):
         from . import files, parameter_files
         from .vertical.parameters import VerticalParameters
@@ -314,8 +340,10 @@ class ModelEvaluation:
                 raise ValueError(f"non-finite criteria ({self.seat_model.criterion} {values[0]}, VDV ratio "
                                  f"{values[1]}, travel {values[2]})")
             record.update(tfe=run.criterion, vdv_ratio=run.vdv_ratio, travel=run.travel)
-            if full:
-                record.update(exposure=None, max_deflection=run.max_deflection, buffer_contact=run.buffer_contact)
+            if full:  # the operator's exposure on the model's own axis, 8 h (as simulate --json writes it)
+                from .exposure import exposure_of
+                record.update(exposure=exposure_of(run.result), max_deflection=run.max_deflection,
+                              buffer_contact=run.buffer_contact)
         except SimulationDiverged as exc:
             record["diverged"], record["error"] = True, str(exc)
         except Exception as exc:  # noqa: BLE001 - a failed design is a result, not a crash

@@ -444,6 +444,11 @@ class SimulationResult(RecordTime):
     timestep: float
     record: np.ndarray
 
+    @property
+    def seat_a(self):
+        """The seat's acceleration the criteria and the exposure weigh: the seat frame's a1 (m/s^2)."""
+        return self.a1
+
     # --- criteria ---------------------------------------------------------------------------
     @cached_property
     def tfe(self) -> float:

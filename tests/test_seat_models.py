@@ -76,7 +76,10 @@ def test_vertical_optimize_meets_its_limit_and_beats_the_nominal_seat(floor, tmp
     again = model.simulate(VerticalParameters().with_design(**result.design), floor, 1e-3)
     assert again.criterion == result.tfe and again.travel == result.travel
     d = json.loads((tmp_path / "run" / "result.json").read_text())
-    assert d["model"]["name"] == "vertical" and d["model"]["criterion"] == "SEAT/100" and d["engineering"] is None
+    assert d["model"]["name"] == "vertical" and d["model"]["criterion"] == "SEAT/100"
+    # the answer's engineering figures (with the occupant's preload) and its exposure on the z axis
+    assert d["engineering"] == model.engineering(d["parameters"]) and d["engineering"]["preload_N"] > 0
+    assert d["exposure"]["axis"] == "z" and d["exposure"]["seat_percent"] == pytest.approx(100 * d["tfe"], rel=1e-12)
     assert d["units"]["spring_rate"] == "N/m" and "d_s" not in d["units"]
     header = (tmp_path / "run" / "evaluations.csv").read_text().splitlines()[0].split(",")
     assert header[3:6] == list(VERTICAL_DESIGN_VARIABLES)

@@ -269,8 +269,8 @@ ROWS = (
     ("crest factor", "crest_factor", "{:.2f}"),
     ("MTVV / a_w", ("checks", "mtvv_ratio"), "{:.2f}"),
     ("VDV / (a_w T^1/4)", ("checks", "vdv_to_rms_ratio"), "{:.2f}"),
-    ("A(8) k=1.4 (m/s^2)", "a8", "{:.4f}"),
-    ("VDV exposure k=1.4", "vdv_exposure", "{:.3f}"),
+    ("A(8) k={k:g} (m/s^2)", "a8", "{:.4f}"),
+    ("VDV exposure k={k:g}", "vdv_exposure", "{:.3f}"),
     (f"h to EAV A(8) {exposure.A8_ACTION_M_S2:g}", "hours_to_eav", None),
     (f"h to ELV A(8) {exposure.A8_LIMIT_M_S2:g}", "hours_to_elv", None),
     (f"h to EAV VDV {exposure.VDV_ACTION_M_S175:g}", "hours_to_eav_vdv", None),
@@ -286,9 +286,15 @@ def _cell(summary: dict | None, key, fmt) -> str:
 
 
 def table_lines(result: dict) -> list[str]:
-    """Floor and seat side by side, then SEAT."""
-    lines = [f"{'ISO 2631-1, W_d, ' + format(result['hours'], 'g') + ' h':24s} {'floor':>12s} {'seat':>12s}"]
+    """Floor and seat side by side, then SEAT (the weighting and k of `result`'s axis: W_d and
+    1.4 fore-aft, W_k and 1 for z)."""
+    weighting = result.get("weighting", "Wd")
+    weighting = weighting[0] + "_" + weighting[1:]
+    axis = f" {result['axis']}" if result.get("axis") else ""
+    lines = [f"{f'ISO 2631-1, {weighting}{axis}, ' + format(result['hours'], 'g') + ' h':24s} {'floor':>12s} "
+             f"{'seat':>12s}"]
     for label, key, fmt in ROWS:
+        label = label.format(k=result.get("k_health", exposure.K_HEALTH_X))
         lines.append(f"{label:24s} {_cell(result['floor'], key, fmt):>12s} {_cell(result['seat'], key, fmt):>12s}")
     if result["seat_percent"] is not None:
         lines.append(f"{'SEAT (ISO 10326-1)':24s} {result['seat_percent']:11.1f} %   "

@@ -69,14 +69,16 @@ def run(args) -> int:
         print(f"note: {note}")
     print(f"design        {', '.join(f'{k}={v:.4g}' for k, v in parameters.design.items())}")
     print(seat_line(parameters, args))
-    return SUMMARIES[model.name](args, run, excitation, s)
+    return SUMMARIES[model.name](args, model, run, excitation, s)
 
 
-def _vertical_summary(args, run, excitation, s) -> int:
+def _vertical_summary(args, model, run, excitation, s) -> int:
     """The vertical seat's criteria (docs/model.md §17-§18)."""
     print(f"model         vertical, occupant {run.result.occupant.name}")
     s["criterion"] = run.criterion
     s["vdv_ratio"] = run.vdv_ratio
+    s["engineering"] = model.engineering(run.result.parameters.to_dict())  # with the occupant's preload
+    print(f"engineering   {format_engineering(s['engineering'])}")
     print(f"excitation    {excitation.source.get('kind')}, {excitation.duration:g} s at {excitation.sample_rate:g} Hz "
           "(the platform's vertical motion)")
     print(f"SEAT          {s['seat_percent']:.2f} %   (100 x W_k-weighted RMS seat / platform, ISO 10326-1; "
@@ -84,12 +86,15 @@ def _vertical_summary(args, run, excitation, s) -> int:
     print(f"travel s_tx   {s['travel'] * 1e3:.2f} mm   (max |u| {s['max_deflection'] * 1e3:.2f} mm, "
           f"buffer contact: {'yes' if s['buffer_contact'] else 'no'})")
     print(f"VDV ratio     {run.vdv_ratio:.4f}   (W_k-weighted VDV seat / platform)")
+    s["exposure"] = exposure_of(run.result)  # ISO 2631-1 exposure of the z axis, platform and seat, 8 h
+    for line in table_lines(s["exposure"]) + verdict_lines(s["exposure"]):
+        print(line)
     if args.json:
         files.write_json(args.json, s)
     return 0
 
 
-def _horizontal_summary(args, run, excitation, s) -> int:
+def _horizontal_summary(args, model, run, excitation, s) -> int:
     result, parameters = run.result, run.result.parameters
     s["engineering"] = engineering_figures(parameters)  # what the design variables stand for
     print(f"engineering   {format_engineering(s['engineering'])}")

@@ -77,12 +77,24 @@ PARETO_COLUMNS = ("point", "travel_limit", *DESIGN_VARIABLES, "tfe", "travel", "
                   "tfe_percent_vs_nominal", "travel_percent_vs_nominal", "vdv_ratio", "criterion", *ENGINEERING_KEYS)
 
 
+def _engineering_keys(points: list[dict]) -> tuple[str, ...]:
+    """The engineering columns of pareto.csv: the figures of the points' model
+    (`SeatModel.engineering_keys`: the horizontal seat's ENGINEERING_KEYS, the vertical seat's
+    with its preload and without a sliding friction force); ENGINEERING_KEYS without a point."""
+    from ..seat_models import model_from
+    for p in points:
+        return tuple(model_from(p.get("model")).engineering_keys)
+    return ENGINEERING_KEYS
+
+
 def write_pareto_csv(path: Path, points: list[dict]) -> None:
     """One row per Pareto point (SI units, travel in m), sorted by travel, atomically."""
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     variables = _variables(p["design"] for p in points)
-    writer.writerow(_with_variables(PARETO_COLUMNS, variables))
+    keys = _engineering_keys(points)
+    columns = _with_variables(PARETO_COLUMNS, variables)
+    writer.writerow(columns[:len(columns) - len(ENGINEERING_KEYS)] + keys)
     for p in points:
         change = p.get("change_vs_nominal") or {}
         writer.writerow([p.get("point"), repr(p["travel_limit"]), *(repr(p["design"][k]) for k in variables),
@@ -90,7 +102,7 @@ def write_pareto_csv(path: Path, points: list[dict]) -> None:
                          repr(change.get("tfe_percent")) if change else "",
                          repr(change.get("travel_percent")) if change else "",
                          "" if p.get("vdv_ratio") is None else repr(p["vdv_ratio"]), p.get("criterion", "tfe"),
-                         *("" if not p.get("engineering") else repr(p["engineering"][k]) for k in ENGINEERING_KEYS)])
+                         *("" if not p.get("engineering") else repr(p["engineering"][k]) for k in keys)])
     files.write_text(path, buf.getvalue())
 
 

@@ -28,11 +28,9 @@ import numpy as np
 
 from .. import forces
 from ..engineering import (BREAKAWAY_FRICTION, DAMPER_FORCE_NEGATIVE, DAMPER_FORCE_POSITIVE,
-                           DAMPER_TEST_VELOCITY_M_S, SPRING_RATE)
+                           DAMPER_TEST_VELOCITY_M_S, PRELOAD, SPRING_RATE)
 from .occupants import Occupant
 from .parameters import VerticalParameters
-
-PRELOAD = "preload_N"
 #: Every key of `engineering_figures`, in the order they are shown.
 KEYS = (SPRING_RATE, PRELOAD, DAMPER_FORCE_NEGATIVE, DAMPER_FORCE_POSITIVE, BREAKAWAY_FRICTION)
 #: The force characteristics' ranges: the deflection over this multiple of q_T each way (the

@@ -21,6 +21,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 from functools import cached_property
+from typing import ClassVar
 
 import mujoco
 import numpy as np
@@ -278,6 +279,8 @@ class VerticalResult(RecordTime):
     excitation: Excitation
     timestep: float
     record: np.ndarray
+    #: The axis of its operator exposure (`exposure.exposure_of`: z, W_k, k = 1)
+    EXPOSURE_AXIS: ClassVar[str] = "z"
 
     @property
     def seat_a(self): return self.a
@@ -298,6 +301,21 @@ class VerticalResult(RecordTime):
     def seat_percent(self) -> float:
         """SEAT = 100 x W_k-weighted RMS on the seat / on the platform (ISO 10326-1), %."""
         return seat_value(self.floor_a, self.seat_a, self.sample_rate)
+
+    @cached_property
+    def psd_floor(self):
+        """(f Hz, PSD of the platform acceleration (m/s^2)^2/Hz)."""
+        return criteria.psd(self.floor_a, self.sample_rate)
+
+    @cached_property
+    def psd_seat(self):
+        """(f Hz, PSD of the seat acceleration (m/s^2)^2/Hz)."""
+        return criteria.psd(self.seat_a, self.sample_rate)
+
+    @cached_property
+    def transmissibility(self):
+        """(f Hz, complex H1 seat/platform, coherence)."""
+        return criteria.transmissibility(self.floor_a, self.seat_a, self.sample_rate)
 
     def summary(self) -> dict:
         return {"seat_percent": self.seat_percent, "travel": self.travel,
