@@ -135,25 +135,25 @@ def _figure(key):
     return lambda s: s["engineering"][key]
 
 
-#: The table's rows: (label, value of a design summary, format; None: hours).
-ROWS = (
-    ("d_s (mm)", lambda s: s["parameters"]["d_s"] * 1e3, "{:.3f}"),
-    ("d_o (mm)", lambda s: s["parameters"]["d_o"] * 1e3, "{:.3f}"),
-    ("l_o (mm)", lambda s: s["parameters"]["l_o"] * 1e3, "{:.2f}"),
-    ("delta_f (-)", lambda s: s["parameters"]["delta_f"], "{:.3f}"),
-    ("spring rate (N/m)", _figure(engineering.SPRING_RATE), "{:.0f}"),
-    (f"damper at -{engineering.DAMPER_TEST_VELOCITY_M_S:g} m/s (N)", _figure(engineering.DAMPER_FORCE_NEGATIVE),
-     "{:+.1f}"),
-    (f"damper at +{engineering.DAMPER_TEST_VELOCITY_M_S:g} m/s (N)", _figure(engineering.DAMPER_FORCE_POSITIVE),
-     "{:+.1f}"),
-    ("breakaway friction (N)", _figure(engineering.BREAKAWAY_FRICTION), "{:.1f}"),
-    ("sliding friction (N)", _figure(engineering.SLIDING_FRICTION), "{:.1f}"),
-    ("TFE (-)", lambda s: s["tfe"], "{:.4f}"),
-    ("travel s_tx (mm)", lambda s: s["travel"] * 1e3, "{:.2f}"),
-    ("max |u| (mm)", lambda s: s["max_deflection"] * 1e3, "{:.2f}"),
-    ("buffer contact", lambda s: (f"yes, {100 * s['buffer_contact_fraction']:.1f} %" if s["buffer_contact"] else "no"),
-     "{}"),
-    ("VDV ratio (-)", lambda s: s["vdv_ratio"], "{:.4f}"),
+#: The engineering figures' rows by key (`SeatModel.engineering_keys`): label and format.
+ENGINEERING_ROWS = {
+    engineering.SPRING_RATE: ("spring rate (N/m)", "{:.0f}"),
+    engineering.PRELOAD: ("preload (N)", "{:.1f}"),  # the vertical seat's
+    engineering.DAMPER_FORCE_NEGATIVE: (f"damper at -{engineering.DAMPER_TEST_VELOCITY_M_S:g} m/s (N)", "{:+.1f}"),
+    engineering.DAMPER_FORCE_POSITIVE: (f"damper at +{engineering.DAMPER_TEST_VELOCITY_M_S:g} m/s (N)", "{:+.1f}"),
+    engineering.BREAKAWAY_FRICTION: ("breakaway friction (N)", "{:.1f}"),
+    engineering.SLIDING_FRICTION: ("sliding friction (N)", "{:.1f}"),
+}
+
+
+def engineering_rows(keys) -> list[tuple]:
+    """The table rows (as ROWS) of the engineering figures `keys` of a design summary's "engineering"."""
+    return [(ENGINEERING_ROWS[k][0], _figure(k), ENGINEERING_ROWS[k][1]) for k in keys]
+
+
+#: The operator exposure's rows (of a summary's "exposure", `exposure.exposure_of`): the seat's
+#: a_w, A(8), VDV and exposure VDV, the hours to the Directive's values, and SEAT.
+EXPOSURE_ROWS = (
     ("seat a_w (m/s^2)", _seat("a_w"), "{:.4f}"),
     ("seat A(8) (m/s^2)", _seat("a8"), "{:.4f}"),
     ("seat VDV (m/s^1.75)", _seat("vdv"), "{:.4f}"),
@@ -164,6 +164,21 @@ ROWS = (
     (f"h to ELV VDV {exposure.VDV_LIMIT_M_S175:g}", _seat("hours_to_elv_vdv"), None),
     ("SEAT (%)", lambda s: s["exposure"]["seat_percent"], "{:.1f}"),
     ("VDV SEAT (%)", lambda s: s["exposure"]["seat_percent_vdv"], "{:.1f}"),
+)
+#: The table's rows: (label, value of a design summary, format; None: hours).
+ROWS = (
+    ("d_s (mm)", lambda s: s["parameters"]["d_s"] * 1e3, "{:.3f}"),
+    ("d_o (mm)", lambda s: s["parameters"]["d_o"] * 1e3, "{:.3f}"),
+    ("l_o (mm)", lambda s: s["parameters"]["l_o"] * 1e3, "{:.2f}"),
+    ("delta_f (-)", lambda s: s["parameters"]["delta_f"], "{:.3f}"),
+    *engineering_rows(engineering.KEYS),
+    ("TFE (-)", lambda s: s["tfe"], "{:.4f}"),
+    ("travel s_tx (mm)", lambda s: s["travel"] * 1e3, "{:.2f}"),
+    ("max |u| (mm)", lambda s: s["max_deflection"] * 1e3, "{:.2f}"),
+    ("buffer contact", lambda s: (f"yes, {100 * s['buffer_contact_fraction']:.1f} %" if s["buffer_contact"] else "no"),
+     "{}"),
+    ("VDV ratio (-)", lambda s: s["vdv_ratio"], "{:.4f}"),
+    *EXPOSURE_ROWS,
 )
 LABEL_WIDTH = 24
 #: Column width: the longest label up to this, no less than the widest number.
@@ -195,19 +210,25 @@ def table_lines(designs: Sequence[ComparedDesign], hours: float) -> list[str]:
     for label, value, fmt in ROWS:
         cells = [cell_text(d.summary, value, fmt) for d in designs]
         lines.append(f"{label:{LABEL_WIDTH}s}" + "".join(f" {c:>{width}s}" for c in cells))
-    floor = designs[0].summary["exposure"]["floor"]
-    lines.append(f"floor (the same for every design): a_w {floor['a_w']:.4f} m/s^2, A(8) {floor['a8']:.4f} m/s^2, "
-                 f"VDV {floor['vdv']:.4f} m/s^1.75, exposure VDV {floor['vdv_exposure']:.3f} m/s^1.75 for {hours:g} h")
+    lines.append(floor_line(designs[0].summary, hours))
     return lines
+
+
+def floor_line(summary: dict, hours: float, floor: str = "floor") -> str:
+    """The exposure of the floor (`floor`: what it is called) the designs share, of one design's summary."""
+    f = summary["exposure"]["floor"]
+    return (f"{floor} (the same for every design): a_w {f['a_w']:.4f} m/s^2, A(8) {f['a8']:.4f} m/s^2, "
+            f"VDV {f['vdv']:.4f} m/s^1.75, exposure VDV {f['vdv_exposure']:.3f} m/s^1.75 for {hours:g} h")
 
 
 # --- any seat model, by the criteria every model has (`seatrig.seat_models`) ---------------
 
-def model_designs(paths: Sequence[str | Path], model, excitation: Excitation, timestep: float) -> list[dict]:
+def model_designs(paths: Sequence[str | Path], model, excitation: Excitation, timestep: float,
+                  hours: float = exposure.REFERENCE_HOURS, runs: list | None = None) -> list[dict]:
     """Every design file read as a seat of `model` (`SeatModel.parameters_from`; all read
     before anything runs), then each simulated on `excitation` at `timestep` (s): its
-    summary by the criteria every model has (`seat_models.ModelRun`), with `source`, `label`
-    and its design. A design that diverges raises SimulationDiverged naming its file."""
+    summary `model_design` (exposure for `hours`). A design that diverges raises
+    SimulationDiverged naming its file. `runs`, a list, receives each design's `ModelRun`."""
     if len(paths) < MIN_DESIGNS:
         raise SeatrigError(f"compare needs at least {MIN_DESIGNS} designs (parameters files or result JSONs), "
                            f"got {len(paths)}")
@@ -218,23 +239,29 @@ def model_designs(paths: Sequence[str | Path], model, excitation: Excitation, ti
             run = model.simulate(seat, excitation, timestep)
         except SimulationDiverged as exc:
             raise SimulationDiverged(f"design {path}: {exc}", time_s=exc.time_s) from None
-        out.append(model_design(path, label, model, seat, run))
+        if runs is not None:
+            runs.append(run)
+        out.append(model_design(path, label, model, seat, run, hours))
     return out
 
 
-def model_design(source: str | Path, label: str, model, seat, run) -> dict:
+def model_design(source: str | Path, label: str, model, seat, run, hours: float = exposure.REFERENCE_HOURS) -> dict:
     """What `compare --model NAME --json` writes for one design: `seat` (of `model`) and its
     `run` (`model.simulate`'s `ModelRun`) by the criteria every model has, with `source`,
-    `label`, its design and how it differs from the model's defaults."""
+    `label`, its design and how it differs from the model's defaults, the engineering figures
+    (`SeatModel.engineering`) and the operator exposure on the model's axis for `hours`
+    (`exposure.exposure_of`, as `simulate --json` writes them)."""
     return {"source": str(source), "label": label, "model": model.describe(), "design": dict(seat.design),
             "differs": seat.differences(), "criterion": run.criterion, "vdv_ratio": run.vdv_ratio,
             "travel": run.travel, "max_deflection": run.max_deflection, "buffer_contact": run.buffer_contact,
-            "summary": run.summary()}
+            "summary": run.summary(), "engineering": model.engineering(seat.to_dict()),
+            "exposure": exposure.exposure_of(run.result, hours)}
 
 
 def model_rows(model) -> list[tuple]:
-    """The rows of `model_table_lines` (as ROWS: label, value of a `model_design`, format): the
-    design variables, the criterion, travel, max |u|, end-stop contact and the VDV ratio."""
+    """The rows of the design and its criteria in `model_table_lines` (as ROWS: label, value of
+    a `model_design`, format): the design variables, the criterion, travel, max |u|, end-stop
+    contact and the VDV ratio."""
     rows = [(f"{n} ({model.units.get(n, '-')})", (lambda n: lambda d: d["design"][n])(n), "{:.4g}")
             for n in model.variables]
     rows += [(f"{model.criterion} (-)", lambda d: d["criterion"], "{:.4f}"),
@@ -245,17 +272,23 @@ def model_rows(model) -> list[tuple]:
     return rows
 
 
-def model_table_lines(designs: Sequence[dict], model) -> list[str]:
-    """`model_designs`' designs as columns (`model_rows`)."""
+def model_table_rows(model) -> list[tuple]:
+    """The rows of `model_table_lines`: `model_rows`, the model's engineering figures and the
+    exposure's rows (EXPOSURE_ROWS, as the horizontal seat's table has them)."""
+    return [*model_rows(model), *engineering_rows(model.engineering_keys), *EXPOSURE_ROWS]
+
+
+def model_table_lines(designs: Sequence[dict], model, hours: float = exposure.REFERENCE_HOURS) -> list[str]:
+    """`model_designs`' designs as columns (`model_table_rows`), then the floor they share."""
     lines = []
     for i, d in enumerate(designs, 1):
         text = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in d["differs"].items())
         lines.append(f"design {i}      {d['source']}: " + (f"differs from the {model.name} seat's defaults in {text}"
                                                           if text else f"the {model.name} seat's defaults"))
-    rows = model_rows(model)
     width = max(MIN_COLUMN, min(MAX_COLUMN, max(len(d["label"]) for d in designs)))
-    lines.append(f"{'model ' + model.name:{LABEL_WIDTH}s}" + "".join(f" {_heading(d['label'], width):>{width}s}"
-                                                                   for d in designs))
-    for label, value, fmt in rows:
-        lines.append(f"{label:{LABEL_WIDTH}s}" + "".join(f" {fmt.format(value(d)):>{width}s}" for d in designs))
+    lines.append(f"{'model ' + model.name + ', ' + format(hours, 'g') + ' h':{LABEL_WIDTH}s}"
+                 + "".join(f" {_heading(d['label'], width):>{width}s}" for d in designs))
+    for label, value, fmt in model_table_rows(model):
+        lines.append(f"{label:{LABEL_WIDTH}s}" + "".join(f" {cell_text(d, value, fmt):>{width}s}" for d in designs))
+    lines.append(floor_line(designs[0], hours, model.floor))
     return lines

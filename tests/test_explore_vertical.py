@@ -126,6 +126,9 @@ def test_the_vertical_view_is_simulate_model_vertical_json_s(floor_csv, tmp_path
         assert abs(tfe - expected["criterion"]) <= TFE_SHOWN
         assert abs(travel - 1e3 * expected["travel"]) <= TRAVEL_SHOWN_MM
         assert f"{expected['seat_percent']:.2f} %" in page.readout.text
+        # the operator exposure (z, W_k, k = 1) and the engineering figures are simulate --json's
+        assert s["exposure"] == expected["exposure"] and s["engineering"] == expected["engineering"]
+        assert f"{expected['exposure']['seat']['a8']:.4f} m/s²" in page.readout.text
         # the engineering figures and the force characteristics: the simulation's laws
         p = page.view.parameters
         assert s["engineering"]["damper_force_N_at_+0.1_m_per_s"] == \

@@ -162,3 +162,47 @@ def test_pareto_csv_gives_the_vertical_seat_its_own_engineering_columns(tmp_path
     write_pareto_csv(tmp_path / "none.csv", [])  # no point: the horizontal seat's columns, as before
     assert (tmp_path / "none.csv").read_text().splitlines()[0].split(",") == list(PARETO_COLUMNS)
     assert list(PARETO_COLUMNS[-len(HORIZONTAL_KEYS):]) == list(HORIZONTAL_KEYS)
+
+
+def test_compare_model_vertical_prints_the_horizontal_tables_exposure_rows(floor_csv, tmp_path, capsys):
+    from seatrig import comparison
+    (tmp_path / "soft.toml").write_text("spring_rate = 6000.0\n")
+    (tmp_path / "stiff.toml").write_text("spring_rate = 20000.0\nd_o = 0.0012\n")
+    out = tmp_path / "c.json"
+    assert main(["compare", "--model", "vertical", str(tmp_path / "soft.toml"), str(tmp_path / "stiff.toml"),
+                 "--excitation", str(floor_csv), "--hours", "6", "--json", str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    c = json.loads(out.read_text())
+    floor = ex.load_csv(floor_csv)
+    model = seat_model("vertical")
+    runs = [model.simulate(VerticalParameters(**kw), floor, 1e-3)
+            for kw in ({"spring_rate": 6000.0}, {"spring_rate": 20000.0, "d_o": 0.0012})]
+    for d, r in zip(c["designs"], runs):
+        assert d["exposure"] == json.loads(json.dumps(exposure.exposure_of(r.result, 6.0)))
+        assert d["engineering"] == model.engineering(r.result.parameters.to_dict())
+    # every exposure row of the horizontal seat's table, in its order, with the same labels and formats
+    labels = [label for label, _, _ in comparison.EXPOSURE_ROWS]
+    assert set(labels) <= {label for label, _, _ in comparison.ROWS}
+    shown = [line for line in lines if line[:comparison.LABEL_WIDTH].strip() in labels]
+    assert [line[:comparison.LABEL_WIDTH].strip() for line in shown] == labels
+    for (label, value, fmt), line in zip(comparison.EXPOSURE_ROWS, shown):
+        assert line.split()[-2:] == [comparison.cell_text(d, value, fmt) for d in c["designs"]], label
+    seat = c["designs"][0]["exposure"]["seat"]
+    assert f"{seat['a8']:.4f}" == shown[labels.index("seat A(8) (m/s^2)")].split()[-2]
+    assert seat["a8"] == pytest.approx(seat["a_w"] * math.sqrt(6 / 8), rel=1e-12)
+    assert lines[-2].startswith("platform (the same for every design): a_w ") and lines[-2].endswith("for 6 h")
+    assert any(line.startswith("preload (N)") for line in lines)
+
+
+def test_the_explore_readout_of_the_vertical_seat_shows_a8_and_the_hours_to_the_action_value(floor):
+    from seatrig.explore.models import Seat, page_model
+    model = seat_model("vertical")
+    page = page_model(model)
+    view = page.view(Seat(VerticalParameters(), model), floor, 1e-3)
+    e = exposure.exposure_of(model.simulate(VerticalParameters(), floor, 1e-3).result)
+    assert view.summary["exposure"] == e
+    rows = {name: (value, note) for name, value, note in page.readout_rows(view)}
+    assert rows["seat A(8)"] == (f'{e["seat"]["a8"]:.4f} m/s²', "8 h, k = 1, axis z")
+    assert rows["to EU action value"] == (f'{e["seat"]["hours_to_eav"]:.3g} h', "A(8) 0.5 m/s²")
+    pins = [label for label, _, _ in page.pin_rows()]
+    assert "seat A(8) (m/s^2)" in pins and "preload (N)" in pins and pins.count("SEAT (%)") == 1

@@ -70,8 +70,8 @@ def run(args) -> int:
 
 
 def run_model(args, model) -> int:
-    """`compare --model vertical`: the designs by the criteria every seat model has
-    (`comparison.model_designs`); --plots and --hours are the horizontal seat's."""
+    """`compare --model vertical`: the designs by the criteria every seat model has, their
+    engineering figures and their exposure for --hours (`comparison.model_designs`)."""
     from .. import comparison
     if args.plots:
         from ..errors import SeatrigError
@@ -79,13 +79,15 @@ def run_model(args, model) -> int:
     if args.json:
         files.check_output_file(args.json)
     excitation = excitation_from(args)
-    designs = comparison.model_designs(args.files, model, excitation, args.timestep)
+    runs = []
+    designs = comparison.model_designs(args.files, model, excitation, args.timestep, args.hours, runs=runs)
     print(f"excitation    {excitation.source.get('kind')}, {excitation.duration:g} s at {excitation.sample_rate:g} Hz"
           + (f"; occupant {model.occupant}" if model.occupant else ""))
-    for line in comparison.model_table_lines(designs, model):
+    for line in comparison.model_table_lines(designs, model, args.hours):
         print(line)
     if args.json:
         files.write_json(args.json, {"model": model.describe(), "designs": designs,
-                                     "excitation": excitation.describe(), "timestep": args.timestep})
+                                     "excitation": excitation.describe(), "timestep": args.timestep,
+                                     "hours": args.hours})
         print(f"written       {args.json}")
     return 0

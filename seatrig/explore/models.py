@@ -15,7 +15,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-from .. import comparison, criteria, engineering, exposure, parameter_files
+from .. import comparison, engineering, exposure, parameter_files
 from ..cases import REFERENCE_OPERATOR_MASS_KG, scale_operator
 from ..plots.characteristics import buffer_curve, damper_curve, spring_curve
 from ..seat_models import HorizontalModel, SeatModel
@@ -134,14 +134,11 @@ class PageModel:
     def readout_rows(self, view: SeatView) -> list[tuple[str, str, str]]:
         """The readout's rows (name, value HTML, note): the criterion and travel first."""
         s = view.summary
-        seat = s["exposure"]["seat"]
         fig = s["engineering"]
         v = engineering.DAMPER_TEST_VELOCITY_M_S
         return [
             criterion_row("TFE", s["tfe"], self.criterion_note), travel_row(s), *deflection_rows(view),
-            ("seat A(8)", f'{seat["a8"]:.4f} m/s²', f'{s["exposure"]["hours"]:g} h, k = {exposure.K_HEALTH_X:g}'),
-            ("to EU action value", hours_text_with_unit(seat["hours_to_eav"]),
-             f"A(8) {exposure.A8_ACTION_M_S2:g} m/s²"),
+            *exposure_rows(s["exposure"]),
             ("spring rate", f'{fig[engineering.SPRING_RATE]:.0f} N/m', ""),
             ("damper force", f'{fig[engineering.DAMPER_FORCE_NEGATIVE]:+.1f} N / '
                              f'{fig[engineering.DAMPER_FORCE_POSITIVE]:+.1f} N', f"at -{v:g} / +{v:g} m/s"),
@@ -215,21 +212,15 @@ class VerticalPage(PageModel):
         return seat.model
 
     def view(self, seat: Seat, excitation, timestep: float, label: str = "current") -> SeatView:
-        """`seatrig compare --model vertical`'s numbers for `seat` (`comparison.model_design`),
-        its criterion as `tfe` (the records'), SEAT (%), the share of time in buffer contact
-        and the engineering figures (`vertical.engineering`)."""
-        from ..vertical.engineering import engineering_figures
+        """`seatrig compare --model vertical`'s numbers for `seat` (`comparison.model_design`:
+        with the engineering figures of `vertical.engineering` and the exposure of the z axis),
+        its criterion as `tfe` (the records'), SEAT (%) and the share of time in buffer contact."""
         p, model = seat.parameters, seat.model
         run = model.simulate(p, excitation, timestep)
         summary = comparison.model_design("explore", label, model, p, run)
         summary.update(tfe=run.criterion, seat_percent=run.result.seat_percent,
-                       buffer_contact_fraction=comparison.buffer_contact_fraction(run.result.u, p.q_C),
-                       engineering=engineering_figures(p, run.result.occupant))
+                       buffer_contact_fraction=comparison.buffer_contact_fraction(run.result.u, p.q_C))
         return SeatView(p, label, summary, run.result, model)
-
-    def spectra(self, result):
-        rate, floor, seat = result.sample_rate, result.floor_a, result.seat_a
-        return (criteria.transmissibility(floor, seat, rate), criteria.psd(floor, rate), criteria.psd(seat, rate))
 
     def characteristics(self, p, model) -> dict:
         from ..vertical import engineering as vertical
@@ -247,6 +238,7 @@ class VerticalPage(PageModel):
         return [
             criterion_row(self.criterion, s["tfe"], self.criterion_note),
             ("SEAT", f'{s["seat_percent"]:.2f} %', "ISO 10326-1"), travel_row(s), *deflection_rows(view),
+            *exposure_rows(s["exposure"]),
             ("occupant", f'{occupant["name"]}, {occupant["total_mass"]:g} kg', "on the seat"),
             ("spring rate", f'{fig[engineering.SPRING_RATE]:.0f} N/m',
              f"{spring}at mid-stroke; preload {fig[PRELOAD]:.1f} N"),
@@ -256,24 +248,13 @@ class VerticalPage(PageModel):
         ]
 
     def pin_rows(self):
-        from ..vertical.engineering import PRELOAD
-        v = engineering.DAMPER_TEST_VELOCITY_M_S
-
-        def figure(key):
-            return lambda s: s["engineering"][key]
-
+        """`seatrig compare --model vertical`'s rows (`comparison.model_table_rows`), after the occupant."""
         def occupant(s):
             return f'{s["summary"]["occupant"]["name"]} {s["summary"]["occupant"]["total_mass"]:g} kg'
-        return [("occupant", occupant, "{}"),
-                *comparison.model_rows(self.seat_model), ("SEAT (%)", lambda s: s["seat_percent"], "{:.2f}"),
-                ("spring rate (N/m)", figure(engineering.SPRING_RATE), "{:.0f}"),
-                ("preload (N)", figure(PRELOAD), "{:.1f}"),
-                (f"damper at -{v:g} m/s (N)", figure(engineering.DAMPER_FORCE_NEGATIVE), "{:+.1f}"),
-                (f"damper at +{v:g} m/s (N)", figure(engineering.DAMPER_FORCE_POSITIVE), "{:+.1f}"),
-                ("breakaway friction (N)", figure(engineering.BREAKAWAY_FRICTION), "{:.1f}")]
+        return [("occupant", occupant, "{}"), *comparison.model_table_rows(self.seat_model)]
 
     def pins_corner(self, views) -> str:
-        return "(model vertical)"
+        return f"(model vertical, {views[0].summary['exposure']['hours']:g} h)"
 
     def design_toml(self, view: SeatView, excitation_kind: str) -> str:
         """The seat as `seatrig pareto --model vertical` writes its points' design.toml; the
@@ -290,6 +271,15 @@ class VerticalPage(PageModel):
                   f"every parameter, SI units; use with --model vertical --occupant {occupant} --parameters "
                   "(simulate, optimize, compare, ...)", ""]
         return parameter_files.to_toml(view.parameters.to_dict(), header, parameters_class=VerticalParameters)
+
+
+def exposure_rows(e: dict) -> list[tuple[str, str, str]]:
+    """The readout's rows of a run's operator exposure `e` (`exposure.exposure_of`): the seat's
+    A(8) with its hours and k (and its axis, where it says one), the hours to the EU action value."""
+    seat, axis = e["seat"], f', axis {e["axis"]}' if e.get("axis") else ""
+    return [("seat A(8)", f'{seat["a8"]:.4f} m/s²', f'{e["hours"]:g} h, k = {e.get("k_health", exposure.K_HEALTH_X):g}'
+                                                     f'{axis}'),
+            ("to EU action value", hours_text_with_unit(seat["hours_to_eav"]), f"A(8) {exposure.A8_ACTION_M_S2:g} m/s²")]
 
 
 def page_model(seat_model: SeatModel | None = None) -> PageModel:
