@@ -34,8 +34,8 @@ def register(sub) -> None:
                    help=f"daily exposure time in hours for A(8) and the exposure VDV (default {REFERENCE_HOURS:g})")
     p.add_argument("--json", metavar="OUT", help="write every design's numbers as JSON ({\"designs\": [...]}, SI units, "
                                                  "each design as simulate --json writes it)")
-    p.add_argument("--plots", metavar="DIR", help="write overlaid figures: transmissibility with W_d, PSDs, "
-                                                  "force characteristics")
+    p.add_argument("--plots", metavar="DIR", help="write overlaid figures: transmissibility with W_d (W_k with "
+                                                  "--model vertical), PSDs, force characteristics")
     p.add_argument("--format", default="png", help="figure format for --plots: png, svg or pdf (default png)")
     p.set_defaults(func=run)
 
@@ -72,10 +72,9 @@ def run(args) -> int:
 def run_model(args, model) -> int:
     """`compare --model vertical`: the designs by the criteria every seat model has, their
     engineering figures and their exposure for --hours (`comparison.model_designs`)."""
-    from .. import comparison
+    from .. import comparison, plots
     if args.plots:
-        from ..errors import SeatrigError
-        raise SeatrigError(f"--plots draws the horizontal seat's figures: not with --model {model.name}")
+        plots.check_format(args.format)  # the folder is made only once every design has run
     if args.json:
         files.check_output_file(args.json)
     excitation = excitation_from(args)
@@ -85,6 +84,10 @@ def run_model(args, model) -> int:
           + (f"; occupant {model.occupant}" if model.occupant else ""))
     for line in comparison.model_table_lines(designs, model, args.hours):
         print(line)
+    if args.plots:  # the vertical seat has no friction loop on a rig of its own (docs/model.md §17)
+        written = plots.design_comparison_figures([r.result for r in runs], [d["label"] for d in designs],
+                                                  args.plots, fmt=args.format, friction_loops=None)
+        print(f"figures       {len(written)} written to {args.plots}")
     if args.json:
         files.write_json(args.json, {"model": model.describe(), "designs": designs,
                                      "excitation": excitation.describe(), "timestep": args.timestep,

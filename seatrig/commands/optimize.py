@@ -409,7 +409,7 @@ def _run_pareto(args) -> int:
     if args.reference_front:
         from ..optimisation.front_measures import read_reference_front
         reference_front = read_reference_front(args.reference_front, "vdv_ratio" if args.criterion == "vdv" else "tfe")
-    figures = _figure_writer() if inputs.model.name == "horizontal" else None
+    figures = _figure_writer(inputs.model)
     if figures is not None:
         from .. import plots
         check = getattr(plots, "check_output", None)
@@ -481,16 +481,13 @@ def _run_pareto(args) -> int:
     if figures is not None:
         paths = figures(d, parameters, excitation, args.out, fmt=args.format)
         written.append(f"{len(paths)} figures")
-    elif inputs.model.name == "horizontal":
-        print("note: figures skipped (this seatrig has no seatrig.plots.pareto_figures)", file=sys.stderr)
     else:
-        print(f"note: no figures for --model {inputs.model.name} (pareto.csv and front.csv hold the front)",
-              file=sys.stderr)
+        print("note: figures skipped (this seatrig has no seatrig.plots.pareto_figures)", file=sys.stderr)
     print(f"written       {', '.join(written)}")
     return 0
 
 
-def _figure_writer():
+def _figure_writer(model):
     try:
         from .. import plots
     except ImportError:
@@ -499,11 +496,13 @@ def _figure_writer():
         return None
 
     def write(pareto: dict, parameters: Parameters, excitation, folder, fmt: str = "png"):
-        """The Pareto figures, after simulating the designs they show at the study's own step."""
+        """The Pareto figures, after simulating the designs they show at the study's own step
+        (with `model`: the vertical seat's with its occupant, and no friction loops)."""
         from .. import lab
-        from ..simulation import DEFAULT_TIMESTEP_S, simulate
+        from ..simulation import DEFAULT_TIMESTEP_S
         step = pareto.get("timestep") or DEFAULT_TIMESTEP_S
         shown = [p for _, p in plots.pareto_figure_designs(pareto, parameters)]
-        results = [simulate(p, excitation, timestep=step) for p in shown]
-        return plots.pareto_figures(pareto, parameters, results, folder, fmt=fmt, friction_loops=lab.friction_loops(shown))
+        results = [model.simulate(p, excitation, step).result for p in shown]
+        loops = lab.friction_loops(shown) if model.name == "horizontal" else None
+        return plots.pareto_figures(pareto, parameters, results, folder, fmt=fmt, friction_loops=loops)
     return write

@@ -23,7 +23,8 @@ def register(sub) -> None:
     p.add_argument("--json", metavar="FILE", help="write the result summary (tfe, travel in m, every parameter, "
                                                 "the exposure and the engineering figures) as JSON")
     p.add_argument("--csv", metavar="FILE", help="write the time histories as CSV")
-    p.add_argument("--plots", metavar="DIR", help="write response figures (time histories, PSDs, transmissibility)")
+    p.add_argument("--plots", metavar="DIR", help="write response figures (time histories, PSDs, transmissibility; "
+                                                  "W_d, or W_k with --model vertical)")
     p.add_argument("--format", default="png", help="figure format for --plots: png, svg or pdf (default png)")
     p.set_defaults(func=run)
 
@@ -55,10 +56,9 @@ def run(args) -> int:
         if model.name != "horizontal":
             raise SeatrigError(f"--cases takes the horizontal seat's load cases: not with --model {model.name}")
         return run_cases(args, parameters)
-    for option, given in (("--csv", args.csv), ("--plots", args.plots)):
-        if given and model.name != "horizontal":
-            raise SeatrigError(f"{option} writes the horizontal seat's records: not with --model {model.name} "
-                               "(use --json, or 'seatrig seat-test' for the vertical seat's records and figures)")
+    if args.csv and model.name != "horizontal":
+        raise SeatrigError(f"--csv writes the horizontal seat's records: not with --model {model.name} "
+                           "(use --json and --plots, or 'seatrig seat-test' for the vertical seat's records)")
     excitation = excitation_from(args)
     check_outputs(args)
     run = model.simulate(parameters, excitation, args.timestep)
@@ -91,7 +91,16 @@ def _vertical_summary(args, model, run, excitation, s) -> int:
         print(line)
     if args.json:
         files.write_json(args.json, s)
+    _figures(args, run.result)
     return 0
+
+
+def _figures(args, result) -> None:
+    """--plots: the response figures of the run (either seat model's: `plots.response_figures`)."""
+    if args.plots:
+        from .. import plots
+        written = plots.response_figures(result, args.plots, fmt=args.format)
+        print(f"figures       {len(written)} written to {args.plots}")
 
 
 def _horizontal_summary(args, model, run, excitation, s) -> int:
@@ -111,10 +120,7 @@ def _horizontal_summary(args, model, run, excitation, s) -> int:
         files.write_json(args.json, s)
     if args.csv:
         result.to_csv(args.csv)
-    if args.plots:
-        from .. import plots
-        written = plots.response_figures(result, args.plots, fmt=args.format)
-        print(f"figures       {len(written)} written to {args.plots}")
+    _figures(args, result)
     return 0
 
 

@@ -8,7 +8,8 @@ atomically as PNG, SVG or PDF (`seatrig.plots.canvas`). By subject:
 - `seatrig.plots.characteristics`: the force laws (spring, buffer, damper, friction loop) and
   the design-variable sweep (the paper's Fig. 2);
 - `seatrig.plots.responses`: time histories, PSDs and transmissibility of simulations (Fig. 6,
-  `seatrig compare`);
+  `seatrig compare`), of either seat model (`seatrig.plots.seats`: what differs for the
+  vertical seat: W_k, its platform, its stroke's lines, its preloaded spring and mounted damper);
 - `seatrig.plots.pareto`: the Pareto study (Fig. 4) and its hypervolume;
 - `seatrig.plots.laboratory`: the virtual lab (Fig. 5) and `seatrig identify`;
 - `seatrig.plots.robustness`, `seatrig.plots.assessment`: `seatrig robustness` and `seatrig assess`;
@@ -27,4 +28,5 @@ from .responses import (DETAIL_WINDOW_S, EXCITED_FRACTION, PSD_DYNAMIC_RANGE, SP
                         TRANSMISSIBILITY_LEGEND_BAND, comparison_figure, design_comparison_figures, detail_window,
                         response_figures)
 from .robustness import robustness_figures
+from .seats import HORIZONTAL, VERTICAL, SeatFigures, seat_figures
 from .seat_test import TARGET_BAND_FRACTION, seat_test_figures

@@ -75,12 +75,15 @@ def _draw_spring(ax, p, label, style):
 
 
 def _draw_damper(ax, p, label, style, color=None, mark_transition=True):
-    w, F = damper_curve(p)
+    """The damper's force at the seat of `p` (either seat model's: `seats.seat_figures`), its
+    laminar-turbulent transitions marked."""
+    from .seats import seat_figures
+    seat = seat_figures(p)
+    w, F = seat.damper_curve(p)
     line, = ax.plot(w, F, style, label=label, color=color)
     if mark_transition:
-        for wt in damper_transition(p):
-            if abs(wt) <= VELOCITY_RANGE_M_S:
-                ax.plot([wt], [forces.damper_force(wt, *p.damper_arguments())], "o", color=line.get_color(), ms=5)
+        for wt, Ft in seat.damper_transitions(p):
+            ax.plot([wt], [Ft], "o", color=line.get_color(), ms=5)
 
 
 def _draw_friction(ax, loop, label, style, color=None):
@@ -89,12 +92,15 @@ def _draw_friction(ax, loop, label, style, color=None):
     ax.plot(u * 1e3, F, style, label=label, color=color)
 
 
-def _label_axes(ax, kind: str):
+def _label_axes(ax, kind: str, seat=None):
+    """Labels and title of a characteristic's panel (`seat`: its model's `seats.SeatFigures`,
+    the horizontal seat's by default)."""
     if kind == "spring":
         ax.set(xlabel="deflection u (mm)", ylabel="spring force F_k (N)", title="helical spring")
     elif kind == "damper":
+        from .seats import HORIZONTAL
         ax.set(xlabel="relative velocity w (m/s)", ylabel="damper force F_c (N)",
-               title="throttle damper (o: laminar-turbulent transition)")
+               title=(seat or HORIZONTAL).damper_title)
     elif kind == "friction":
         ax.set(xlabel="deflection u (mm)", ylabel="friction force F_f (N)",
                title=f"friction on the rig, sine {FRICTION_LOOP_AMPLITUDE_M * 1e3:g} mm, {FRICTION_LOOP_FREQUENCY_HZ:g} Hz")

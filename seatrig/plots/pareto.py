@@ -1,6 +1,6 @@
 """The Pareto study's figures (the paper's Fig. 4): the front, the characteristics and responses
 of its first, middle and last named points beside the conventional seat, and the front's
-hypervolume after n evaluations."""
+hypervolume after n evaluations; of either seat model (`seatrig.plots.seats`)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,8 @@ from ..errors import SeatrigError
 from ..parameters import Parameters
 from .canvas import _figure, _styled, _target, check_output, save
 from .characteristics import configuration_axes
-from .responses import _spectrum_axes, _transmissibility_axes
+from .responses import _damper_axes, _deflection_axes, _elastic_axes, _spectrum_axes, _transmissibility_axes
+from .seats import common_seat_figures
 
 #: The fraction of the front panel's height kept free of data at its bottom, for the legend.
 FRONT_LEGEND_BAND = 0.28
@@ -59,8 +60,11 @@ def pareto_figure_designs(pareto: dict, parameters: Parameters) -> list[tuple[st
 
 
 def _criterion(pareto: dict) -> tuple[str, str]:
-    """(record key, name) of the criterion the study minimised (--criterion tfe|vdv)."""
-    return ("vdv_ratio", "VDV ratio seat/floor") if pareto.get("criterion") == "vdv" else ("tfe", "TFE")
+    """(record key, name) of the criterion the study minimised (--criterion tfe|vdv): the
+    records' `tfe` is its model's criterion (TFE; SEAT/100 for the vertical seat)."""
+    if pareto.get("criterion") == "vdv":
+        return "vdv_ratio", "VDV ratio seat/floor"
+    return "tfe", (pareto.get("model") or {}).get("criterion", "TFE")
 
 
 @_styled
@@ -71,11 +75,14 @@ def pareto_figures(pareto: dict, parameters: Parameters, results: Sequence, fold
     `pareto_figure_designs(pareto, parameters)`, in its order, and `friction_loops`: their
     `seatrig.lab.friction_loop`s; a figure never simulates).
 
-    (a) the front, TFE (or the VDV ratio for a `criterion` "vdv" study) vs travel, the nominal
-    design marked and the first, middle and last kept points labelled with the study's numbers
-    (`point`, as in pareto.csv); (b-d) spring, damper and friction characteristics of those
-    three points and of the conventional seat (`parameters`, unless its evaluation failed);
-    (e-f) their seat-acceleration PSDs and transmissibilities.
+    (a) the front, TFE (SEAT/100 for the vertical seat; or the VDV ratio for a `criterion`
+    "vdv" study) vs travel, the nominal design marked and the first, middle and last kept points
+    labelled with the study's numbers (`point`, as in pareto.csv); (b-d) spring, damper and
+    friction characteristics of those three points and of the conventional seat (`parameters`,
+    unless its evaluation failed); for the vertical seat (`friction_loops` None) (b) its
+    preloaded spring with the buffers, (c) its mounted damper and (d) the deflections over a
+    window of the record against ±q_C and ±q_T; (e-f) their seat-acceleration PSDs and
+    transmissibilities (W_d; W_k for the vertical seat).
     Writes `pareto_front.<fmt>` and `pareto.<fmt>`, and `pareto_hypervolume.<fmt>` (the front's
     HV after n evaluations) when the study has one; returns the paths.
     """
@@ -87,8 +94,12 @@ def pareto_figures(pareto: dict, parameters: Parameters, results: Sequence, fold
                            f"pareto_figure_designs ({', '.join(label for label, _ in designs)}), in that order")
     configs = [p for _, p in designs]
     labels = [label for label, _ in designs]
-    friction_loops = list(friction_loops)
-    if len(friction_loops) != len(designs):
+    vertical = common_seat_figures(results).name == "vertical"
+    if (friction_loops is None) != vertical:
+        raise SeatrigError("pareto_figures draws the friction loops of the horizontal seat's designs "
+                           "(friction_loops), and none for the vertical seat (friction_loops=None)")
+    friction_loops = None if vertical else list(friction_loops)
+    if friction_loops is not None and len(friction_loops) != len(designs):
         raise SeatrigError(f"pareto_figures needs the friction loops of the {len(designs)} designs of "
                            f"pareto_figure_designs, {len(friction_loops)} given")
     points = pareto_points(pareto)
@@ -126,7 +137,14 @@ def pareto_figures(pareto: dict, parameters: Parameters, results: Sequence, fold
 
     fig, axes = _figure((15.0, 9.0), 2, 3)
     front(axes[0, 0])
-    configuration_axes([axes[0, 1], axes[0, 2], axes[1, 0]], configs, labels, friction_loops)
+    if vertical:
+        _elastic_axes(axes[0, 1], results, labels)
+        _damper_axes(axes[0, 2], results, labels)
+        _deflection_axes(axes[1, 0], results)
+        for ax in (axes[0, 1], axes[0, 2]):
+            ax.legend(loc="best", fontsize="small")
+    else:
+        configuration_axes([axes[0, 1], axes[0, 2], axes[1, 0]], configs, labels, friction_loops)
     for ax, letter in zip((axes[0, 1], axes[0, 2], axes[1, 0]), "bcd"):
         ax.set_title(f"({letter}) {ax.get_title()}")
     _spectrum_axes(axes[1, 1], results, labels)
@@ -152,9 +170,10 @@ def attainment_figure(pareto: dict, path) -> Path:
     ax.plot(n, value, color="C0")
     ax.axhline(hv["value"], color="0.5", lw=0.8, ls="--", label=f"final HV {hv['value']:.4g} {hv['units']}")
     ref = hv["reference_point"]
-    name = "VDV ratio" if pareto.get("criterion") == "vdv" else "TFE"
+    key, name = _criterion(pareto)
+    name = "VDV ratio" if key == "vdv_ratio" else name
     ax.set(xlabel="evaluations", ylabel=f"hypervolume ({hv['units']})",
            title=f"front's HV after n evaluations (reference: travel {ref['travel'] * 1e3:.2f} mm, "
-                 f"{name} {ref.get('vdv_ratio' if name != 'TFE' else 'tfe'):.4f})")
+                 f"{name} {ref.get(key):.4f})")
     ax.legend(loc="lower right")
     return save(fig, path)
