@@ -69,3 +69,21 @@ def test_the_damping_test_numbers_of_the_defaults():
     text = sections(DOC.read_text(encoding="utf-8"))[18]
     d = damping_test(VerticalParameters())
     assert f"resonance at {d.resonance_hz:.3f} Hz with a peak transmissibility of {d.peak_transmissibility:.3f}" in text
+
+
+def test_the_exposure_numbers_of_the_defaults(section):
+    """§17's operator exposure of the defaults with giacomin on the default excitation (60 s)."""
+    import seatrig
+    from seatrig import excitation as ex
+    from seatrig.exposure import exposure_of
+    from seatrig.seat_models import seat_model
+    floor = ex.band_limited_noise()
+    e = exposure_of(seat_model("vertical").simulate(VerticalParameters(), floor, 1e-3).result)
+    s, f = e["seat"], e["floor"]
+    text = " ".join(section.split())
+    assert (f"SEAT {e['seat_percent']:.2f} %, the seat's a_w {s['a_w']:.4f} m/s², so A(8) {s['a8']:.4f} m/s² for "
+            f"8 h, below the action value 0.5 m/s², reached after {s['hours_to_eav']:.2f} h; exposure VDV "
+            f"{s['vdv_exposure']:.2f} m/s^1.75 (the action value 9.1 after {s['hours_to_eav_vdv']:.1f} h); the "
+            f"platform's A(8) {f['a8']:.4f} m/s²") in text
+    horizontal = exposure_of(seatrig.simulate(seatrig.Parameters.nominal(), floor))
+    assert f"gives A(8) {horizontal['floor']['a8']:.2f} m/s² with W_d and k = 1.4" in text
