@@ -23,7 +23,8 @@ def register(sub) -> None:
     p.add_argument("--json", metavar="FILE", help="write the result summary (tfe, travel in m, every parameter, "
                                                 "the exposure and the engineering figures) as JSON")
     p.add_argument("--csv", metavar="FILE", help="write the time histories as CSV")
-    p.add_argument("--plots", metavar="DIR", help="write response figures (time histories, PSDs, transmissibility)")
+    p.add_argument("--plots", metavar="DIR", help="write response figures (time histories, PSDs, transmissibility; "
+                                                  "W_d, or W_k with --model vertical)")
     p.add_argument("--format", default="png", help="figure format for --plots: png, svg or pdf (default png)")
     p.set_defaults(func=run)
 
@@ -55,10 +56,9 @@ def run(args) -> int:
         if model.name != "horizontal":
             raise SeatrigError(f"--cases takes the horizontal seat's load cases: not with --model {model.name}")
         return run_cases(args, parameters)
-    for option, given in (("--csv", args.csv), ("--plots", args.plots)):
-        if given and model.name != "horizontal":
-            raise SeatrigError(f"{option} writes the horizontal seat's records: not with --model {model.name} "
-                               "(use --json, or 'seatrig seat-test' for the vertical seat's records and figures)")
+    if args.csv and model.name != "horizontal":
+        raise SeatrigError(f"--csv writes the horizontal seat's records: not with --model {model.name} "
+                           "(use --json and --plots, or 'seatrig seat-test' for the vertical seat's records)")
     excitation = excitation_from(args)
     check_outputs(args)
     run = model.simulate(parameters, excitation, args.timestep)
@@ -69,14 +69,16 @@ def run(args) -> int:
         print(f"note: {note}")
     print(f"design        {', '.join(f'{k}={v:.4g}' for k, v in parameters.design.items())}")
     print(seat_line(parameters, args))
-    return SUMMARIES[model.name](args, run, excitation, s)
+    return SUMMARIES[model.name](args, model, run, excitation, s)
 
 
-def _vertical_summary(args, run, excitation, s) -> int:
+def _vertical_summary(args, model, run, excitation, s) -> int:
     """The vertical seat's criteria (docs/model.md §17-§18)."""
     print(f"model         vertical, occupant {run.result.occupant.name}")
     s["criterion"] = run.criterion
     s["vdv_ratio"] = run.vdv_ratio
+    s["engineering"] = model.engineering(run.result.parameters.to_dict())  # with the occupant's preload
+    print(f"engineering   {format_engineering(s['engineering'])}")
     print(f"excitation    {excitation.source.get('kind')}, {excitation.duration:g} s at {excitation.sample_rate:g} Hz "
           "(the platform's vertical motion)")
     print(f"SEAT          {s['seat_percent']:.2f} %   (100 x W_k-weighted RMS seat / platform, ISO 10326-1; "
@@ -84,12 +86,24 @@ def _vertical_summary(args, run, excitation, s) -> int:
     print(f"travel s_tx   {s['travel'] * 1e3:.2f} mm   (max |u| {s['max_deflection'] * 1e3:.2f} mm, "
           f"buffer contact: {'yes' if s['buffer_contact'] else 'no'})")
     print(f"VDV ratio     {run.vdv_ratio:.4f}   (W_k-weighted VDV seat / platform)")
+    s["exposure"] = exposure_of(run.result)  # ISO 2631-1 exposure of the z axis, platform and seat, 8 h
+    for line in table_lines(s["exposure"]) + verdict_lines(s["exposure"]):
+        print(line)
     if args.json:
         files.write_json(args.json, s)
+    _figures(args, run.result)
     return 0
 
 
-def _horizontal_summary(args, run, excitation, s) -> int:
+def _figures(args, result) -> None:
+    """--plots: the response figures of the run (either seat model's: `plots.response_figures`)."""
+    if args.plots:
+        from .. import plots
+        written = plots.response_figures(result, args.plots, fmt=args.format)
+        print(f"figures       {len(written)} written to {args.plots}")
+
+
+def _horizontal_summary(args, model, run, excitation, s) -> int:
     result, parameters = run.result, run.result.parameters
     s["engineering"] = engineering_figures(parameters)  # what the design variables stand for
     print(f"engineering   {format_engineering(s['engineering'])}")
@@ -106,10 +120,7 @@ def _horizontal_summary(args, run, excitation, s) -> int:
         files.write_json(args.json, s)
     if args.csv:
         result.to_csv(args.csv)
-    if args.plots:
-        from .. import plots
-        written = plots.response_figures(result, args.plots, fmt=args.format)
-        print(f"figures       {len(written)} written to {args.plots}")
+    _figures(args, result)
     return 0
 
 
