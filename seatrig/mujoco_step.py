@@ -16,14 +16,24 @@ path. Setting the environment variable `SEATRIG_MJ_STEP=public` forces the publi
 arrays (qpos, qvel, qfrc_applied, mocap_pos, dof_damping) to be writable views of MuJoCo's
 structs, which the compiled halves write and read: bindings without them cannot run seatrig
 at all, and `import seatrig` refuses them in one line (`check_bindings`).
+
+MuJoCo's step times its own stages (`MjData.timer`) whenever its global timer callback
+`mjcb_time` is set, and the newer bindings set it themselves at import (3.17.0, 4.0.1, 4.1.0;
+3.12.0 and before do not): a clock read at every start and end of a stage, about 30 a step,
+for seatrig's small rig about a third of the step's cost with MuJoCo 4.1. The Steppers step
+inside `timer_paused()`, which takes the bindings' own timer out while they run and puts it
+back after (a timer the user set with `mujoco.set_mjcb_time` is left in place); the timer
+only measures, so the numbers are the same bit for bit.
 """
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import glob
 import logging
 import os
+import threading
 
 import mujoco
 import numpy as np
@@ -83,16 +93,20 @@ def binding_problem() -> str | None:
         return f"fail the kernel's probe ({one_line(exc)})"
 
 
-def _load_library() -> None:
-    """Make libmujoco's symbols visible to numba-compiled code (mj_step by name)."""
-    import llvmlite.binding
+def _library_path() -> str:
+    """The MuJoCo shared library the bindings load (beside them in the package)."""
     folder = os.path.dirname(mujoco.__file__)
     for pattern in ("libmujoco.so*", "libmujoco*.dylib", "mujoco.dll"):
         found = sorted(glob.glob(os.path.join(folder, pattern)))
         if found:
-            llvmlite.binding.load_library_permanently(found[0])
-            return
+            return found[0]
     raise OSError(f"no MuJoCo shared library in {folder}")
+
+
+def _load_library() -> None:
+    """Make libmujoco's symbols visible to numba-compiled code (mj_step by name)."""
+    import llvmlite.binding
+    llvmlite.binding.load_library_permanently(_library_path())
 
 
 def fast_path_problem() -> str | None:
@@ -156,3 +170,64 @@ def use_fast_path() -> bool:
     if chosen not in PATHS:
         raise SeatrigError(f"{ENV_VAR}={os.environ[ENV_VAR]!r} is not allowed: use one of {', '.join(PATHS)}")
     return chosen == "auto" and FAST_PATH_PROBLEM is None
+
+
+def _timer_slot() -> ctypes.c_void_p | None:
+    """libmujoco's global `mjcb_time` (the timer callback's pointer) as a ctypes view, or None
+    where it cannot be found (then nothing is paused)."""
+    try:
+        return ctypes.c_void_p.in_dll(ctypes.CDLL(_library_path()), "mjcb_time")
+    except (OSError, ValueError, AttributeError):
+        return None
+
+
+class _TimerPause:
+    """Takes the bindings' own `mjcb_time` out while Steppers step (`paused`), puts it back
+    when the last of them, in any thread, is done.
+
+    The bindings' timer is the one set while `mujoco.get_mjcb_time()` is None (the bindings
+    report only a callback the user set); a user's timer is left in place. MuJoCo reads the
+    pointer at each stage, so a Stepper that starts while another runs simply steps untimed
+    too; a thread that sets a timer meanwhile keeps it (it is only restored where still out).
+    """
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._users = 0
+        self._taken = None  # the pointer taken out, restored by the last user
+        self._slot = None
+        self._found = False
+
+    def _get_slot(self) -> ctypes.c_void_p | None:
+        if not self._found:
+            self._slot, self._found = _timer_slot(), True
+        return self._slot
+
+    @contextlib.contextmanager
+    def paused(self):
+        with self._lock:
+            slot = self._get_slot()
+            self._users += 1
+            # (looked at on every entry: the bindings may have set their timer anew meanwhile)
+            if slot is not None and slot.value and mujoco.get_mjcb_time() is None:
+                self._taken = slot.value
+                slot.value = None
+        try:
+            yield
+        finally:
+            with self._lock:
+                self._users -= 1
+                if self._users == 0 and self._taken is not None:
+                    if not slot.value:
+                        slot.value = self._taken
+                    self._taken = None
+
+
+_TIMER = _TimerPause()
+
+
+def timer_paused():
+    """A context in which MuJoCo's step runs without the bindings' stage timer (`_TimerPause`):
+    what the Steppers step in. Thread-safe; the same numbers, and `MjData.timer`'s durations
+    stay zero."""
+    return _TIMER.paused()

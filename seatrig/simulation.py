@@ -115,6 +115,15 @@ def _mujoco_warnings_logged():
     return _WARNINGS.collecting()
 
 
+@contextlib.contextmanager
+def _stepping():
+    """What the kernels step in: MuJoCo's warnings go to seatrig's log (`_mujoco_warnings_logged`)
+    and the bindings' stage timer is paused (`mujoco_step.timer_paused`: a third of the step's
+    cost with MuJoCo 4.1, the same numbers)."""
+    with _mujoco_warnings_logged(), mujoco_step.timer_paused():
+        yield
+
+
 # mj_step(const mjModel*, mjData*) by symbol, pointers passed as integers (same calling
 # convention): the fast path's one call (`seatrig.mujoco_step`)
 _mj_step = types.ExternalFunction("mj_step", types.void(types.intp, types.intp))
@@ -383,7 +392,7 @@ class Stepper:
         d, ex = self.data, self.excitation
         arrays = (d.qpos, d.qvel, d.qfrc_applied, d.mocap_pos, self.model.dof_damping, self._idx, ex.x, ex.v, ex.a,
                   self._p, self._state, self.position, stop, self.out, self.record == "full")
-        with _mujoco_warnings_logged():
+        with _stepping():
             if mujoco_step.use_fast_path():
                 bad = _run(self.model._address, d._address, *arrays)
             else:

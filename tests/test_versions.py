@@ -1,9 +1,12 @@
 """Declared versions that are true, the checks that MuJoCo's bindings still offer what the
 simulation kernel relies on (mj_step by symbol through the private `_address` on the fast
-path), and the public `mujoco.mj_step` path that gives the same record without it."""
+path), the public `mujoco.mj_step` path that gives the same record without it, and the pause of
+the bindings' stage timer while Steppers step (`mujoco_step.timer_paused`)."""
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import hashlib
 import os
 import subprocess
@@ -13,6 +16,7 @@ from pathlib import Path
 
 import llvmlite.binding
 import mujoco
+import numpy as np
 import pytest
 from packaging.requirements import Requirement
 from packaging.specifiers import SpecifierSet
@@ -174,3 +178,101 @@ def test_bindings_without_the_fast_path_import_and_simulate_through_the_public_p
     assert proc.stdout.strip().splitlines()[-1] == _record_digest("full")
     assert (f"seatrig.simulation: MuJoCo's mj_step is called through the public bindings, not the compiled fast path (slower, the same "
             f"numbers): the installed mujoco {mujoco.__version__} bindings export no mj_step symbol") in proc.stderr
+
+
+# --- the bindings' stage timer, paused while Steppers step ---------------------------------------
+
+def _timer_is_the_bindings_own() -> bool:
+    """These bindings set `mjcb_time` themselves (MuJoCo 3.17 and later do at import, 3.3 does not)."""
+    slot = mujoco_step._timer_slot()
+    return bool(slot.value) and mujoco.get_mjcb_time() is None
+
+
+@pytest.fixture
+def timer():
+    """A timer set in C, as the bindings set their own (the bindings report it as no callback),
+    that counts its calls: (libmujoco's mjcb_time slot, the calls). The slot is put back as found."""
+    slot = mujoco_step._timer_slot()
+    assert slot is not None, "libmujoco's mjcb_time not found"
+    before = slot.value
+    calls = []
+
+    def clock():
+        calls.append(None)
+        return float(len(calls))
+
+    function = ctypes.CFUNCTYPE(ctypes.c_double)(clock)
+    slot.value = ctypes.cast(function, ctypes.c_void_p).value
+    assert mujoco.get_mjcb_time() is None
+    try:
+        yield slot, calls
+    finally:
+        slot.value = before
+
+
+def _short_run(calls: list, vertical: bool = False):
+    """2 s of the default floor on the horizontal or the vertical rig: (record, MjData.timer's
+    total duration of mj_step, how many times the timer was called while the Stepper stepped;
+    building a rig times MuJoCo's compiler, which is not stepping)."""
+    from seatrig.excitation import default_excitation
+    excitation = default_excitation().segment(0.0, 2.0)
+    if vertical:
+        from seatrig.vertical.parameters import VerticalParameters
+        from seatrig.vertical.simulation import VerticalStepper
+        stepper = VerticalStepper(VerticalParameters.nominal(), "giacomin", excitation)
+    else:
+        from seatrig.parameters import Parameters
+        from seatrig.simulation import Stepper
+        stepper = Stepper(Parameters.nominal(), excitation, scene=False)
+    before = len(calls)
+    result = stepper.run()
+    return result.record, stepper.data.timer[int(mujoco.mjtTimer.mjTIMER_STEP)].duration, len(calls) - before
+
+
+def test_the_installed_bindings_timer_is_found():
+    slot = mujoco_step._timer_slot()
+    assert slot is not None
+    if Version(mujoco.__version__) >= Version("3.17"):
+        assert _timer_is_the_bindings_own(), "the bindings no longer set mjcb_time: timer_paused has nothing to do"
+
+
+def test_steppers_step_with_the_bindings_timer_out_and_put_it_back(timer):
+    slot, calls = timer
+    own = slot.value
+    for vertical in (False, True):
+        record, timed, called = _short_run(calls, vertical)
+        assert called == 0 and timed == 0.0  # never called while the Stepper stepped
+        assert slot.value == own  # back in place after
+    with mujoco_step.timer_paused():
+        assert not slot.value
+        with mujoco_step.timer_paused():  # a second Stepper at once (another thread): the last one puts it back
+            assert not slot.value
+        assert not slot.value
+    assert slot.value == own
+
+
+@pytest.mark.parametrize("path", ["auto", "public"])
+@pytest.mark.parametrize("vertical", [False, True], ids=["horizontal", "vertical"])
+def test_the_record_is_the_same_bit_for_bit_with_the_timer_running(monkeypatch, timer, path, vertical):
+    """The timer only measures: stepping with it running (as before timer_paused) gives the same
+    record to the last bit, on both paths to mj_step."""
+    slot, calls = timer
+    monkeypatch.setenv(mujoco_step.ENV_VAR, path)
+    paused, timed, called = _short_run(calls, vertical)
+    assert timed == 0.0 and called == 0
+    monkeypatch.setattr(mujoco_step, "timer_paused", contextlib.nullcontext)
+    running, timed, called = _short_run(calls, vertical)
+    assert timed > 0.0 and called > 0  # it did run: MuJoCo timed the steps
+    assert np.array_equal(paused, running)
+
+
+def test_a_timer_the_user_set_is_left_in_place(timer):
+    slot, _ = timer
+    calls = []
+    mujoco.set_mjcb_time(lambda: float(len(calls.append(None) or calls)))
+    try:
+        users = slot.value
+        _, timed, _ = _short_run([])
+        assert len(calls) > 0 and timed > 0.0 and slot.value == users
+    finally:
+        mujoco.set_mjcb_time(None)

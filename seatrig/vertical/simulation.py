@@ -31,7 +31,7 @@ from ..errors import SeatrigError, SimulationDiverged
 from ..excitation import Excitation
 from ..simulation import (DAMPER_THETA, P_BETA, P_DELTA, P_DO, P_FFS, P_GAMMA, P_H, P_KB1, P_KB3, P_KF,
                           P_M1, P_QC, P_QT, P_RATE, P_SCALE_STATIC, P_SIZE, P_THETA, P_ULIM, P_VS,
-                          RecordTime, _discrete_friction, _mj_step, _mujoco_warnings_logged)
+                          RecordTime, _discrete_friction, _mj_step, _stepping)
 from .occupants import Occupant, occupant as occupant_named
 from .parameters import VerticalParameters
 from .rig import VerticalRig, build_vertical_rig
@@ -248,7 +248,7 @@ class VerticalStepper:
         d, ex = self.data, self.excitation
         arrays = (d.qpos, d.qvel, d.qfrc_applied, d.mocap_pos, self.model.dof_damping, self._idx, ex.x, ex.v, ex.a,
                   self._p, self._state, self.position, stop, self.out)
-        with _mujoco_warnings_logged():
+        with _stepping():
             if mujoco_step.use_fast_path():
                 bad = _run(self.model._address, d._address, *arrays)
             else:
