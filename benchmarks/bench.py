@@ -11,7 +11,8 @@ the median of several repetitions; times are wall-clock seconds (`time.perf_coun
   `mujoco.mj_step(m, d)` and as one `mujoco.mj_step(m, d, nstep=N)` call (C loop, no
   Python per step), against the full `simulate` + TFE + travel on the same excitation; the
   figure of merit is full / bare with the faster (C-loop) bare figure — the more
-  demanding ratio;
+  demanding ratio; the bare loops step as the Steppers do, with the bindings' stage timer
+  paused (`seatrig.mujoco_step.timer_paused`);
 - real-time factor on one core: simulated seconds per wall second of the full simulation;
 - evaluations per second with 1 and with N local worker processes (N = usable cores);
 - with a recorded (CSV-loaded) excitation: the bytes pickled per submitted task and the
@@ -55,7 +56,7 @@ from typing import Any, Callable
 import mujoco
 import numpy as np
 
-from seatrig import executors
+from seatrig import executors, mujoco_step
 from seatrig.errors import SeatrigError
 from seatrig.evaluation import ExcitationRef, evaluate_design, resolve_excitation
 from seatrig.excitation import Excitation, band_limited_noise, default_excitation, load_csv
@@ -120,9 +121,10 @@ def measure_step_cost(parameters: Parameters, excitation: Excitation, timestep: 
     The repetitions interleave the three kinds of run so that a slow phase of the machine
     affects them alike. The bare loops step the model `simulate` steps: `simulate` is
     `Stepper(parameters, excitation, timestep, scene=False).run()`, and the bare loops step
-    such a Stepper's model from the same initial state. What was run is reported with the
-    times, so that it can be checked: the fingerprint of the model the bare loops stepped
-    and the simulated time each reached, and the TFE and travel of the timed full runs.
+    such a Stepper's model from the same initial state, with the bindings' stage timer paused
+    as the Steppers pause it. What was run is reported with the times, so that it can be
+    checked: the fingerprint of the model the bare loops stepped and the simulated time each
+    reached, and the TFE and travel of the timed full runs.
     """
     _full_simulation(parameters, excitation.segment(0.0, 2.0), timestep)  # numba load/compile
     reference = Stepper(parameters, excitation, timestep, scene=False)
@@ -139,12 +141,13 @@ def measure_step_cost(parameters: Parameters, excitation: Excitation, timestep: 
             step(model, data)
 
     for _ in range(repeats):
-        data = _rest_data(reference, model)
-        bare_c.append(_timed(lambda: mujoco.mj_step(model, data, nstep=steps)) / steps)
-        reached_c = float(data.time)
-        data = _rest_data(reference, model)
-        bare_python.append(_timed(lambda: python_loop(data)) / steps)
-        reached_python = float(data.time)
+        with mujoco_step.timer_paused():  # as the Steppers step
+            data = _rest_data(reference, model)
+            bare_c.append(_timed(lambda: mujoco.mj_step(model, data, nstep=steps)) / steps)
+            reached_c = float(data.time)
+            data = _rest_data(reference, model)
+            bare_python.append(_timed(lambda: python_loop(data)) / steps)
+            reached_python = float(data.time)
         start = time.perf_counter()
         result = simulate(parameters, excitation, timestep)
         simulated = time.perf_counter()
