@@ -18,9 +18,10 @@ structs, which the compiled halves write and read: bindings without them cannot 
 at all, and `import seatrig` refuses them in one line (`check_bindings`).
 
 MuJoCo's step times its own stages (`MjData.timer`) whenever its global timer callback
-`mjcb_time` is set, and the newer bindings set it themselves at import (3.17.0, 4.0.1, 4.1.0;
-3.12.0 and before do not): a clock read at every start and end of a stage, about 30 a step,
-for seatrig's small rig about a third of the step's cost with MuJoCo 4.1. The Steppers step
+`mjcb_time` is set, and the bindings set it themselves since 3.3.1 ("Install timers by default
+in Python bindings"; when an MjData is made where none is set, and from 3.17 at import): a
+clock read at every start and end of a stage, about 30 a step, for seatrig's small rig about a
+third of the step's cost with MuJoCo 4.1. The Steppers step
 inside `timer_paused()`, which takes the bindings' own timer out while they run and puts it
 back after (a timer the user set with `mujoco.set_mjcb_time` is left in place); the timer
 only measures, so the numbers are the same bit for bit.

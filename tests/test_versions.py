@@ -182,10 +182,6 @@ def test_bindings_without_the_fast_path_import_and_simulate_through_the_public_p
 
 # --- the bindings' stage timer, paused while Steppers step ---------------------------------------
 
-def _timer_is_the_bindings_own() -> bool:
-    """These bindings set `mjcb_time` themselves (MuJoCo 3.17 and later do at import, 3.3 does not)."""
-    slot = mujoco_step._timer_slot()
-    return bool(slot.value) and mujoco.get_mjcb_time() is None
 
 
 @pytest.fixture
@@ -229,11 +225,14 @@ def _short_run(calls: list, vertical: bool = False):
     return result.record, stepper.data.timer[int(mujoco.mjtTimer.mjTIMER_STEP)].duration, len(calls) - before
 
 
-def test_the_installed_bindings_timer_is_found():
+def test_the_bindings_timer_is_found_where_they_set_one():
+    """The bindings set `mjcb_time` themselves since 3.3.1 (when an MjData is made, from 3.17 at
+    import), and report it as no callback: what timer_paused takes out."""
     slot = mujoco_step._timer_slot()
     assert slot is not None
-    if Version(mujoco.__version__) >= Version("3.17"):
-        assert _timer_is_the_bindings_own(), "the bindings no longer set mjcb_time: timer_paused has nothing to do"
+    mujoco.MjData(mujoco.MjModel.from_xml_string("<mujoco/>"))
+    if Version(mujoco.__version__) > Version("3.3.0"):
+        assert slot.value and mujoco.get_mjcb_time() is None, "the bindings set no timer: timer_paused has nothing to do"
 
 
 def test_steppers_step_with_the_bindings_timer_out_and_put_it_back(timer):
