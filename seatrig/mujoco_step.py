@@ -20,11 +20,11 @@ at all, and `import seatrig` refuses them in one line (`check_bindings`).
 MuJoCo's step times its own stages (`MjData.timer`) whenever its global timer callback
 `mjcb_time` is set, and the bindings set it themselves since 3.3.1 ("Install timers by default
 in Python bindings"; when an MjData is made where none is set, and from 3.17 at import): a
-clock read at every start and end of a stage, about 30 a step, for seatrig's small rig about a
-third of the step's cost with MuJoCo 4.1. The Steppers step
-inside `timer_paused()`, which takes the bindings' own timer out while they run and puts it
-back after (a timer the user set with `mujoco.set_mjcb_time` is left in place); the timer
-only measures, so the numbers are the same bit for bit.
+clock read at every start and end of a stage, 28 a step, for seatrig's small rig about 40 %
+of the step's time with MuJoCo 4.1 (docs/performance.md). The Steppers step inside
+`timer_paused()`, which takes the bindings' own timer out while they run and puts it back
+after (a timer the user set with `mujoco.set_mjcb_time` is left in place); the timer only
+measures, so the numbers are the same bit for bit.
 """
 
 from __future__ import annotations

@@ -118,8 +118,8 @@ def _mujoco_warnings_logged():
 @contextlib.contextmanager
 def _stepping():
     """What the kernels step in: MuJoCo's warnings go to seatrig's log (`_mujoco_warnings_logged`)
-    and the bindings' stage timer is paused (`mujoco_step.timer_paused`: a third of the step's
-    cost with MuJoCo 4.1, the same numbers)."""
+    and the bindings' stage timer is paused (`mujoco_step.timer_paused`: about 40 % of the step's
+    time with MuJoCo 4.1, the same numbers)."""
     with _mujoco_warnings_logged(), mujoco_step.timer_paused():
         yield
 
