@@ -436,7 +436,7 @@ def test_cli_says_the_nominal_failed_instead_of_a_traceback(short_csv, tmp_path,
     monkeypatch.setattr(optimisation, "pareto_study",
                         lambda *a, **kw: real_study(*a, **{**kw, "evaluate": nominal_fails}))
     monkeypatch.setattr(command, "engine_from", lambda args: executors.serial())  # the stand-in runs in this process
-    monkeypatch.setattr(command, "_figure_writer", lambda: None)  # (plots.pareto_figures: not this test's subject)
+    monkeypatch.setattr(command, "_figure_writer", lambda model: None)  # (plots.pareto_figures: not this test's subject)
     assert main(["optimize", "--travel-limit", "0.010", "--excitation", short_csv, "--budget", "16",
                  "--out", str(tmp_path / "o")]) == 0
     out = capsys.readouterr().out
