@@ -2,6 +2,8 @@
 
 import signal
 
+import pytest
+
 # The Ctrl-C tests need SIGINT as an interactive shell leaves it: a script that starts the
 # suite as a background job (`pytest &`) starts it with SIGINT ignored, which every child
 # process would inherit (they could not be stopped, and the tests would fail for that).
@@ -50,3 +52,19 @@ def pytest_runtest_teardown(item, nextitem):
         signal.signal(signal.SIGINT, handler)  # put back, so that the tests after it judge their own code
         signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         raise AssertionError(f"{item.nodeid} left SIGINT changed: handler, blocked {now} (before: {before})")
+
+
+@pytest.fixture(scope="session")
+def browser_type_launch_args():
+    """pytest-playwright's launch, for every browser test: the system's Chromium (never a
+    downloaded one), or a skip that says why."""
+    from explore_browser import launch_args
+    return launch_args()
+
+
+try:  # pytest-playwright (the test extra) gives the `page` fixture; without it the browser tests skip
+    import pytest_playwright  # noqa: F401
+except ImportError:
+    @pytest.fixture
+    def page():
+        pytest.skip("pytest-playwright is not installed (pip install \".[test]\")")

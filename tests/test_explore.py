@@ -8,15 +8,12 @@ The tolerances are the display's: TFE is shown with 5 decimals, travel in mm wit
 from __future__ import annotations
 
 import json
-import os
 import queue
 import re
-import shutil
 import socket
 import subprocess
 import sys
 import threading
-from pathlib import Path
 
 import pytest
 
@@ -33,13 +30,8 @@ from seatrig.explore.live import LiveWorker
 from seatrig.explore.search import CANCELLED, PageSearch
 from seatrig.explore.study import read_study
 
-#: Half a unit of the shown digits, and the float noise of the page's own arithmetic.
-TFE_SHOWN = 0.5 * 10 ** -readout.TFE_DECIMALS + 1e-12
-TRAVEL_SHOWN_MM = 0.5 * 10 ** -readout.TRAVEL_DECIMALS_MM + 1e-9
-#: Generous waits: CI machines are loaded (a simulation of the 6 s record takes ~0.05 s idle).
-WAIT_MS = 30_000
-SERVER_START_S = 120
-CHROMIUM = os.environ.get("SEATRIG_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
+from explore_browser import (TFE_SHOWN, TRAVEL_SHOWN_MM, WAIT_MS, explore_server, open_page,
+                             page_numbers, shown)
 
 
 def seatrig_command(*args, **options):
@@ -62,10 +54,6 @@ def study(tmp_path_factory, floor_csv):
                            "--workers", 1, "--pool", "threads", "--excitation", floor_csv, "--out", folder)
     assert done.returncode == 0, done.stderr
     return folder
-
-
-def _shown(text: str) -> dict:
-    return {k: float(v) for k, v in re.findall(r"(\w+)=(\S+)", text)}
 
 
 def _expected(design: dict, floor_csv) -> object:
@@ -100,7 +88,7 @@ def _page(floor_csv, study=None, engine=None):
 
 def _readout(page) -> tuple[dict, float, float]:
     text = page.readout.text
-    design = _shown(re.search(r'id="seatrig-design">([^<]*)<', text).group(1))
+    design = shown(re.search(r'id="seatrig-design">([^<]*)<', text).group(1))
     tfe = float(re.search(r'id="seatrig-tfe">([^<]*)<', text).group(1))
     travel = float(re.search(r'id="seatrig-travel">([^<]*)<', text).group(1))
     return design, tfe, travel
@@ -226,7 +214,7 @@ def test_the_address_carries_the_operators_mass_and_the_friction_where_they_were
         expected = scale_operator(nominal, 90.0 / operator_mass(nominal)).replace(F_fs=friction_end)
         assert page.view.parameters.to_dict() == expected.to_dict()
         seat = re.search(r'id="seatrig-seat">([^<]*)<', page.readout.text).group(1)
-        assert _shown(seat) == {"operator_mass_kg": 90.0, "F_fs": friction_end}
+        assert shown(seat) == {"operator_mass_kg": 90.0, "F_fs": friction_end}
         # back at the opening seat, the link names the design alone
         page.mass.value = page.opening["operator_mass_kg"]
         page.friction.value = page.opening["F_fs"]
@@ -325,52 +313,11 @@ def test_without_bokeh_the_command_says_how_to_install_it(monkeypatch, capsys):
 @pytest.fixture(scope="module")
 def server(study, floor_csv):
     """One `seatrig explore` for the module: its address, read from its first line of output."""
-    proc = subprocess.Popen([sys.executable, "-m", "seatrig.cli", "explore", "--no-browser", "--port", "0",
-                             "--study", str(study), "--excitation", str(floor_csv)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    lines: queue.Queue = queue.Queue()
-    threading.Thread(target=lambda: [lines.put(line) for line in proc.stdout], daemon=True).start()
-    try:
-        line = lines.get(timeout=SERVER_START_S)
-    except queue.Empty:
-        proc.kill()
-        pytest.fail(f"seatrig explore printed no address in {SERVER_START_S} s: {proc.stderr.read()}")
-    assert re.fullmatch(r"http://127\.0\.0\.1:\d+/", line.strip()), line
-    yield line.strip()
-    proc.terminate()
-    proc.wait(timeout=60)
-
-
-@pytest.fixture(scope="session")
-def browser_type_launch_args():
-    """pytest-playwright's launch: the system's Chromium (never a downloaded one)."""
-    if not Path(CHROMIUM).exists():
-        pytest.skip(f"no Chromium at {CHROMIUM} (apt-get install chromium; .ci/run installs it)")
-    return {"executable_path": CHROMIUM, "args": ["--no-sandbox"]}
-
-
-def _open(page, url):
-    from playwright.sync_api import expect
-    page.goto(url)
-    expect(page.locator("#seatrig-tfe")).to_be_visible(timeout=WAIT_MS)
-    return expect
-
-
-def _page_numbers(page) -> tuple[dict, float, float]:
-    return (_shown(page.locator("#seatrig-design").inner_text()), float(page.locator("#seatrig-tfe").inner_text()),
-            float(page.locator("#seatrig-travel").inner_text()))
-
-
-try:  # pytest-playwright (the test extra) gives the `page` fixture; without it the browser tests skip
-    import pytest_playwright  # noqa: F401
-except ImportError:
-    @pytest.fixture
-    def page():
-        pytest.skip("pytest-playwright is not installed (pip install \".[test]\")")
+    yield from explore_server("--study", study, "--excitation", floor_csv)
 
 
 def test_a_keyboard_step_shows_simulate_s_numbers_for_the_new_design(server, page, floor_csv):
-    expect = _open(page, server)
+    expect = open_page(page, server)
     handles = page.get_by_role("slider")
     b = DesignBounds()
     for i, name in enumerate(DESIGN_VARIABLES):  # the design's sliders come first, in this order
@@ -379,15 +326,15 @@ def test_a_keyboard_step_shows_simulate_s_numbers_for_the_new_design(server, pag
     handles.nth(0).focus()
     handles.nth(0).press("ArrowRight")
     expect(page.locator("#seatrig-design")).not_to_have_text(before, timeout=WAIT_MS)
-    design, tfe, travel = _page_numbers(page)
-    assert design["d_s"] == pytest.approx(_shown(before)["d_s"] + STEPS["d_s"], rel=1e-9)
+    design, tfe, travel = page_numbers(page)
+    assert design["d_s"] == pytest.approx(shown(before)["d_s"] + STEPS["d_s"], rel=1e-9)
     expected = _expected(design, floor_csv)
     assert abs(tfe - expected.tfe) <= TFE_SHOWN and abs(travel - 1e3 * expected.travel) <= TRAVEL_SHOWN_MM
     expect(page).to_have_url(re.compile(re.escape(f"d_s={design['d_s']!r}&")), timeout=WAIT_MS)
 
 
 def test_a_named_point_loads_its_design(server, page, study):
-    expect = _open(page, server)
+    expect = open_page(page, server)
     points = read_study(study).points
     buttons = page.locator(".seatrig-point")
     expect(buttons).to_have_count(len(points), timeout=WAIT_MS)
@@ -397,7 +344,7 @@ def test_a_named_point_loads_its_design(server, page, study):
 
 
 def test_the_export_is_a_parameters_file_simulate_accepts(server, page, floor_csv, tmp_path):
-    _open(page, server + "?d_s=0.0016&d_o=0.0011&l_o=0.02&delta_f=0.5")
+    open_page(page, server + "?d_s=0.0016&d_o=0.0011&l_o=0.02&delta_f=0.5")
     with page.expect_download(timeout=WAIT_MS) as download:
         page.get_by_role("button", name="Download design.toml").click()
     assert download.value.suggested_filename == "design.toml"
@@ -423,7 +370,7 @@ def test_the_page_works_offline(server, page):
             route.abort()
 
     page.route("**/*", only_loopback)
-    expect = _open(page, server)
+    expect = open_page(page, server)
     before = page.locator("#seatrig-design").inner_text()
     page.get_by_role("slider").nth(3).focus()
     page.get_by_role("slider").nth(3).press("ArrowLeft")  # (delta_f opens at its upper bound, 1)
@@ -432,14 +379,14 @@ def test_the_page_works_offline(server, page):
 
 
 def test_the_address_sets_the_design_and_out_of_bounds_values_are_clamped_with_a_message(server, page):
-    expect = _open(page, server + "?d_s=0.0016&d_o=0.0011&l_o=0.02&delta_f=0.5")
+    expect = open_page(page, server + "?d_s=0.0016&d_o=0.0011&l_o=0.02&delta_f=0.5")
     expect(page.locator("#seatrig-design")).to_have_text("d_s=0.0016 d_o=0.0011 l_o=0.02 delta_f=0.5",
                                                          timeout=WAIT_MS)
     expect(page).to_have_url(re.compile(r"\?d_s=0\.0016&d_o=0\.0011&l_o=0\.02&delta_f=0\.5$"), timeout=WAIT_MS)
-    expect = _open(page, server + "?d_s=0.0016&d_o=0.0011&l_o=0.02&delta_f=0.5&operator_mass_kg=90")
+    expect = open_page(page, server + "?d_s=0.0016&d_o=0.0011&l_o=0.02&delta_f=0.5&operator_mass_kg=90")
     expect(page.locator("#seatrig-seat")).to_have_text("operator_mass_kg=90.0", timeout=WAIT_MS)
     expect(page).to_have_url(re.compile(r"&delta_f=0\.5&operator_mass_kg=90\.0$"), timeout=WAIT_MS)
-    expect = _open(page, server + "?d_s=0.5&delta_f=0.5")
+    expect = open_page(page, server + "?d_s=0.5&delta_f=0.5")
     upper = DesignBounds().upper["d_s"]
     expect(page.locator("#seatrig-design")).to_contain_text(f"d_s={upper!r} ", timeout=WAIT_MS)
     expect(page.locator("#seatrig-message")).to_contain_text("clamped", timeout=WAIT_MS)

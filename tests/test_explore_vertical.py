@@ -10,14 +10,8 @@ mm with 3. Kept short: the study and the simulations run in this process, one se
 from __future__ import annotations
 
 import json
-import os
-import queue
 import re
-import shutil
-import subprocess
-import sys
 import threading
-from pathlib import Path
 
 import pytest
 
@@ -34,11 +28,8 @@ from seatrig.explore.study import read_study
 from seatrig.seat_models import seat_model
 from seatrig.vertical import VERTICAL_DESIGN_VARIABLES, VerticalDesignBounds, VerticalParameters
 
-TFE_SHOWN = 0.5 * 10 ** -readout.TFE_DECIMALS + 1e-12
-TRAVEL_SHOWN_MM = 0.5 * 10 ** -readout.TRAVEL_DECIMALS_MM + 1e-9
-WAIT_MS = 30_000
-SERVER_START_S = 120
-CHROMIUM = os.environ.get("SEATRIG_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
+from explore_browser import (TFE_SHOWN, TRAVEL_SHOWN_MM, WAIT_MS, explore_server, open_page,
+                             page_numbers, shown)
 
 
 @pytest.fixture(scope="module")
@@ -56,10 +47,6 @@ def vertical_study(tmp_path_factory, floor_csv):
                  "--hv-fraction", "0", "--workers", "1", "--pool", "threads", "--excitation", str(floor_csv),
                  "--out", str(folder)]) == 0
     return folder
-
-
-def _shown(text: str) -> dict:
-    return {k: float(v) for k, v in re.findall(r"(\w+)=(\S+)", text)}
 
 
 def simulate_json(tmp_path, floor_csv, *args) -> dict:
@@ -94,7 +81,7 @@ class _Waiter:
 
 def _readout(page) -> tuple[dict, float, float]:
     text = page.readout.text
-    design = _shown(re.search(r'id="seatrig-design">([^<]*)<', text).group(1))
+    design = shown(re.search(r'id="seatrig-design">([^<]*)<', text).group(1))
     tfe = float(re.search(r'id="seatrig-tfe">([^<]*)<', text).group(1))
     travel = float(re.search(r'id="seatrig-travel">([^<]*)<', text).group(1))
     return design, tfe, travel
@@ -153,7 +140,7 @@ def test_the_vertical_view_is_simulate_model_vertical_json_s(floor_csv, tmp_path
         waiter.until(page, lambda p: "seatrig-seat" in p.readout.text and p.drawn is p.view)
         assert page.view.summary["criterion"] == seat_model("vertical", "giacomin", 90.0).simulate(
             p, ex.load_csv(floor_csv), 1e-3).criterion
-        assert _shown(re.search(r'id="seatrig-seat">([^<]*)<', page.readout.text).group(1)) == {"body_mass_kg": 90.0}
+        assert shown(re.search(r'id="seatrig-seat">([^<]*)<', page.readout.text).group(1)) == {"body_mass_kg": 90.0}
     finally:
         page.close()
 
@@ -195,52 +182,11 @@ def test_a_study_of_another_model_or_occupant_is_refused_in_one_line(vertical_st
 @pytest.fixture(scope="module")
 def server(vertical_study, floor_csv):
     """One `seatrig explore --model vertical --study DIR` for the module: its address."""
-    proc = subprocess.Popen([sys.executable, "-m", "seatrig.cli", "explore", "--model", "vertical", "--no-browser",
-                             "--port", "0", "--study", str(vertical_study), "--excitation", str(floor_csv)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    lines: queue.Queue = queue.Queue()
-    threading.Thread(target=lambda: [lines.put(line) for line in proc.stdout], daemon=True).start()
-    try:
-        line = lines.get(timeout=SERVER_START_S)
-    except queue.Empty:
-        proc.kill()
-        pytest.fail(f"seatrig explore printed no address in {SERVER_START_S} s: {proc.stderr.read()}")
-    assert re.fullmatch(r"http://127\.0\.0\.1:\d+/", line.strip()), line
-    yield line.strip()
-    proc.terminate()
-    proc.wait(timeout=60)
-
-
-@pytest.fixture(scope="session")
-def browser_type_launch_args():
-    """pytest-playwright's launch: the system's Chromium (never a downloaded one)."""
-    if not Path(CHROMIUM).exists():
-        pytest.skip(f"no Chromium at {CHROMIUM} (apt-get install chromium; .ci/run installs it)")
-    return {"executable_path": CHROMIUM, "args": ["--no-sandbox"]}
-
-
-try:  # pytest-playwright (the test extra) gives the `page` fixture; without it the browser tests skip
-    import pytest_playwright  # noqa: F401
-except ImportError:
-    @pytest.fixture
-    def page():
-        pytest.skip("pytest-playwright is not installed (pip install \".[test]\")")
-
-
-def _open(page, url):
-    from playwright.sync_api import expect
-    page.goto(url)
-    expect(page.locator("#seatrig-tfe")).to_be_visible(timeout=WAIT_MS)
-    return expect
-
-
-def _page_numbers(page) -> tuple[dict, float, float]:
-    return (_shown(page.locator("#seatrig-design").inner_text()), float(page.locator("#seatrig-tfe").inner_text()),
-            float(page.locator("#seatrig-travel").inner_text()))
+    yield from explore_server("--model", "vertical", "--study", vertical_study, "--excitation", floor_csv)
 
 
 def test_a_keyboard_step_shows_simulate_model_vertical_s_numbers(server, page, floor_csv, tmp_path):
-    expect = _open(page, server)
+    expect = open_page(page, server)
     handles = page.get_by_role("slider")
     b = VerticalDesignBounds()
     for i, name in enumerate(VERTICAL_DESIGN_VARIABLES):  # the design's sliders come first, in this order
@@ -249,8 +195,8 @@ def test_a_keyboard_step_shows_simulate_model_vertical_s_numbers(server, page, f
     handles.nth(0).focus()
     handles.nth(0).press("ArrowRight")
     expect(page.locator("#seatrig-design")).not_to_have_text(before, timeout=WAIT_MS)
-    design, tfe, travel = _page_numbers(page)
-    assert design["spring_rate"] == _shown(before)["spring_rate"] + STEPS["spring_rate"]
+    design, tfe, travel = page_numbers(page)
+    assert design["spring_rate"] == shown(before)["spring_rate"] + STEPS["spring_rate"]
     expected = simulate_json(tmp_path, floor_csv, *design_settings(design))
     assert abs(tfe - expected["criterion"]) <= TFE_SHOWN and abs(travel - 1e3 * expected["travel"]) <= TRAVEL_SHOWN_MM
     expect(page).to_have_url(re.compile(re.escape(f"?spring_rate={design['spring_rate']!r}&d_o=")), timeout=WAIT_MS)
@@ -258,7 +204,7 @@ def test_a_keyboard_step_shows_simulate_model_vertical_s_numbers(server, page, f
 
 def test_a_named_point_loads_its_whole_seat_and_downloads_as_simulate_reads_it(server, page, vertical_study,
                                                                               floor_csv, tmp_path):
-    expect = _open(page, server)
+    expect = open_page(page, server)
     points = read_study(vertical_study, seat_model("vertical")).points
     buttons = page.locator(".seatrig-point")
     expect(buttons).to_have_count(len(points), timeout=WAIT_MS)
