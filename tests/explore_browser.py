@@ -1,6 +1,7 @@
-"""What the explore page's tests share: the display's tolerances, one `seatrig explore` server
-in a child process, and reading the page's hooks in a real browser (Chromium through
-pytest-playwright: the system's, never a downloaded one)."""
+"""What the explore page's tests share: the display's tolerances; for the document without a
+browser, a scheduler that runs its callbacks at once and its readout's numbers; one `seatrig
+explore` server in a child process, and the page's hooks read in a real browser (Chromium
+through pytest-playwright: the system's, never a downloaded one)."""
 
 from __future__ import annotations
 
@@ -29,6 +30,33 @@ CHROMIUM = os.environ.get("SEATRIG_CHROMIUM") or shutil.which("chromium") or "/u
 def shown(text: str) -> dict:
     """`name=value ...` (the #seatrig-design hook's text) as {name: value}."""
     return {k: float(v) for k, v in re.findall(r"(\w+)=(\S+)", text)}
+
+
+
+class Waiter:
+    """Runs the page's document callbacks at once (a `Page`'s `schedule`) and lets a test wait
+    for the readout."""
+
+    def __init__(self):
+        self.applied = threading.Condition()
+
+    def __call__(self, fn):
+        with self.applied:
+            fn()
+            self.applied.notify_all()
+
+    def until(self, page, predicate):
+        with self.applied:
+            assert self.applied.wait_for(lambda: predicate(page), timeout=WAIT_MS / 1e3), page.readout.text
+
+
+def readout_numbers(page) -> tuple[dict, float, float]:
+    """The design, criterion and travel (mm) a `Page`'s readout shows, read from its hooks' HTML."""
+    text = page.readout.text
+    design = shown(re.search(r'id="seatrig-design">([^<]*)<', text).group(1))
+    tfe = float(re.search(r'id="seatrig-tfe">([^<]*)<', text).group(1))
+    travel = float(re.search(r'id="seatrig-travel">([^<]*)<', text).group(1))
+    return design, tfe, travel
 
 
 def explore_server(*args):

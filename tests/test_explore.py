@@ -30,8 +30,8 @@ from seatrig.explore.live import LiveWorker
 from seatrig.explore.search import CANCELLED, PageSearch
 from seatrig.explore.study import read_study
 
-from explore_browser import (TFE_SHOWN, TRAVEL_SHOWN_MM, WAIT_MS, explore_server, open_page,
-                             page_numbers, shown)
+from explore_browser import (TFE_SHOWN, TRAVEL_SHOWN_MM, WAIT_MS, Waiter, explore_server, open_page,
+                             page_numbers, readout_numbers, shown)
 
 
 def seatrig_command(*args, **options):
@@ -62,49 +62,25 @@ def _expected(design: dict, floor_csv) -> object:
 
 # --- the document, without a browser -----------------------------------------------------
 
-class _Waiter:
-    """Runs the page's document callbacks at once and lets a test wait for the readout."""
-
-    def __init__(self):
-        self.applied = threading.Condition()
-
-    def __call__(self, fn):
-        with self.applied:
-            fn()
-            self.applied.notify_all()
-
-    def until(self, page, predicate):
-        with self.applied:
-            assert self.applied.wait_for(lambda: predicate(page), timeout=WAIT_MS / 1e3), page.readout.text
-
-
 def _page(floor_csv, study=None, engine=None):
-    waiter = _Waiter()
+    waiter = Waiter()
     settings = ExploreSettings(Parameters.nominal(), ex.load_csv(floor_csv), 1e-3, study, engine=engine)
     page = Page(Document(), settings, schedule=waiter)
     waiter.until(page, lambda p: "seatrig-tfe" in p.readout.text and p.view is not None)
     return page, waiter
 
 
-def _readout(page) -> tuple[dict, float, float]:
-    text = page.readout.text
-    design = shown(re.search(r'id="seatrig-design">([^<]*)<', text).group(1))
-    tfe = float(re.search(r'id="seatrig-tfe">([^<]*)<', text).group(1))
-    travel = float(re.search(r'id="seatrig-travel">([^<]*)<', text).group(1))
-    return design, tfe, travel
-
-
 def test_the_document_shows_simulate_s_numbers_and_follows_a_slider(floor_csv):
     page, waiter = _page(floor_csv)
     try:
-        design, tfe, travel = _readout(page)
+        design, tfe, travel = readout_numbers(page)
         assert design == Parameters.nominal().design
         expected = _expected(design, floor_csv)
         assert abs(tfe - expected.tfe) <= TFE_SHOWN and abs(travel - 1e3 * expected.travel) <= TRAVEL_SHOWN_MM
         page.sliders["d_o"].value = 1.2  # mm
         # the numbers come first, then the plots: wait for both
-        waiter.until(page, lambda p: _readout(p)[0]["d_o"] == 1.2e-3 and p.drawn is p.view)
-        design, tfe, travel = _readout(page)
+        waiter.until(page, lambda p: readout_numbers(p)[0]["d_o"] == 1.2e-3 and p.drawn is p.view)
+        design, tfe, travel = readout_numbers(page)
         expected = _expected(design, floor_csv)
         assert abs(tfe - expected.tfe) <= TFE_SHOWN and abs(travel - 1e3 * expected.travel) <= TRAVEL_SHOWN_MM
         # the plots show the same simulation
@@ -120,7 +96,7 @@ def test_pins_list_compare_s_numbers_and_overlay_every_plot(floor_csv, tmp_path)
     try:
         page.pin()
         page.sliders["delta_f"].value = 0.5
-        waiter.until(page, lambda p: _readout(p)[0]["delta_f"] == 0.5)
+        waiter.until(page, lambda p: readout_numbers(p)[0]["delta_f"] == 0.5)
         page.pin()
         assert page.pins[0] is not None and page.pins[1] is not None
         for sources in page.figures.sources.values():

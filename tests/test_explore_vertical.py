@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import json
 import re
-import threading
 
 import pytest
 
@@ -28,8 +27,8 @@ from seatrig.explore.study import read_study
 from seatrig.seat_models import seat_model
 from seatrig.vertical import VERTICAL_DESIGN_VARIABLES, VerticalDesignBounds, VerticalParameters
 
-from explore_browser import (TFE_SHOWN, TRAVEL_SHOWN_MM, WAIT_MS, explore_server, open_page,
-                             page_numbers, shown)
+from explore_browser import (TFE_SHOWN, TRAVEL_SHOWN_MM, WAIT_MS, Waiter, explore_server, open_page,
+                             page_numbers, readout_numbers, shown)
 
 
 @pytest.fixture(scope="module")
@@ -63,36 +62,12 @@ def design_settings(design: dict) -> list[str]:
 
 # --- the document, without a browser -----------------------------------------------------
 
-class _Waiter:
-    """Runs the page's document callbacks at once and lets a test wait for the readout."""
-
-    def __init__(self):
-        self.applied = threading.Condition()
-
-    def __call__(self, fn):
-        with self.applied:
-            fn()
-            self.applied.notify_all()
-
-    def until(self, page, predicate):
-        with self.applied:
-            assert self.applied.wait_for(lambda: predicate(page), timeout=WAIT_MS / 1e3), page.readout.text
-
-
-def _readout(page) -> tuple[dict, float, float]:
-    text = page.readout.text
-    design = shown(re.search(r'id="seatrig-design">([^<]*)<', text).group(1))
-    tfe = float(re.search(r'id="seatrig-tfe">([^<]*)<', text).group(1))
-    travel = float(re.search(r'id="seatrig-travel">([^<]*)<', text).group(1))
-    return design, tfe, travel
-
-
 def test_the_vertical_view_is_simulate_model_vertical_json_s(floor_csv, tmp_path, monkeypatch):
     """The page's numbers, plots and download for the vertical seat: those of `simulate --model
     vertical --json` for the design shown, the laws of `seatrig.forces`, W_k; the address's
     out-of-bounds value clamped with a message; the body mass is the occupant's."""
     monkeypatch.setattr(Page, "_arguments", lambda self: {"spring_rate": [b"1e6"]})
-    waiter, model = _Waiter(), seat_model("vertical")
+    waiter, model = Waiter(), seat_model("vertical")
     page = Page(Document(), ExploreSettings(VerticalParameters(), ex.load_csv(floor_csv), 1e-3, model=model),
                 schedule=waiter)
     try:
@@ -102,8 +77,8 @@ def test_the_vertical_view_is_simulate_model_vertical_json_s(floor_csv, tmp_path
         upper = VerticalDesignBounds().upper["spring_rate"]
         assert any(m.startswith("spring_rate=1000000.0 in the address") and "clamped" in m for m in page.messages)
         page.sliders["d_o"].value = 1.2  # mm
-        waiter.until(page, lambda p: _readout(p)[0]["d_o"] == 1.2e-3 and p.drawn is p.view)
-        design, tfe, travel = _readout(page)
+        waiter.until(page, lambda p: readout_numbers(p)[0]["d_o"] == 1.2e-3 and p.drawn is p.view)
+        design, tfe, travel = readout_numbers(page)
         assert design == {"spring_rate": upper, "d_o": 1.2e-3, "delta_f": VerticalParameters().delta_f}
         expected = simulate_json(tmp_path, floor_csv, *design_settings(design))
         s = page.view.summary
