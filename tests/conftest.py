@@ -15,13 +15,25 @@ if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
 #: test that takes one is marked slow, so that `-m "not slow"` never starts them.
 SLOW_FIXTURES = {"report_run", "changed_run", "quick_run", "body_fit"}
 
+#: The test files that take the longest (each over ~30 s in one process: `pytest -n 0
+#: --durations=0`, 2026-12-17), longest first: they run before the others, so that the
+#: workers (pytest-xdist, a whole file each) finish together instead of one waiting on the
+#: last long file. The order changes when a test runs, never what it checks.
+LONGEST_FILES_FIRST = ("test_interruptions.py", "test_front.py", "test_report.py", "test_seat_models.py",
+                       "test_identify.py", "test_executors.py", "test_explore.py", "test_bench.py",
+                       "test_optimisation.py", "test_cli.py", "test_robustness.py", "test_long_runs.py",
+                       "test_your_seat.py")
+
 
 def pytest_collection_modifyitems(config, items):
     """Every skip names why (CI prints the reasons with -ra): a skip or skipif mark without a
     reason stops the run here, before it can hide a test silently. Tests on a SLOW_FIXTURES
-    fixture are marked slow."""
+    fixture are marked slow. The LONGEST_FILES_FIRST run first (the rest, and the tests of
+    each file, in their own order)."""
     import pytest
 
+    rank = {name: i for i, name in enumerate(LONGEST_FILES_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))
     for item in items:
         if SLOW_FIXTURES & set(getattr(item, "fixturenames", ())):
             item.add_marker(pytest.mark.slow)
