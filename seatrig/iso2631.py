@@ -84,6 +84,12 @@ def weighting(curve: str) -> Weighting:
         raise SeatrigError(f"unknown weighting {curve!r}: allowed are {', '.join(WEIGHTINGS)}") from None
 
 
+def curve_label(curve: str) -> str:
+    """The weighting `curve`'s name as figures and pages write it: "Wd" is "W_d"."""
+    name = weighting(curve).name
+    return name[0] + "_" + name[1:]
+
+
 def frequency_response(curve: str, f) -> np.ndarray:
     """Complex analog response of the weighting `curve` ("Wd", "Wk", ...) at frequencies f (Hz)."""
     from scipy import signal

@@ -209,3 +209,9 @@ def test_an_oversampled_record_is_aligned_and_the_same_in_chunks():
     stream = iso2631.WeightingFilter("Wd", fs)
     parts = np.concatenate([stream.process(c) for c in np.array_split(x, [1, 7, 500, 4001])])
     np.testing.assert_allclose(parts[stream.delay:], y[:x.size - stream.delay], rtol=0, atol=1e-12)
+
+
+def test_a_curve_s_label_is_its_name_with_the_subscript_and_an_unknown_one_is_refused():
+    assert [iso2631.curve_label(c) for c in ("Wd", "Wk", "Wf")] == ["W_d", "W_k", "W_f"]
+    with pytest.raises(SeatrigError, match="unknown weighting 'Wz'"):
+        iso2631.curve_label("Wz")

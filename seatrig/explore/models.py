@@ -15,7 +15,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-from .. import comparison, engineering, exposure, parameter_files
+from .. import comparison, engineering, exposure, iso2631, parameter_files
 from ..cases import REFERENCE_OPERATOR_MASS_KG, scale_operator
 from ..plots.characteristics import buffer_curve, damper_curve, spring_curve
 from ..seat_models import HorizontalModel, SeatModel
@@ -66,8 +66,7 @@ class PageModel:
     travel_limit_mm = 8.0
     #: The seat slider of the person's mass (`seat_sliders`), where there is one.
     MASS = "operator_mass_kg"
-    #: The plots' labels: the criterion's weighting, the force characteristics' titles.
-    weighting = "Wd"
+    #: The plots' labels: the force characteristics' titles.
     criterion_note = "seat / floor, W_d"
     elastic_title = "spring + end-stop buffer force"
     damper_title = "throttle damper force"
@@ -85,8 +84,13 @@ class PageModel:
         return self.seat_model.criterion
 
     @property
+    def weighting(self) -> str:
+        """The criterion's ISO 2631-1 weighting (the seat model's: "Wd", "Wk")."""
+        return self.seat_model.weighting
+
+    @property
     def weighting_label(self) -> str:
-        return self.weighting[0] + "_" + self.weighting[1:]
+        return iso2631.curve_label(self.weighting)
 
     def header(self) -> str:
         """What the page's header says of the model after the excitation ('' for the paper's seat)."""
@@ -173,7 +177,6 @@ class VerticalPage(PageModel):
     mass where its model scales with it, the preloaded spring and the mounted damper."""
 
     travel_limit_mm = 20.0
-    weighting = "Wk"
     criterion_note = "seat / platform, W_k (SEAT / 100)"
     elastic_title = "preloaded spring + end-stop buffer force"
     damper_title = "mounted throttle damper force at the seat"

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 
-from .. import forces
+from .. import forces, iso2631
 from ..errors import SeatrigError
 from .characteristics import (VELOCITY_RANGE_M_S, _design_label, buffer_curve, damper_curve, damper_transition,
                               spring_curve)
@@ -43,7 +43,7 @@ class SeatFigures:
 
     @property
     def weighting_label(self) -> str:
-        return self.weighting[0] + "_" + self.weighting[1:]
+        return iso2631.curve_label(self.weighting)
 
     def criterion_text(self, result) -> str:
         """The run's criterion in a legend entry."""

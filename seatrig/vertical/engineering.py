@@ -31,6 +31,7 @@ from ..engineering import (BREAKAWAY_FRICTION, DAMPER_FORCE_NEGATIVE, DAMPER_FOR
                            DAMPER_TEST_VELOCITY_M_S, PRELOAD, SPRING_RATE)
 from .occupants import Occupant
 from .parameters import VerticalParameters
+
 #: Every key of `engineering_figures`, in the order they are shown.
 KEYS = (SPRING_RATE, PRELOAD, DAMPER_FORCE_NEGATIVE, DAMPER_FORCE_POSITIVE, BREAKAWAY_FRICTION)
 #: The force characteristics' ranges: the deflection over this multiple of q_T each way (the
