@@ -105,6 +105,7 @@ def test_the_vertical_view_is_simulate_model_vertical_json_s(floor_csv, tmp_path
         lines = page.figures.travel_lines.data  # the vertical stroke's free travel and buffer
         assert lines == {"free": [1e3 * p.q_C, -1e3 * p.q_C], "buffer": [1e3 * p.q_T, -1e3 * p.q_T]}
         assert "W_k weighting" in [item.label.value for item in page.figures.transmissibility.legend.items]
+        assert "platform" in [item.label.value for item in page.figures.psd.legend.items]  # the moving base, by its name
         # the download is a parameters file `simulate --model vertical --parameters` reads to the same numbers
         path = tmp_path / "design.toml"
         path.write_text(page.export_source.data["text"][0])

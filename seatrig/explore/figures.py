@@ -58,7 +58,7 @@ class Figures:
             page = PageModel()
         w = page.weighting_label
         self.transmissibility = _figure(f"transmissibility (H1); {page.criterion.split('/')[0]} is {w}-weighted",
-                                        "frequency (Hz)", "|seat / floor acceleration| (-)", x_range=(0, 20))
+                                        "frequency (Hz)", f"|seat / {page.floor} acceleration| (-)", x_range=(0, 20))
         self.psd = _figure("power spectral density of acceleration", "frequency (Hz)",
                            "acceleration PSD ((m/s²)²/Hz)", y_axis_type="log", x_range=(0, 20))
         self.deflection = _figure("suspension deflection history", "time (s)", "deflection u (mm)")
@@ -67,7 +67,7 @@ class Figures:
         self.sources = {name: [ColumnDataSource({c: [] for c in columns}) for _ in range(MAX_PINS + 1)]
                         for name, columns in CURVE_PLOTS.items()}
         self.floor_psd = ColumnDataSource({"f": [], "floor": []})
-        self.psd.line("f", "floor", source=self.floor_psd, color="black", line_width=1, legend_label="floor")
+        self.psd.line("f", "floor", source=self.floor_psd, color="black", line_width=1, legend_label=page.floor)
         weighting = ColumnDataSource(weighting_curve(page.weighting))
         self.transmissibility.line("f", "h", source=weighting, color="grey", line_dash="dotted", line_width=1.5,
                                    legend_label=f"{w} weighting")

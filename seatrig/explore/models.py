@@ -66,7 +66,8 @@ class PageModel:
     travel_limit_mm = 8.0
     #: The seat slider of the person's mass (`seat_sliders`), where there is one.
     MASS = "operator_mass_kg"
-    #: The plots' labels: the force characteristics' titles.
+    #: The plots' labels: what the moving base is called, the force characteristics' titles.
+    floor = "floor"
     criterion_note = "seat / floor, W_d"
     elastic_title = "spring + end-stop buffer force"
     damper_title = "throttle damper force"
@@ -177,6 +178,7 @@ class VerticalPage(PageModel):
     mass where its model scales with it, the preloaded spring and the mounted damper."""
 
     travel_limit_mm = 20.0
+    floor = "platform"
     criterion_note = "seat / platform, W_k (SEAT / 100)"
     elastic_title = "preloaded spring + end-stop buffer force"
     damper_title = "mounted throttle damper force at the seat"
