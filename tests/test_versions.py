@@ -183,7 +183,6 @@ def test_bindings_without_the_fast_path_import_and_simulate_through_the_public_p
 # --- the bindings' stage timer, paused while Steppers step ---------------------------------------
 
 
-
 @pytest.fixture
 def timer():
     """A timer set in C, as the bindings set their own (the bindings report it as no callback),
