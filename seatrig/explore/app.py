@@ -63,6 +63,22 @@ td.note { color: #666; font-size: 12px; }
 .bar > div { height: 10px; background: #1f77b4; border-radius: 3px; }
 """
 
+# The page: the controls' roots in a column of their own beside the plots' (`Page._roots`).
+PAGE_TEMPLATE = """
+{% block preamble %}<style>
+.seatrig-page { display: flex; align-items: flex-start; gap: 10px; }
+.seatrig-controls { flex: none; width: CONTROLS_WIDTH_PXpx; }
+.seatrig-plots { flex: 1 1 auto; min-width: 0; }
+</style>{% endblock %}
+{% block contents %}
+<div class="seatrig-page">
+  <div class="seatrig-controls">{{ embed(roots.sliders) }}{{ embed(roots.readout) }}{{ embed(roots.pinning) }}
+    {{ embed(roots.search) }}{{ embed(roots.messages) }}</div>
+  <div class="seatrig-plots">{{ embed(roots.plots) }}{{ embed(roots.pins) }}</div>
+</div>
+{% endblock %}
+""".replace("CONTROLS_WIDTH_PX", str(CONTROLS_WIDTH_PX))
+
 # The address carries the shown design (and the operator's mass and F_fs where changed), so
 # that a link reopens the seat (no reload, no history entry).
 URL_JS = """
@@ -168,7 +184,10 @@ class Page:
                 slider.value = seat[name]
         finally:
             self._loading = False
-        doc.add_root(self._layout())
+        for name, root in self._roots().items():
+            root.name = name
+            doc.add_root(root)
+        doc.template = PAGE_TEMPLATE
         doc.title = "seatrig explore"
         doc.js_on_event("document_ready", CustomJS(args={"readout": self.readout}, code=URL_JS))
         doc.on_session_destroyed(lambda _: self.close())
@@ -222,21 +241,27 @@ class Page:
                 self.point_buttons.append(button)
             self.front.points.selected.on_change("indices", self._tapped)
 
-    def _layout(self):
+    def _roots(self) -> dict:
+        """The page's parts, each a document root of its own (placed by `PAGE_TEMPLATE`): BokehJS
+        lays a root out again whenever a Div in it changes, so the readout (every step), the pins'
+        table and the messages are roots of their own, and their changes never lay out the plots
+        (some 35 ms of the browser's time per step with all of them in one root)."""
         header = self._div(f"<b style='font-size:16px'>seatrig explore</b> &nbsp; <span class='seatrig-hint'>"
                       f"{self._excitation_line()}</span>", sizing_mode="stretch_width")
-        controls = [header, *self.sliders.values(), *self.seat_sliders.values(), self.readout,
-                    row(self.pin_button, self.export), row(*self.unpin_buttons),
-                    self._div("<b>Search</b> <span class='seatrig-hint'>(seatrig optimize from this seat)</span>"),
+        controls = [self._div("<b>Search</b> <span class='seatrig-hint'>(seatrig optimize from this seat)</span>"),
                     row(self.limit, self.budget, self.search_button, self.cancel_button), self.progress_div]
         if self.point_buttons:
             controls += [self._div(f"<b>Named points</b> <span class='seatrig-hint'>of {self.settings.study.folder}</span>"),
                          *self.point_buttons]
-        controls.append(self.message_div)
         plots = ([self.front.plot] if self.front is not None else []) + self.figures.plots()
         rows = [row(*plots[i:i + 2], sizing_mode="stretch_width") for i in range(0, len(plots), 2)]
-        return row(column(*controls, width=CONTROLS_WIDTH_PX),
-                   column(*rows, self.pins_div, sizing_mode="stretch_width"), sizing_mode="stretch_width")
+        return {"sliders": column(header, *self.sliders.values(), *self.seat_sliders.values(), width=CONTROLS_WIDTH_PX),
+                "readout": column(self.readout, width=CONTROLS_WIDTH_PX),
+                "pinning": column(row(self.pin_button, self.export), row(*self.unpin_buttons), width=CONTROLS_WIDTH_PX),
+                "search": column(*controls, width=CONTROLS_WIDTH_PX),
+                "messages": column(self.message_div, width=CONTROLS_WIDTH_PX),
+                "plots": column(*rows, sizing_mode="stretch_width"),
+                "pins": column(self.pins_div, sizing_mode="stretch_width")}
 
     def _excitation_line(self) -> str:
         e = self.settings.excitation
