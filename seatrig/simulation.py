@@ -124,6 +124,41 @@ def _stepping():
         yield
 
 
+class Abandoned(Exception):
+    """A run given up inside `abandon_when` because its check said so: there is no result."""
+
+
+#: Steps between two looks at `abandon_when`'s check: some 5 ms of a 1 kHz record's stepping.
+ABANDON_CHECK_STEPS = 2000
+_ABANDON = threading.local()
+
+
+@contextlib.contextmanager
+def abandon_when(check):
+    """Within it, the Steppers' `run` on this thread steps in chunks of ABANDON_CHECK_STEPS and
+    raises `Abandoned` as soon as `check()` is true: the explore page gives up a design that a
+    newer slider value has replaced, instead of finishing its simulation first. A run that is
+    not abandoned gives the same record bit for bit (the state carries between chunks)."""
+    before = getattr(_ABANDON, "check", None)
+    _ABANDON.check = check
+    try:
+        yield
+    finally:
+        _ABANDON.check = before
+
+
+def _advance_to_end(stepper) -> None:
+    """`stepper.advance` over the rest of its excitation, in chunks under `abandon_when`."""
+    check = getattr(_ABANDON, "check", None)
+    if check is None:
+        stepper.advance(stepper.excitation.n - stepper.position)
+        return
+    while stepper.position < stepper.excitation.n:
+        if check():
+            raise Abandoned(f"abandoned at t = {stepper.position * stepper.timestep:.3f} s")
+        stepper.advance(ABANDON_CHECK_STEPS)
+
+
 # mj_step(const mjModel*, mjData*) by symbol, pointers passed as integers (same calling
 # convention): the fast path's one call (`seatrig.mujoco_step`)
 _mj_step = types.ExternalFunction("mj_step", types.void(types.intp, types.intp))
@@ -408,7 +443,7 @@ class Stepper:
     def run(self) -> "SimulationResult | CriteriaRun":
         """Simulate the rest of the excitation: a `SimulationResult` (full record) or a
         `CriteriaRun` (criteria record)."""
-        self.advance(self.excitation.n - self.position)
+        _advance_to_end(self)
         if self.record == "criteria":
             return CriteriaRun(self.parameters, self.excitation, self.timestep, self.out[0],
                                float(self._state[6] - self._state[5]))

@@ -77,6 +77,10 @@ def test_the_document_shows_simulate_s_numbers_and_follows_a_slider(floor_csv):
         assert design == Parameters.nominal().design
         expected = _expected(design, floor_csv)
         assert abs(tfe - expected.tfe) <= TFE_SHOWN and abs(travel - 1e3 * expected.travel) <= TRAVEL_SHOWN_MM
+        sources = page.figures.sources
+        waiter.until(page, lambda p: p.drawn is p.view)
+        before = {name: sources[name][0].data for name in ("elastic", "damper", "deflection")}
+        floor_before = page.figures.floor_psd.data
         page.sliders["d_o"].value = 1.2  # mm
         # the numbers come first, then the plots: wait for both
         waiter.until(page, lambda p: readout_numbers(p)[0]["d_o"] == 1.2e-3 and p.drawn is p.view)
@@ -84,7 +88,10 @@ def test_the_document_shows_simulate_s_numbers_and_follows_a_slider(floor_csv):
         expected = _expected(design, floor_csv)
         assert abs(tfe - expected.tfe) <= TFE_SHOWN and abs(travel - 1e3 * expected.travel) <= TRAVEL_SHOWN_MM
         # the plots show the same simulation
-        assert max(page.figures.sources["deflection"][0].data["u"]) == pytest.approx(1e3 * expected.u.max())
+        assert max(sources["deflection"][0].data["u"]) == pytest.approx(1e3 * expected.u.max())
+        # what the orifice changes is sent again; the spring's curve and the floor's spectrum are not
+        assert sources["damper"][0].data is not before["damper"] and sources["deflection"][0].data is not before["deflection"]
+        assert sources["elastic"][0].data is before["elastic"] and page.figures.floor_psd.data is floor_before
         assert "d_o = 0.0012 " in page.export_source.data["text"][0]  # the download's text
     finally:
         page.close()
@@ -216,6 +223,37 @@ def test_a_newer_request_supersedes_a_slower_older_one():
         release.set()
         generation, outcome = delivered.get(timeout=WAIT_MS / 1e3)
         assert generation == newest and outcome.d_s == 1.6e-3 and delivered.empty()
+    finally:
+        worker.close()
+
+
+def test_a_simulation_a_newer_request_replaces_is_abandoned_not_finished(floor_csv):
+    from seatrig.simulation import Abandoned
+    excitation = ex.load_csv(floor_csv)
+    running, newer_made, delivered, abandoned = threading.Event(), threading.Event(), queue.Queue(), []
+
+    def compute(p):
+        if p.d_s == 1.5e-3:  # the older one: its simulation starts once the newer request is made
+            running.set()
+            newer_made.wait(WAIT_MS / 1e3)
+            try:
+                return simulate(p, excitation)
+            except Abandoned:
+                abandoned.append(p.d_s)
+                raise
+        return simulate(p, excitation)
+
+    worker = LiveWorker(compute, lambda generation, outcome: delivered.put((generation, outcome)))
+    try:
+        nominal = Parameters.nominal()
+        worker.request(nominal.with_design(d_s=1.5e-3))
+        assert running.wait(WAIT_MS / 1e3)
+        newest = worker.request(nominal.with_design(d_s=1.6e-3))
+        newer_made.set()
+        generation, outcome = delivered.get(timeout=WAIT_MS / 1e3)
+        assert abandoned == [1.5e-3]  # given up, not finished
+        assert generation == newest and outcome.tfe == simulate(nominal.with_design(d_s=1.6e-3), excitation).tfe
+        assert delivered.empty()
     finally:
         worker.close()
 

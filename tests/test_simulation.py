@@ -147,3 +147,39 @@ def test_divergence_is_reported_never_a_number():
         simulate(runaway, e)
     with pytest.raises(SimulationDiverged, match="non-finite|deflection left"):
         simulate(Parameters.nominal().replace(k12=1e12), e)
+
+
+def test_a_run_under_abandon_when_gives_the_same_record_and_stops_when_told():
+    import math
+    import threading
+
+    from seatrig.simulation import ABANDON_CHECK_STEPS, Abandoned, abandon_when
+    from seatrig.vertical import VerticalParameters
+    from seatrig.vertical.simulation import simulate_vertical
+
+    noise = ex.band_limited_noise(duration=10.0)
+    p = Parameters.nominal()
+    whole = simulate(p, noise)
+    looks = []
+    with abandon_when(lambda: looks.append(1) or False):
+        chunked = simulate(p, noise)
+        vertical_chunked = simulate_vertical(VerticalParameters(spring_rate=14e3), "giacomin", noise)
+    # in chunks, the same record bit for bit (the vertical rig's too), one look before each chunk
+    assert np.array_equal(chunked.record, whole.record)
+    assert np.array_equal(vertical_chunked.record,
+                          simulate_vertical(VerticalParameters(spring_rate=14e3), "giacomin", noise).record)
+    assert len(looks) == 2 * math.ceil(noise.n / ABANDON_CHECK_STEPS)
+    # told at the third look: given up after two chunks, with no result
+    answers = iter([False, False, True])
+    with pytest.raises(Abandoned, match=f"at t = {2 * ABANDON_CHECK_STEPS * 1e-3:.3f} s"):
+        with abandon_when(lambda: next(answers)):
+            simulate(p, noise)
+    # the check is this thread's: a run on another thread is not given up
+    other = []
+    with abandon_when(lambda: True):
+        thread = threading.Thread(target=lambda: other.append(simulate(p, noise).tfe))
+        thread.start()
+        thread.join()
+    assert other == [whole.tfe]
+    # and it ends with the block
+    assert simulate(p, noise).tfe == whole.tfe

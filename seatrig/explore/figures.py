@@ -10,6 +10,7 @@ callback that rebuilt figures would redraw the whole page).
 
 from __future__ import annotations
 
+import numpy as np
 from bokeh.models import ColumnDataSource, HoverTool, Span, TapTool
 from bokeh.plotting import figure
 
@@ -26,6 +27,17 @@ PLOT_HEIGHT_PX = 290
 CURVE_PLOTS = {"transmissibility": ("f", "h"), "psd": ("f", "seat"), "deflection": ("t", "u"),
                "elastic": ("u", "F"), "damper": ("w", "F")}
 TOOLS = "pan,box_zoom,wheel_zoom,reset,save"
+
+
+def _update(source: ColumnDataSource, data: dict) -> None:
+    """Give `source` `data` unless it holds the same already: a new array is a change to Bokeh
+    even when equal, and the browser redraws the plot and is sent the data again (a step of d_o
+    leaves the spring's curve as it was, and the floor's spectrum never changes)."""
+    held = source.data
+    if held.keys() == data.keys() and all(np.array_equal(np.asarray(held[c]), np.asarray(data[c]), equal_nan=True)
+                                          for c in data):
+        return
+    source.data = data
 
 
 def slot_name(slot: int) -> str:
@@ -101,9 +113,9 @@ class Figures:
     def show(self, slot: int, view: SeatView) -> None:
         for name, columns in CURVE_PLOTS.items():
             curves = view.curves[name]
-            self.sources[name][slot].data = {c: curves[c] for c in columns}
+            _update(self.sources[name][slot], {c: curves[c] for c in columns})
         if slot == 0:
-            self.floor_psd.data = {"f": view.curves["psd"]["f"], "floor": view.curves["psd"]["floor"]}
+            _update(self.floor_psd, {"f": view.curves["psd"]["f"], "floor": view.curves["psd"]["floor"]})
             self.mark_travel(view.parameters)
         else:
             self._legend(slot, True)
@@ -115,7 +127,7 @@ class Figures:
 
     def mark_travel(self, p: Parameters) -> None:
         """The free travel ±q_C (where the buffer engages) and ±q_T (its cubic term), in mm."""
-        self.travel_lines.data = {"free": [1e3 * p.q_C, -1e3 * p.q_C], "buffer": [1e3 * p.q_T, -1e3 * p.q_T]}
+        _update(self.travel_lines, {"free": [1e3 * p.q_C, -1e3 * p.q_C], "buffer": [1e3 * p.q_T, -1e3 * p.q_T]})
 
     def plots(self) -> list:
         return [self.transmissibility, self.psd, self.deflection, self.elastic, self.damper]

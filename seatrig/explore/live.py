@@ -3,8 +3,9 @@ prints and the curves the plots draw), and the worker that simulates the newest 
 the server's event loop.
 
 A slider drag asks for many designs in a row; the worker keeps only the newest request
-waiting (each carries a generation number) and the page applies a finished view only if no
-newer request was made meanwhile, so a slower older simulation never shows last.
+waiting (each carries a generation number), gives up the simulation it is running as soon as
+a newer request is made, and the page applies a finished view only if no newer request was
+made meanwhile, so a slower older simulation never shows last.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from ..parameter_files import LoadedParameters
 from ..parameters import Parameters
 from ..seat_models import HorizontalModel
 from ..plots.responses import EXCITED_FRACTION, PSD_DYNAMIC_RANGE, SPECTRUM_MAX_HZ
-from ..simulation import simulate
+from ..simulation import Abandoned, abandon_when, simulate
 
 #: Points of the deflection history sent to the browser: a min/max envelope over this many
 #: bins keeps every peak of a 60 s record at 1 kHz (60 000 samples) in a few kB.
@@ -119,7 +120,9 @@ class LiveWorker:
     """Computes `compute(parameters)` for the newest request on a thread of its own and hands
     `deliver(generation, view or error message)` the outcome, then (for a view still the
     newest) computes its curves and calls `drawn(generation, view)`; requests made while one
-    runs replace each other, so a drag costs at most one simulation more than its last position."""
+    runs replace each other, and the one running is abandoned (`simulation.abandon_when`)
+    within a few milliseconds of a newer request, so the last position of a drag waits for
+    its own simulation only."""
 
     def __init__(self, compute: Callable[[Parameters], SeatView], deliver: Callable[[int, object], None],
                  drawn: Callable[[int, SeatView], None] | None = None):
@@ -157,7 +160,10 @@ class LiveWorker:
                 generation, p = self._pending
                 self._pending = None
             try:
-                outcome = self._compute(p)
+                with abandon_when(lambda: not self.is_current(generation)):
+                    outcome = self._compute(p)
+            except Abandoned:  # a newer request came meanwhile: simulate that one now
+                continue
             except (SeatrigError, SimulationDiverged) as exc:
                 outcome = one_line(exc)
             except Exception as exc:  # shown on the page in one line, never a traceback

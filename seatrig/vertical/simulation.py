@@ -32,7 +32,7 @@ from ..errors import SeatrigError, SimulationDiverged
 from ..excitation import Excitation
 from ..simulation import (DAMPER_THETA, P_BETA, P_DELTA, P_DO, P_FFS, P_GAMMA, P_H, P_KB1, P_KB3, P_KF,
                           P_M1, P_QC, P_QT, P_RATE, P_SCALE_STATIC, P_SIZE, P_THETA, P_ULIM, P_VS,
-                          RecordTime, _discrete_friction, _mj_step, _stepping)
+                          RecordTime, _advance_to_end, _discrete_friction, _mj_step, _stepping)
 from .occupants import Occupant, occupant as occupant_named
 from .parameters import VerticalParameters
 from .rig import VerticalRig, build_vertical_rig
@@ -264,7 +264,7 @@ class VerticalStepper:
         self.position = stop
 
     def run(self) -> "VerticalResult":
-        self.advance(self.excitation.n - self.position)
+        _advance_to_end(self)
         return VerticalResult(self.parameters, self.occupant, self.excitation, self.timestep, self.out)
 
 
