@@ -7,9 +7,11 @@ Starts a real server (`seatrig explore --port 0 --no-browser`, the default 60 s 
 --excitation), opens it in the system Chromium through playwright, and
 
 - steps the d_o slider with the keyboard N times (ArrowRight: each step a design not
-  simulated before), each latency measured inside the page from the keydown to the frame in
-  which #seatrig-tfe and #seatrig-design show the new design (the readout is one element, so
-  both change together);
+  simulated before, but the page computes a slider's next step while it waits), each latency
+  measured inside the page from the keydown to the frame in which #seatrig-tfe and
+  #seatrig-design show the new design (the readout is one element, so both change together);
+- steps the d_o and l_o sliders in turn N times, so that no step was computed ahead (each
+  simulates after its key: the cold case);
 - drags the d_o slider's handle N times with the mouse (eight moves of 15 px, 40 ms apart,
   alternately right and left: the page asks for each position as the handle passes it), each
   latency from the mouse button's release to the frame in which #seatrig-design shows the
@@ -39,6 +41,8 @@ CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 START_TIMEOUT_S = 180
 # A drag: this many mouse moves of DRAG_PX each, DRAG_PAUSE_MS apart (a brisk hand).
 DRAG_MOVES, DRAG_PX, DRAG_PAUSE_MS = 8, 15, 40
+# Before each cold step: the page at rest, as after a user's pause between two sliders.
+COLD_PAUSE_MS = 600
 
 # In the page: the time of each keydown, and a promise of the delay until the readout changes
 # (Bokeh's Divs sit in shadow roots: the search walks them).
@@ -105,8 +109,8 @@ def sliders(page) -> list:
     return page.get_by_role("slider")
 
 
-def measure(url: str, steps: int, drags: int) -> tuple[list[float], list[float]]:
-    """(keyboard step latencies, drag release latencies), in s."""
+def measure(url: str, steps: int, drags: int) -> tuple[list[float], list[float], list[float]]:
+    """(keyboard step latencies along one slider, in turn on two sliders, drag release latencies), in s."""
     from playwright.sync_api import expect, sync_playwright
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
@@ -120,6 +124,11 @@ def measure(url: str, steps: int, drags: int) -> tuple[list[float], list[float]]
         for _ in range(steps):
             handle.press("ArrowRight")
             steps_s.append(page.evaluate("window.__latency()") / 1e3)
+        cold_s = []
+        for i in range(steps):  # d_o and l_o in turn: each step's neighbours were not computed ahead
+            page.wait_for_timeout(COLD_PAUSE_MS)  # (and what was computed ahead is done or given up)
+            sliders(page).nth(1 if i % 2 == 0 else 2).press("ArrowLeft")
+            cold_s.append(page.evaluate("window.__latency()") / 1e3)
         releases_s = []
         for i in range(drags):
             page.wait_for_timeout(500)  # the last drag's plots drawn: each drag starts from a quiet page
@@ -134,7 +143,7 @@ def measure(url: str, steps: int, drags: int) -> tuple[list[float], list[float]]
             page.mouse.up()
             releases_s.append(page.evaluate("window.__release_latency()") / 1e3)
         browser.close()
-    return steps_s, releases_s
+    return steps_s, cold_s, releases_s
 
 
 def verdict(name: str, latencies: list[float]) -> str:
@@ -153,16 +162,17 @@ def main() -> int:
     args = parser.parse_args()
     proc, url = start_server(args.excitation)
     try:
-        steps, releases = measure(url, args.steps, args.drags)
+        steps, cold, releases = measure(url, args.steps, args.drags)
     finally:
         proc.terminate()
         proc.wait(timeout=60)
-    print(verdict("slider step to new TFE (keyboard)", steps))
+    print(verdict("slider step to new TFE (keyboard, one slider)", steps))
+    print(verdict("slider step to new TFE (keyboard, two sliders in turn: nothing ahead)", cold))
     if releases:
         print(verdict("slider release to new TFE (mouse drag)", releases))
     if args.json:
         report = {"target_s": TARGET_S, "machine": machine(), "measured": time.strftime("%Y-%m-%dT%H:%M:%S")}
-        for name, latencies in (("steps", steps), ("releases", releases)):
+        for name, latencies in (("steps", steps), ("cold_steps", cold), ("releases", releases)):
             if latencies:
                 report[name] = {"latencies_s": latencies, "median_s": statistics.median(latencies),
                                 "max_s": max(latencies)}

@@ -258,6 +258,96 @@ def test_a_simulation_a_newer_request_replaces_is_abandoned_not_finished(floor_c
         worker.close()
 
 
+def test_what_is_asked_next_is_computed_after_the_view_and_given_up_for_a_request(floor_csv):
+    from seatrig.simulation import Abandoned
+    excitation = ex.load_csv(floor_csv)
+    nominal = Parameters.nominal()
+    shown, on, back, newer = (nominal.with_design(d_o=d) for d in (1.0e-3, 1.01e-3, 0.99e-3, 1.2e-3))
+    computed, delivered, abandoned = [], queue.Queue(), []
+    ahead_started, newer_made = threading.Event(), threading.Event()
+
+    def compute(p):
+        computed.append(p.d_o)
+        if p is back:  # the second of the views ahead: a request comes while it runs
+            ahead_started.set()
+            newer_made.wait(WAIT_MS / 1e3)
+            try:
+                return simulate(p, excitation)
+            except Abandoned:
+                abandoned.append(p.d_o)
+                raise
+        return simulate(p, excitation)
+
+    worker = LiveWorker(compute, lambda generation, outcome: delivered.put((generation, outcome)))
+    try:
+        first = worker.request(shown, ahead=[on, back])
+        assert delivered.get(timeout=WAIT_MS / 1e3)[0] == first
+        assert ahead_started.wait(WAIT_MS / 1e3)
+        assert computed == [1.0e-3, 1.01e-3, 0.99e-3]  # the view first, then on, then back
+        latest = worker.request(newer)
+        newer_made.set()
+        generation, outcome = delivered.get(timeout=WAIT_MS / 1e3)
+        # the view ahead was given up for the request, and only requests were delivered
+        assert abandoned == [0.99e-3] and generation == latest and outcome.parameters.d_o == 1.2e-3
+        assert delivered.empty()
+    finally:
+        worker.close()
+
+
+def test_a_view_ahead_that_is_asked_for_while_it_is_computed_is_finished_and_shown(floor_csv):
+    from seatrig.simulation import Abandoned
+    excitation = ex.load_csv(floor_csv)
+    nominal = Parameters.nominal()
+    shown, on = nominal.with_design(d_o=1.0e-3), nominal.with_design(d_o=1.01e-3)
+    simulated, kept, delivered, abandoned = [], {}, queue.Queue(), []
+    ahead_started, asked = threading.Event(), threading.Event()
+
+    def compute(p):  # with a cache, as the page's `ExploreSettings.view`
+        if p.d_o not in kept:
+            if p is on:
+                ahead_started.set()
+                asked.wait(WAIT_MS / 1e3)
+            simulated.append(p.d_o)
+            try:
+                kept[p.d_o] = simulate(p, excitation)
+            except Abandoned:
+                abandoned.append(p.d_o)
+                raise
+        return kept[p.d_o]
+
+    worker = LiveWorker(compute, lambda generation, outcome: delivered.put((generation, outcome)))
+    try:
+        worker.request(shown, ahead=[on])
+        delivered.get(timeout=WAIT_MS / 1e3)
+        assert ahead_started.wait(WAIT_MS / 1e3)
+        latest = worker.request(on)  # the key the page computed ahead for
+        asked.set()
+        generation, outcome = delivered.get(timeout=WAIT_MS / 1e3)
+        assert generation == latest and outcome is kept[1.01e-3]
+        assert abandoned == [] and simulated == [1.0e-3, 1.01e-3]  # simulated once, ahead
+    finally:
+        worker.close()
+
+
+def test_the_page_computes_a_slider_s_next_steps_as_the_page_will_ask_for_them(floor_csv):
+    page, waiter = _page(floor_csv)
+    try:
+        slider = page.sliders["d_o"]
+        start = slider.value
+        ahead = page.ahead("d_o", start - slider.step, start)  # a step to the right: on is right
+        slider.value = start + slider.step
+        assert ahead[0] == page.seat()
+        slider.value = start - slider.step
+        assert ahead[1] == page.seat()
+        # at an end, no step past it; the seat's other sliders alike
+        assert len(page.ahead("d_o", slider.end - slider.step, slider.end)) == 1
+        friction = page.friction
+        assert [s.parameters.F_fs for s in page.ahead("F_fs", friction.value + 1, friction.value)] == \
+               [friction.value - friction.step, friction.value + friction.step]
+    finally:
+        page.close()
+
+
 def test_a_search_from_the_page_stops_cleanly_when_cancelled(floor_csv):
     progress, done = queue.Queue(), queue.Queue()
     search = PageSearch(lambda n, total: progress.put(n), done.put)

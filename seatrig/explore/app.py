@@ -5,6 +5,8 @@ Simulations never run on the server's event loop: the live design on `live.LiveW
 thread, a search on `search.PageSearch`'s; each hands its outcome to the document's next tick
 (`doc.add_next_tick_callback`), where a live view is applied only if no newer change was
 made meanwhile. The numbers are applied before the plots' curves are computed, so they show first.
+While the page waits, the worker computes the moved slider's next step on and back, so that a
+keyboard step finds its view ready (`Page.ahead`).
 
 What differs between the seat models (the design variables, the seat's other sliders, the
 numbers, the curves' laws, the labels) the page asks its `models.PageModel` (`--model`).
@@ -208,8 +210,8 @@ class Page:
                              for s in self.described.seat_sliders()}
         self.mass = self.seat_sliders.get(self.described.MASS)  # (None where the mass is fixed)
         self.friction = self.seat_sliders["F_fs"]
-        for slider in (*self.sliders.values(), *self.seat_sliders.values()):
-            slider.on_change("value", lambda attr, old, new: self._changed())
+        for name, slider in (*self.sliders.items(), *self.seat_sliders.items()):
+            slider.on_change("value", functools.partial(self._changed, name))
         self.readout = self._div("<p class='seatrig-hint'>simulating...</p>", sizing_mode="stretch_width")
         self.readout.js_on_change("text", CustomJS(args={"readout": self.readout}, code=URL_JS))
         self.message_div = self._div("", sizing_mode="stretch_width")
@@ -309,12 +311,32 @@ class Page:
         finally:
             self._loading = False
 
-    def seat(self) -> Seat:
+    def seat(self, moved: tuple[str, float] | None = None) -> Seat:
         """The seat the sliders show: `base` with the design and the seat's other sliders
-        (the operator's mass and F_fs; for the vertical seat the occupant's body mass)."""
+        (the operator's mass and F_fs; for the vertical seat the occupant's body mass);
+        `moved` (slider name, position): as if that slider were there."""
         design = {n: self._design_value(n) for n in self.variables}
         values = {name: float(s.value) for name, s in self.seat_sliders.items()}
+        if moved is not None:
+            name, position = moved
+            if name in design:
+                design[name] = from_slider(name, position)
+            else:
+                values[name] = float(position)
         return self.described.seat(self.base, design, values)
+
+    def ahead(self, name: str, old: float, new: float) -> list[Seat]:
+        """The seats one step on and one step back from slider `name`'s move from `old` to
+        `new` (on first: a keyboard user goes on the same way), within its range: what the
+        live worker computes while the page waits (`LiveWorker.request`'s `ahead`)."""
+        slider = self.sliders.get(name) or self.seat_sliders[name]
+        on = 1.0 if new >= old else -1.0
+        seats = []
+        for x in (float(new) + on * float(slider.step), float(new) - on * float(slider.step)):
+            x = min(max(x, float(slider.start)), float(slider.end))
+            if abs(x - float(new)) > 1e-9 * float(slider.step):  # (not a step past an end)
+                seats.append(self.seat((name, x)))
+        return seats
 
     def _design_value(self, name: str) -> float:
         value = float(self.sliders[name].value)
@@ -326,15 +348,23 @@ class Page:
         shown = {name: float(s.value) for name, s in self.seat_sliders.items()}
         return {name: shown[name] for name in shown if shown[name] != self.opening[name]}
 
-    def _changed(self) -> None:
+    def _changed(self, name: str, attr, old, new) -> None:
         if not self._loading:
-            self.request()
+            self.request(moved=(name, old, new))
 
-    def request(self) -> None:
+    def request(self, moved: tuple[str, float, float] | None = None) -> None:
+        """Simulate the seat the sliders show; `moved` (slider, old, new position): the change
+        that asks, whose next steps are computed ahead."""
         try:
-            self.worker.request(self.seat())
+            seat = self.seat()
         except SeatrigError as exc:
             self.say(one_line(exc))
+            return
+        try:
+            ahead = self.ahead(*moved) if moved is not None else []
+        except SeatrigError:  # a step off the seat's valid values: nothing to compute ahead
+            ahead = []
+        self.worker.request(seat, ahead)
 
     def _compute(self, seat: Seat) -> SeatView:
         return self.settings.view(seat)

@@ -122,28 +122,39 @@ class LiveWorker:
     newest) computes its curves and calls `drawn(generation, view)`; requests made while one
     runs replace each other, and the one running is abandoned (`simulation.abandon_when`)
     within a few milliseconds of a newer request, so the last position of a drag waits for
-    its own simulation only."""
+    its own simulation only. Once a view is drawn and nothing newer is asked, the request's
+    `ahead` views are computed (and abandoned alike when a request comes)."""
 
     def __init__(self, compute: Callable[[Parameters], SeatView], deliver: Callable[[int, object], None],
                  drawn: Callable[[int, SeatView], None] | None = None):
         self._compute, self._deliver, self._drawn = compute, deliver, drawn
         self._wake = threading.Condition()
-        self._pending: tuple[int, Parameters] | None = None
+        self._pending: tuple[int, Parameters, tuple] | None = None
         self._closed = False
         self.generation = 0  # the newest request's number
         self._thread = threading.Thread(target=self._loop, name="seatrig-explore-live", daemon=True)
         self._thread.start()
 
-    def request(self, p: Parameters) -> int:
-        """Ask for `p`'s view; returns its generation (what `deliver` is called with)."""
+    def request(self, p: Parameters, ahead=()) -> int:
+        """Ask for `p`'s view; returns its generation (what `deliver` is called with). `ahead`:
+        what the page will likely ask for next (a slider's next steps), computed after `p`'s
+        view is drawn while nothing newer is asked (the views are kept by the page's cache),
+        and given up as soon as something is."""
         with self._wake:
             self.generation += 1
-            self._pending = (self.generation, p)
+            self._pending = (self.generation, p, tuple(ahead))
             self._wake.notify()
             return self.generation
 
     def is_current(self, generation: int) -> bool:
         return generation == self.generation
+
+    def _idle(self) -> bool:
+        return self._pending is None and not self._closed
+
+    def _asks_for(self, p) -> bool:
+        pending = self._pending
+        return not self._closed and pending is not None and pending[1] == p
 
     def close(self) -> None:
         with self._wake:
@@ -157,24 +168,48 @@ class LiveWorker:
                     self._wake.wait()
                 if self._closed:
                     return
-                generation, p = self._pending
+                generation, p, ahead = self._pending
                 self._pending = None
+            if self._show(generation, p):
+                self._compute_ahead(ahead)
+
+    def _show(self, generation: int, p) -> bool:
+        """Compute `p`'s view, deliver it and draw it while `generation` is the newest; True
+        when all of that was done."""
+        try:
+            with abandon_when(lambda: not self.is_current(generation)):
+                outcome = self._compute(p)
+        except Abandoned:  # a newer request came meanwhile: simulate that one now
+            return False
+        except (SeatrigError, SimulationDiverged) as exc:
+            outcome = one_line(exc)
+        except Exception as exc:  # shown on the page in one line, never a traceback
+            outcome = f"{type(exc).__name__}: {one_line(exc)}"
+        if not self.is_current(generation):  # (the page checks again when it applies it)
+            return False
+        self._deliver(generation, outcome)
+        if self._drawn is not None and isinstance(outcome, SeatView) and self.is_current(generation):
             try:
-                with abandon_when(lambda: not self.is_current(generation)):
-                    outcome = self._compute(p)
-            except Abandoned:  # a newer request came meanwhile: simulate that one now
+                outcome.curves
+            except Exception as exc:  # numbers shown, plots not: say why in one line
+                self._deliver(generation, f"plots not drawn: {type(exc).__name__}: {one_line(exc)}")
+                return False
+            self._drawn(generation, outcome)
+        return self.is_current(generation)
+
+    def _compute_ahead(self, ahead) -> None:
+        """Compute the views of `ahead` in turn while no request waits (nothing is delivered: the
+        page's cache keeps them). Their curves too, so that a kept view holds no record. One
+        asked for while it is computed is finished, not given up: the request finds it ready."""
+        for q in ahead:
+            if not self._idle():
+                return
+            try:
+                with abandon_when(lambda: not self._idle() and not self._asks_for(q)):
+                    view = self._compute(q)
+                if isinstance(view, SeatView):
+                    view.curves
+            except Abandoned:
+                return
+            except Exception:  # its error is shown if the page asks for it
                 continue
-            except (SeatrigError, SimulationDiverged) as exc:
-                outcome = one_line(exc)
-            except Exception as exc:  # shown on the page in one line, never a traceback
-                outcome = f"{type(exc).__name__}: {one_line(exc)}"
-            if not self.is_current(generation):  # (the page checks again when it applies it)
-                continue
-            self._deliver(generation, outcome)
-            if self._drawn is not None and isinstance(outcome, SeatView) and self.is_current(generation):
-                try:
-                    outcome.curves
-                except Exception as exc:  # numbers shown, plots not: say why in one line
-                    self._deliver(generation, f"plots not drawn: {type(exc).__name__}: {one_line(exc)}")
-                    continue
-                self._drawn(generation, outcome)
