@@ -329,9 +329,20 @@ def test_a_view_ahead_that_is_asked_for_while_it_is_computed_is_finished_and_sho
         worker.close()
 
 
-def test_the_page_computes_a_slider_s_next_steps_as_the_page_will_ask_for_them(floor_csv):
+def test_the_page_computes_a_slider_s_next_steps_as_the_page_will_ask_for_them(floor_csv, monkeypatch):
+    asked = []
+    request = LiveWorker.request
+    monkeypatch.setattr(LiveWorker, "request", lambda self, p, ahead=(): asked.append(list(ahead)) or request(self, p, ahead))
     page, waiter = _page(floor_csv)
     try:
+        # on opening: a step each way of every design slider (the first key may be any of them)
+        design = page.seat().parameters.design
+        steps = [(n, sign) for n, slider in page.sliders.items() for sign in (1, -1)
+                 if (slider.value < slider.end if sign > 0 else slider.value > slider.start)]
+        assert len(asked[0]) == len(steps) >= len(page.sliders)  # (delta_f opens at its upper end: one step)
+        for seat, (name, sign) in zip(asked[0], steps):
+            assert {k for k, v in seat.parameters.design.items() if v != design[k]} == {name}
+            assert (seat.parameters.design[name] - design[name]) * sign > 0
         slider = page.sliders["d_o"]
         start = slider.value
         ahead = page.ahead("d_o", start - slider.step, start)  # a step to the right: on is right

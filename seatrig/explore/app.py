@@ -194,7 +194,7 @@ class Page:
         doc.js_on_event("document_ready", CustomJS(args={"readout": self.readout}, code=URL_JS))
         doc.on_session_destroyed(lambda _: self.close())
         self._show_messages()
-        self.request()
+        self.request(opening=True)
 
     # --- widgets ------------------------------------------------------------------------
     def _build_widgets(self) -> None:
@@ -352,16 +352,22 @@ class Page:
         if not self._loading:
             self.request(moved=(name, old, new))
 
-    def request(self, moved: tuple[str, float, float] | None = None) -> None:
+    def request(self, moved: tuple[str, float, float] | None = None, opening: bool = False) -> None:
         """Simulate the seat the sliders show; `moved` (slider, old, new position): the change
-        that asks, whose next steps are computed ahead."""
+        that asks, whose next steps are computed ahead; `opening`: the page's first design,
+        with a step each way of every design slider ahead (the first key may be any of them)."""
         try:
             seat = self.seat()
         except SeatrigError as exc:
             self.say(one_line(exc))
             return
         try:
-            ahead = self.ahead(*moved) if moved is not None else []
+            if moved is not None:
+                ahead = self.ahead(*moved)
+            elif opening:
+                ahead = [seat for name, s in self.sliders.items() for seat in self.ahead(name, s.value, s.value)]
+            else:
+                ahead = []
         except SeatrigError:  # a step off the seat's valid values: nothing to compute ahead
             ahead = []
         self.worker.request(seat, ahead)
