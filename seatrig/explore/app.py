@@ -365,7 +365,8 @@ class Page:
             if moved is not None:
                 ahead = self.ahead(*moved)
             elif opening:
-                ahead = [seat for name, s in self.sliders.items() for seat in self.ahead(name, s.value, s.value)]
+                ahead = [step for name, slider in self.sliders.items()
+                         for step in self.ahead(name, slider.value, slider.value)]
             else:
                 ahead = []
         except SeatrigError:  # a step off the seat's valid values: nothing to compute ahead
