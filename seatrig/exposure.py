@@ -350,11 +350,14 @@ def exposure_of(result, hours: float = REFERENCE_HOURS) -> dict:
     `simulate --json` writes under "exposure"), on the run's own axis `EXPOSURE_AXIS`: a
     `SimulationResult` (the horizontal seat) has none, so fore-aft (W_d, k = 1.4; the seat
     frame's acceleration a1); a `VerticalResult` has "z" (W_k, k = 1; the platform against
-    the cushion/occupant interface), so its SEAT here is its criterion SEAT/100 times 100."""
+    the cushion/occupant interface), so its SEAT here is its criterion SEAT/100 times 100,
+    and "base" is "platform" (its `BASE_NAME`: what the tables call its "floor")."""
     axis = getattr(result, "EXPOSURE_AXIS", None)
     curve, rate = _axis_spec(axis)["weighting"], result.sample_rate
-    return assessment(evaluate(result.floor_a, rate, curve=curve), evaluate(result.seat_a, rate, curve=curve),
-                      hours, axis)
+    out = assessment(evaluate(result.floor_a, rate, curve=curve), evaluate(result.seat_a, rate, curve=curve),
+                     hours, axis)
+    base = getattr(result, "BASE_NAME", None)  # what the tables call the moving base, where not the floor
+    return out if base is None else {**out, "base": base}
 
 
 def scaled_to_floor_level(excitation, floor_a_w: float):

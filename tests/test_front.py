@@ -294,7 +294,7 @@ def test_front_quality_script_quick(tmp_path):
     assert (tmp_path / "q" / "front_quality.png").stat().st_size > 10_000
 
 
-# --- measures of the front (issue 23) ----------------------------------------------------------
+# --- measures of the front -------------------------------------------------------------------
 
 def test_staircase_gap_of_a_front_equal_to_the_reference_is_zero():
     from seatrig.optimisation.front_measures import staircase_gap

@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
 from scipy import signal
 
+from seatrig import Parameters, simulate
 from seatrig import excitation as ex
 from seatrig import exposure
 from seatrig.cli import main
@@ -134,6 +136,10 @@ def test_simulate_model_vertical_json_writes_the_exposure_and_the_engineering_fi
     assert list(d["engineering"]) == list(KEYS)
     assert "ISO 2631-1, W_k z, 8 h" in text and "A(8) k=1 (m/s^2)" in text
     assert f"seat: A(8) {d['exposure']['seat']['a8']:.3f} m/s^2 for 8 h" in text
+    # the moving base is the platform, in the table's head and the verdict lines (the key stays "floor")
+    assert d["exposure"]["base"] == "platform" and "base" not in exposure.exposure_of(simulate(Parameters.nominal(), ex.load_csv(floor_csv)))
+    assert re.search(r"ISO 2631-1, W_k z, 8 h +platform +seat", text)
+    assert f"platform: A(8) {d['exposure']['floor']['a8']:.3f} m/s^2 for 8 h" in text and "\nfloor:" not in text
     assert "engineering   spring 10000 N/m, preload 883.6 N; damper" in text
 
 

@@ -287,12 +287,12 @@ def _cell(summary: dict | None, key, fmt) -> str:
 
 def table_lines(result: dict) -> list[str]:
     """Floor and seat side by side, then SEAT (the weighting and k of `result`'s axis: W_d and
-    1.4 fore-aft, W_k and 1 for z)."""
+    1.4 fore-aft, W_k and 1 for z; the floor under `result`'s "base" name where it has one)."""
     weighting = result.get("weighting", "Wd")
     weighting = weighting[0] + "_" + weighting[1:]
     axis = f" {result['axis']}" if result.get("axis") else ""
-    lines = [f"{f'ISO 2631-1, {weighting}{axis}, ' + format(result['hours'], 'g') + ' h':24s} {'floor':>12s} "
-             f"{'seat':>12s}"]
+    lines = [f"{f'ISO 2631-1, {weighting}{axis}, ' + format(result['hours'], 'g') + ' h':24s} "
+             f"{result.get('base', 'floor'):>12s} {'seat':>12s}"]
     for label, key, fmt in ROWS:
         label = label.format(k=result.get("k_health", exposure.K_HEALTH_X))
         lines.append(f"{label:24s} {_cell(result['floor'], key, fmt):>12s} {_cell(result['seat'], key, fmt):>12s}")
@@ -306,10 +306,11 @@ def verdict_lines(result: dict) -> list[str]:
     """What the numbers mean, one line each: method, health (A(8), VDV, caution zone), comfort."""
     hours = result["hours"]
     lines = []
-    for which in ("floor", "seat"):
-        s = result[which]
+    for key in ("floor", "seat"):
+        s = result[key]
         if s is None:
             continue
+        which = result.get("base", "floor") if key == "floor" else key
         exceeded = [f"{name.replace('_', ' ')} {c['value']:.2f} > {c['limit']:g}"
                     for name, c in s["checks"].items() if c["exceeded"]]
         lines.append(f"{which}: " + ("basic method (a_w) sufficient: crest factor, MTVV and VDV ratios within limits"

@@ -28,7 +28,8 @@ from typing import Iterable
 import numpy as np
 
 #: The subset sizes whose best HV pareto.json reports, and the HV fraction the front is aimed at
-#: (issue 23: the whole front within 0.5 % of the best-known HV).
+#: (the whole front within 0.5 % of the best-known HV; docs/optimisation.md, "The surrogate
+#: method, by measurement").
 SUBSET_SIZES = (10, 20, 50)
 HV_TARGET = 0.995
 

@@ -281,6 +281,8 @@ class VerticalResult(RecordTime):
     record: np.ndarray
     #: The axis of its operator exposure (`exposure.exposure_of`: z, W_k, k = 1)
     EXPOSURE_AXIS: ClassVar[str] = "z"
+    #: What the exposure's tables call the moving base (`exposure.exposure_of`'s "base").
+    BASE_NAME: ClassVar[str] = "platform"
 
     @property
     def seat_a(self): return self.a
