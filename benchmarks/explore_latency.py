@@ -125,9 +125,9 @@ def measure(url: str, steps: int, drags: int) -> tuple[list[float], list[float],
             handle.press("ArrowRight")
             steps_s.append(page.evaluate("window.__latency()") / 1e3)
         cold_s = []
-        for i in range(steps):  # d_o and l_o in turn: each step's neighbours were not computed ahead
+        for i in range(steps):  # l_o and d_o in turn (d_o moved last): no step was computed ahead
             page.wait_for_timeout(COLD_PAUSE_MS)  # (and what was computed ahead is done or given up)
-            sliders(page).nth(1 if i % 2 == 0 else 2).press("ArrowLeft")
+            sliders(page).nth(2 if i % 2 == 0 else 1).press("ArrowLeft")
             cold_s.append(page.evaluate("window.__latency()") / 1e3)
         releases_s = []
         for i in range(drags):
