@@ -227,57 +227,55 @@ def test_a_newer_request_supersedes_a_slower_older_one():
         worker.close()
 
 
-def test_a_simulation_a_newer_request_replaces_is_abandoned_not_finished(floor_csv):
+def _held(excitation, held, started: threading.Event, release: threading.Event, abandoned: list, computed: list):
+    """A `LiveWorker` compute that simulates on `excitation` and notes each design's d_o in
+    `computed`; the design `held(p)` picks first sets `started` and waits for `release` (a
+    test makes its request meanwhile), and its simulation's `Abandoned` is noted in `abandoned`."""
     from seatrig.simulation import Abandoned
-    excitation = ex.load_csv(floor_csv)
-    running, newer_made, delivered, abandoned = threading.Event(), threading.Event(), queue.Queue(), []
-
-    def compute(p):
-        if p.d_s == 1.5e-3:  # the older one: its simulation starts once the newer request is made
-            running.set()
-            newer_made.wait(WAIT_MS / 1e3)
-            try:
-                return simulate(p, excitation)
-            except Abandoned:
-                abandoned.append(p.d_s)
-                raise
-        return simulate(p, excitation)
-
-    worker = LiveWorker(compute, lambda generation, outcome: delivered.put((generation, outcome)))
-    try:
-        nominal = Parameters.nominal()
-        worker.request(nominal.with_design(d_s=1.5e-3))
-        assert running.wait(WAIT_MS / 1e3)
-        newest = worker.request(nominal.with_design(d_s=1.6e-3))
-        newer_made.set()
-        generation, outcome = delivered.get(timeout=WAIT_MS / 1e3)
-        assert abandoned == [1.5e-3]  # given up, not finished
-        assert generation == newest and outcome.tfe == simulate(nominal.with_design(d_s=1.6e-3), excitation).tfe
-        assert delivered.empty()
-    finally:
-        worker.close()
-
-
-def test_what_is_asked_next_is_computed_after_the_view_and_given_up_for_a_request(floor_csv):
-    from seatrig.simulation import Abandoned
-    excitation = ex.load_csv(floor_csv)
-    nominal = Parameters.nominal()
-    shown, on, back, newer = (nominal.with_design(d_o=d) for d in (1.0e-3, 1.01e-3, 0.99e-3, 1.2e-3))
-    computed, delivered, abandoned = [], queue.Queue(), []
-    ahead_started, newer_made = threading.Event(), threading.Event()
 
     def compute(p):
         computed.append(p.d_o)
-        if p is back:  # the second of the views ahead: a request comes while it runs
-            ahead_started.set()
-            newer_made.wait(WAIT_MS / 1e3)
+        if held(p):
+            started.set()
+            release.wait(WAIT_MS / 1e3)
             try:
                 return simulate(p, excitation)
             except Abandoned:
                 abandoned.append(p.d_o)
                 raise
         return simulate(p, excitation)
+    return compute
 
+
+def test_a_simulation_a_newer_request_replaces_is_abandoned_not_finished(floor_csv):
+    excitation = ex.load_csv(floor_csv)
+    nominal = Parameters.nominal()
+    older, newer = nominal.with_design(d_o=0.9e-3), nominal.with_design(d_o=1.1e-3)
+    running, newer_made, delivered, abandoned = threading.Event(), threading.Event(), queue.Queue(), []
+    # the older one's simulation starts once the newer request is made
+    compute = _held(excitation, lambda p: p is older, running, newer_made, abandoned, [])
+    worker = LiveWorker(compute, lambda generation, outcome: delivered.put((generation, outcome)))
+    try:
+        worker.request(older)
+        assert running.wait(WAIT_MS / 1e3)
+        newest = worker.request(newer)
+        newer_made.set()
+        generation, outcome = delivered.get(timeout=WAIT_MS / 1e3)
+        assert abandoned == [0.9e-3]  # given up, not finished
+        assert generation == newest and outcome.tfe == simulate(newer, excitation).tfe
+        assert delivered.empty()
+    finally:
+        worker.close()
+
+
+def test_what_is_asked_next_is_computed_after_the_view_and_given_up_for_a_request(floor_csv):
+    excitation = ex.load_csv(floor_csv)
+    nominal = Parameters.nominal()
+    shown, on, back, newer = (nominal.with_design(d_o=d) for d in (1.0e-3, 1.01e-3, 0.99e-3, 1.2e-3))
+    computed, delivered, abandoned = [], queue.Queue(), []
+    ahead_started, newer_made = threading.Event(), threading.Event()
+    # the second of the views ahead is held: a request comes while it runs
+    compute = _held(excitation, lambda p: p is back, ahead_started, newer_made, abandoned, computed)
     worker = LiveWorker(compute, lambda generation, outcome: delivered.put((generation, outcome)))
     try:
         first = worker.request(shown, ahead=[on, back])
