@@ -158,6 +158,9 @@ class FrontFigure:
         self.plot.scatter("travel", "tfe", source=self.current, marker="star", size=15, color=COLOURS[0],
                           legend_label="current (this page's excitation)")
         _small_legend(self.plot)
+        # below the front, which falls from the top left: the nominal seat, at large travel and
+        # high TFE, sits at the top right
+        self.plot.legend.location = "bottom_left"
 
     def show_current(self, view: SeatView) -> None:
         self.current.data = {"travel": [1e3 * view.summary["travel"]], "tfe": [view.summary["tfe"]]}
