@@ -184,9 +184,8 @@ def _search_progress(bar):
     def show(info: dict) -> None:
         best = info.get("best_feasible_value", info.get("best_feasible_tfe"))
         name = "VDV ratio" if info.get("criterion") == "vdv" else "TFE"
-        point = {"fill": "gap filling", None: "COMO-CMA-ES"}.get(info.get("point"), f"point {info.get('point')}/"
-                                                                              f"{info.get('points')}") \
-            if info.get("points") else ""
+        # a search of the whole front names itself; a limit's search is its point of all
+        point = (info.get("search") or f"point {info.get('point')}/{info.get('points')}") if info.get("points") else ""
         samples = f"  {info['tolerance_samples']} tolerance samples" if "tolerance_samples" in info else ""
         bar.show(info["evaluations"], info["budget"],
                  f"gen {info['generation']}  best feasible {name} {'-' if best is None else f'{best:.4f}'}{samples}  "

@@ -117,7 +117,8 @@ class ComoSearch(SearchMethod):
         self.generation += 1
 
     def progress(self) -> dict:
-        return front_progress(self.archive, self.search, self.generation, self.evaluations, self.search.budget, None)
+        return front_progress(self.archive, self.search, self.generation, self.evaluations, self.search.budget, None,
+                              "COMO-CMA-ES")
 
     def result(self) -> list[Evaluation]:
         return list(self.seen.values())

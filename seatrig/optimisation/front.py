@@ -124,11 +124,13 @@ class FrontArchive:
         return curve
 
 
-def front_progress(archive: "FrontArchive", search, generation: int, evaluations: int, budget: int, point) -> dict:
-    """The progress line's information for a search of the whole front (COMO-CMA-ES, the gap
-    filling): its round, evaluations and budget, and the front's best criterion value so far."""
+def front_progress(archive: "FrontArchive", search, generation: int, evaluations: int, budget: int, point,
+                   name: str) -> dict:
+    """The progress line's information for a search of the whole front (COMO-CMA-ES, the
+    surrogate search, the gap filling): its `name` (what the progress line calls it), round,
+    evaluations and budget, and the front's best criterion value so far."""
     key = search.criterion_key
     best = min((r.value(key) for r in archive.front), default=None)
     return {"generation": generation, "evaluations": evaluations, "budget": budget,
             "best_feasible_tfe": best if key == "tfe" else None, "criterion": search.criterion,
-            "best_feasible_value": best, "point": point, "travel_limit": None}
+            "best_feasible_value": best, "point": point, "travel_limit": None, "search": name}

@@ -100,7 +100,8 @@ class GapFilling(SearchMethod):
             self.archive.add(record)
 
     def progress(self) -> dict:
-        return front_progress(self.archive, self.search, self.generation, self.evaluations, self.budget, "fill")
+        return front_progress(self.archive, self.search, self.generation, self.evaluations, self.budget, "fill",
+                              "gap filling")
 
     def result(self) -> list[Evaluation]:
         return self.records

@@ -260,7 +260,8 @@ class SurrogateSearch(SearchMethod):
         self.core.tell([c.x for c in candidates], told)
 
     def progress(self) -> dict:
-        return front_progress(self.archive, self.search, self.generation, self.evaluations, self.search.budget, None)
+        return front_progress(self.archive, self.search, self.generation, self.evaluations, self.search.budget, None,
+                              "surrogate")
 
     def result(self) -> list[Evaluation]:
         return self.records
