@@ -262,11 +262,17 @@ def front_quality_figure(report: dict, path) -> Path:
                 y = [100 * c[1] for c in curve]
                 ax.plot(x, y, color=colour, lw=1.2, alpha=0.85, label=run["name"] if first else None)
                 ax.plot(x[-1:], y[-1:], "o", color=colour, ms=4)
+        # room above for runs that beat the best-known front; the wall-time axis for the runs
+        # compared (the large-budget reference runs, minutes long, leave it to the right)
+        top = max([100.2] + [100 * run["hv_fraction"] + 0.3 for run in data["runs"]])
+        compared = [run["wall_s"] for run in data["runs"] if run["name"] not in data["best_known_from"]]
         for ax, xlabel, mark in ((row[0], "evaluations", 800), (row[1], "wall time (s)", 60)):
             ax.axhline(99.5, color="k", lw=0.8, ls="--")
             ax.axvline(mark, color="k", lw=0.8, ls=":")
-            ax.set(xlabel=xlabel, ylabel="HV / best-known HV (%)", ylim=(90, 100.2),
+            ax.set(xlabel=xlabel, ylabel="HV / best-known HV (%)", ylim=(90, top),
                    title=f"{name} excitation: HV against {xlabel}")
+        if compared:
+            row[1].set_xlim(0, max(90.0, 1.3 * max(compared)))
         row[0].legend(fontsize=8, loc="lower right")
     return save(fig, path)
 

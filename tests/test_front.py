@@ -404,6 +404,36 @@ def test_surrogate_core_finds_the_front_of_an_analytic_problem():
     assert hypervolume(random_front, (1.0, 1.0)) < 0.95 * 2 / 3
 
 
+def test_surrogate_rounds_end_with_a_one_fifth_rule_step_from_the_lowest_criterion_design():
+    """Each round's last design is a Gaussian step from the design of lowest criterion told so
+    far (on the simulations, not the surrogate); the step size grows after a step that lowered
+    the criterion and shrinks after one that did not, by the 1/5 success rule's factors."""
+    import numpy as np
+    from seatrig.optimisation import surrogate
+    core = surrogate.SurrogateCore(4, np.random.default_rng(3), initial=32)
+    start = core.ask(8)
+    assert len(start) == 32
+    core.tell(start, [_zdt1(v) for v in start])
+    successes = failures = 0
+    for _ in range(25):
+        told = [(np.asarray(x), np.asarray(y)) for x, y in zip(core.x, core.y) if y is not None]
+        best_x, best_y = min(told, key=lambda t: t[1][1])
+        sigma = core.soft_sigma
+        x = core.ask(8)
+        step = x[-1] - best_x
+        # a step of that size (clipped at the box): within 6 sigma in every coordinate
+        assert np.all(np.abs(step) <= 6 * sigma + 1e-12) and np.any(step != 0)
+        y = [_zdt1(v) for v in x]
+        core.tell(x, y)
+        lowered = y[-1][1] < best_y[1]
+        factor = surrogate.SOFT_UP if lowered else surrogate.SOFT_UP ** -0.25
+        lo, hi = surrogate.SOFT_SIGMA_RANGE
+        assert core.soft_sigma == pytest.approx(min(max(sigma * factor, lo), hi), rel=1e-12)
+        successes += lowered
+        failures += not lowered
+    assert successes and failures  # both branches of the rule were taken
+
+
 def test_surrogate_hv_improvement_is_the_hypervolume_gained():
     import numpy as np
     from seatrig.optimisation.surrogate import hv_improvements, non_dominated_rows
