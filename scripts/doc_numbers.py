@@ -41,7 +41,8 @@ def summary(pareto_dir: Path, optimize_dir: Path) -> dict:
     return {
         "seatrig": seatrig.__version__,
         "pareto": {"command": "seatrig pareto --out DIR", "evaluations": study["evaluations"],
-                   "corners": len(study["corners"]), "search": study["search"]["evaluations_per_point"],
+                   "corners": len(study["corners"]), "method": study["search"]["method"],
+                   "search": study["search"]["evaluations"], "sobol_start": study["search"]["initial"],
                    "gap_filling": study["search"]["gap_filling"]["evaluations"],
                    "non_dominated": len(points["front"]), "hypervolume": points["hypervolume"]["value"],
                    "reference_point": points["hypervolume"]["reference_point"],

@@ -130,12 +130,14 @@ def test_the_accuracy_prose_states_bounds_the_run_meets_and_not_loosely(accuracy
 
 def test_the_default_study_paragraph_and_table_are_docs_default_study_json():
     p = STUDY["pareto"]
+    assert p["method"] == "surrogate"  # the default method, which the paragraph describes
     assert (f"**{p['evaluations']} evaluations** (the paper's seat, {p['corners']} corners, "
-            f"{sum(p['search'].values())} in the ten limits'\nsearches, {p['gap_filling']} in the gap filling") in OPTIMISATION
+            f"{p['search']} in the surrogate search\n({p['sobol_start']} of them its Sobol start), "
+            f"{p['gap_filling']} in the gap filling") in OPTIMISATION
     assert f"{p['non_dominated']} non-dominated designs,\nHV {p['hypervolume']:.4g} m × TFE" in OPTIMISATION
     assert (f"(reference: travel {p['reference_point']['travel'] * 1e3:.2f} mm, TFE "
             f"{p['reference_point']['tfe']:.4f})") in OPTIMISATION
-    assert p["evaluations"] == 1 + p["corners"] + sum(p["search"].values()) + p["gap_filling"]
+    assert p["evaluations"] == 1 + p["corners"] + p["search"] + p["gap_filling"]
     rows = {r[0]: r for r in _table(OPTIMISATION, "| point | limit (mm) | s_tx (mm) | TFE | d_s (mm) |")}
     for pt in p["points"]:
         g = pt["design"]
@@ -169,25 +171,28 @@ def test_the_readme_is_short_and_gives_the_two_commands_ci_runs():
 
 
 def test_the_surrogate_measurement_table_is_docs_front_quality_surrogate_json():
+    """The table gives the medians over the seeds of docs/front_quality_surrogate.json's runs."""
     data = json.loads((ROOT / "docs" / "front_quality_surrogate.json").read_text(encoding="utf-8"))
-    names = {("default", "ε-constraint, budget 80 per limit (the default)"): "epsilon-10p-b80-hv0.001x24-fill96",
-             ("default", "**surrogate, budget 600 (its default)**"): "surrogate-10p-b600-hv0.001x24-fill96",
-             ("default", "surrogate, budget 600, no HV rule"): "surrogate-10p-b600-nohv-fill96",
-             ("shock", "ε-constraint, budget 80 per limit (the default)"): "epsilon-10p-b80-hv0.001x24-fill96",
-             ("shock", "surrogate, budget 600 (its default)"): "surrogate-10p-b600-hv0.001x24-fill96"}
-    rows = _table(OPTIMISATION, "| excitation | run | evaluations | HV / best-known | staircase gap over the limits |")
-    assert len(rows) == len(names)
-    for floor, run, evaluations, hv, gap, worst, subsets in rows:
-        found = {r["name"]: r for r in data["excitations"][floor]["runs"]}[names[(floor, run)]]
-        assert int(evaluations.strip("*")) == found["evaluations"]
-        assert _percent(hv.strip("*")) == round(100 * found["hv_fraction"], 2)
-        assert _percent(gap) == round(found["staircase_gap_over_limits"]["percent"], 2)
-        if worst != "–":
-            assert _percent(worst) == round(found["worst_limit_excess_percent"], 2)
+    names = {"ε-constraint, budget 80 per limit (the previous default)": "epsilon-10p-b80-hv0.001x24-fill96",
+             "**surrogate, budget 600 (the default)**": "surrogate-10p-b600-hv0.001x24-fill96",
+             "surrogate, budget 600, no HV rule": "surrogate-10p-b600-nohv-fill96"}
+    rows = _table(OPTIMISATION, "| excitation | run | evaluations | wall in the study (s) | HV / best-known | staircase")
+    assert len(rows) == 2 * len(names)
+    for floor, run, evaluations, wall, hv, gap, named, subsets in rows:
+        median = data["excitations"][floor]["summary"][names[run]]
+        assert median["runs"] == 3
+        assert float(evaluations.strip("*")) == median["median_evaluations"]
+        assert float(wall.strip("*")) == round(median["median_wall_s"], 1)
+        assert _percent(hv.strip("*")) == round(100 * median["median_hv_fraction"], 2)
+        assert _percent(gap) == round(median["median_staircase_gap_over_limits_percent"], 2)
+        assert _percent(named) == round(median["median_worst_limit_excess_vs_best_known_percent"], 2)
         shares = [float(v) for v in subsets.replace("%", "").split("/")]
-        assert shares == [round(100 * found["best_subset_hv_fraction"][k], 2) for k in ("10", "20", "50")]
-    default = {r["name"]: r for r in data["excitations"]["default"]["runs"]}
-    assert f"{100 * default['surrogate-10p-b600-nohv-fill96']['hv_fraction_at']['200']:.2f} % at 200" in OPTIMISATION
-    large = (f"reach {100 * default['epsilon-10p-b240-nohv-fill0']['hv_fraction']:.2f} % (ε 10 × 240) and "
-             f"{100 * default['comocma-10p-b2400-nohv-fill0']['hv_fraction']:.2f} % (COMO-CMA-ES 2400)")
+        assert shares == [round(100 * median["median_best_subset_hv_fraction"][k], 2) for k in ("10", "20", "50")]
+    for floor, text in (("default", "101.54 % of it on the default floor"), ("shock", "100.60 % on the shock floor")):
+        found = data["excitations"][floor]
+        share = 100 * found["union_of_every_run_hypervolume"] / found["best_known_hypervolume"]
+        assert f"{share:.2f} %" in text and text in " ".join(OPTIMISATION.split())
+    default = data["excitations"]["default"]["summary"]
+    large = (f"reach {100 * default['epsilon-10p-b240-nohv-fill0']['median_hv_fraction']:.2f} % (ε 10 × 240) and "
+             f"{100 * default['comocma-10p-b2400-nohv-fill0']['median_hv_fraction']:.2f} % (COMO-CMA-ES 2400)")
     assert large in " ".join(OPTIMISATION.split())

@@ -308,7 +308,7 @@ def test_an_interrupted_pareto_study_names_its_own_folder_to_resume(short_floor,
             raise KeyboardInterrupt
 
     floor = ex.load_csv(short_floor)
-    kw = dict(points=2, budget=16, fill=0, seed=0)
+    kw = dict(points=2, budget=16, fill=0, seed=0, method="epsilon")
     with pytest.raises(OptimisationInterrupted) as caught:
         pareto_study(Parameters.nominal(), floor, out_dir=tmp_path / "study", progress=stop_in_a_point, **kw)
     assert caught.value.folder == tmp_path / "study" and "points" not in str(caught.value)

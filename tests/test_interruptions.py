@@ -202,8 +202,9 @@ class DamageAfterKills:
 # One engine each: optimize on a worker process (the default pool), pareto on a worker thread
 # (no process to spawn per attempt; a thread's evaluation in flight ends with the kill too).
 OPTIMIZE = ["optimize", "--travel-limit", "0.009", "--budget", "80", "--seed", "1", "--workers", "1"]
-PARETO = ["pareto", "--points", "3", "--travel-range", "0.006", "0.010", "--budget", "16", "--seed", "2",
-          "--workers", "1", "--pool", "threads", "--format", "png"]
+# (the ε-constraint method: its per-limit searches; every method's resume is tested in test_front)
+PARETO = ["pareto", "--method", "epsilon", "--points", "3", "--travel-range", "0.006", "0.010", "--budget", "16",
+          "--seed", "2", "--workers", "1", "--pool", "threads", "--format", "png"]
 
 
 @pytest.mark.slow
@@ -318,7 +319,7 @@ def test_ctrl_c_inside_a_generation_loses_and_repeats_nothing(short, tmp_path):
 
 
 def test_pareto_ctrl_c_in_the_corners_and_in_a_point_repeats_nothing(short, tmp_path):
-    kw = dict(points=3, travel_range=(0.007, 0.011), budget=40, seed=1)
+    kw = dict(points=3, travel_range=(0.007, 0.011), budget=40, seed=1, method="epsilon")
     full_count = Counting()
     full = pareto_study(PARAMS, short, evaluate=full_count, out_dir=tmp_path / "a", **kw)
     total = 0

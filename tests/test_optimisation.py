@@ -210,8 +210,9 @@ BUDGET_ONLY = HypervolumeStopping(fraction=0.0)  # the searches run to their bud
 
 
 def test_pareto_study_automatic_range_is_non_dominated_and_resumable(short, tmp_path):
+    """The ε-constraint method's study: one search per limit, the loosest (unconstrained) first."""
     study = pareto_study(PARAMS, short, points=4, budget=120, seed=0, evaluate=analytic, out_dir=tmp_path / "a",
-                         stopping=BUDGET_ONLY)
+                         stopping=BUDGET_ONLY, method="epsilon")
     lo, hi = study.travel_range
     assert lo == pytest.approx(1.05 * 0.005)  # the stiffest corner (all x = 0), with the margin
     assert hi == pytest.approx(0.014, abs=3e-4)  # the unconstrained optimum, x = 0.9
@@ -246,10 +247,10 @@ def test_pareto_study_automatic_range_is_non_dominated_and_resumable(short, tmp_
 
     with pytest.raises(OptimisationInterrupted):
         pareto_study(PARAMS, short, points=4, budget=120, seed=0, evaluate=analytic, out_dir=tmp_path / "b",
-                     progress=stop_in_point_2, stopping=BUDGET_ONLY)
+                     progress=stop_in_point_2, stopping=BUDGET_ONLY, method="epsilon")
     assert calls[0] == 4  # the loosest limit (the unconstrained run) comes first
     again = pareto_study(PARAMS, short, points=4, budget=120, seed=0, evaluate=analytic, out_dir=tmp_path / "b",
-                         resume=True, stopping=BUDGET_ONLY)
+                         resume=True, stopping=BUDGET_ONLY, method="epsilon")
     assert _without_reuse(again.to_dict()) == _without_reuse(study.to_dict())
     with pytest.raises(SeatrigError, match="nothing to resume"):
         pareto_study(PARAMS, short, points=4, evaluate=analytic, out_dir=tmp_path / "c", resume=True)

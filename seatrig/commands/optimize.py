@@ -43,10 +43,10 @@ def register(sub) -> None:
     q = sub.add_parser("pareto", help="Pareto study: the front of TFE against travel (the paper's Fig. 4)",
                        description="Find the front of TFE (or the VDV ratio) against travel and name its best "
                                    "design at U travel limits spread between the stiffest and the softest useful "
-                                   "designs. --method epsilon (default): one CMA-ES per limit, each warm-started "
-                                   "at the best design found so far within its limit; --method comocma: one "
-                                   "multi-objective COMO-CMA-ES search; --method surrogate: a Sobol start, then "
-                                   "batches where an RBF surrogate of both criteria predicts the most hypervolume. "
+                                   "designs. --method surrogate (default): a Sobol start, then batches where an RBF "
+                                   "surrogate of both criteria predicts the most hypervolume; --method epsilon: one "
+                                   "CMA-ES per limit, each warm-started at the best design found so far within its "
+                                   "limit; --method comocma: one multi-objective COMO-CMA-ES search. "
                                    "Every evaluation goes into one non-dominated archive, measured by its "
                                    "hypervolume; searches stop when that stops growing. Writes DIR/pareto.json, "
                                    "DIR/pareto.csv, DIR/front.csv, DIR/evaluations.csv and figures.")

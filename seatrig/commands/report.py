@@ -21,10 +21,11 @@ def register(sub) -> None:
     p.add_argument("--out", default="report", metavar="DIR", help="output folder (default report)")
     p.add_argument("--duration", type=float, metavar="S",
                    help="use the default noise excitation shortened to S seconds (not with --excitation)")
-    p.add_argument("--budget", type=positive_int, metavar="N", help="simulations per Pareto point "
-                                                                    "(default: the optimiser's)")
+    p.add_argument("--budget", type=positive_int, metavar="N",
+                   help="most simulations of the Pareto study's search, as `seatrig pareto --budget` with its "
+                        "default method (the surrogate's: in all; default 600), and of each further optimisation")
     p.add_argument("--points", type=positive_int, default=10, metavar="U", help="Pareto points (default 10)")
-    p.add_argument("--seed", type=whole_number(0), default=0, metavar="S", help="CMA-ES seed (default 0)")
+    p.add_argument("--seed", type=whole_number(0), default=0, metavar="S", help="random seed of the searches (default 0)")
     add_engine_options(p)
     p.add_argument("--seat-test", metavar="DIR", help="add the vertical seat test of DIR (a folder `seatrig "
                                                        "seat-test --out DIR` wrote, PNG figures) as a section")

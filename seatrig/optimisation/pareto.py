@@ -2,11 +2,12 @@
 ratio) against travel, measured by its hypervolume, and its best design at each travel limit.
 
 `pareto_study` evaluates the nominal design and the bounds' 16 corners, then runs one of
-`METHODS`: "epsilon", `cmaes.optimize` for `points` travel limits spread over the useful
-range (from the stiffest corner to the unconstrained optimum's travel, or a range the user
-gives), from the loosest limit down, each warm-started with a smaller step at the archive's
-best design within its limit; "comocma", one COMO-CMA-ES search (`comocma_front`); or
-"surrogate", a Sobol start and rounds where an RBF surrogate predicts the most HV (`surrogate`).
+`METHODS`: "surrogate" (`DEFAULT_METHOD`), a Sobol start and rounds where an RBF surrogate
+predicts the most HV (`surrogate`); "epsilon", `cmaes.optimize` for `points` travel limits
+spread over the useful range (from the stiffest corner to the unconstrained optimum's travel,
+or a range the user gives), from the loosest limit down, each warm-started with a smaller step
+at the archive's best design within its limit; or "comocma", one COMO-CMA-ES search
+(`comocma_front`).
 Every evaluation goes into one non-dominated archive (`front.FrontArchive`); the gap
 filling (`gap_filling`) comes last; each search stops by the HV rule (`stopping`) or its budget. The named point of
 each limit is the archive's best design within it, simulated again in full.
@@ -55,7 +56,9 @@ from .stopping import HypervolumeStopping
 #: limit, warm-started along the front), COMO-CMA-ES (one multi-objective search) and the
 #: surrogate-assisted search (`surrogate`: Sobol start, RBF surrogate, HV-driven batches).
 METHODS = ("epsilon", "comocma", "surrogate")
-DEFAULT_METHOD = "epsilon"
+#: The default: the method that won on both floors of benchmarks/front_quality.py (3 seeds;
+#: docs/optimisation.md, "The surrogate method, by measurement").
+DEFAULT_METHOD = "surrogate"
 #: The default `budget` of each method: evaluations per travel limit (epsilon), in all (comocma,
 #: surrogate; the surrogate's leaves the study, with its 17 nominal and corner designs and the
 #: gap filling's 96 at most, under 800 evaluations).
@@ -117,7 +120,8 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
     `travel_range` (lo, hi in m). Without a range: lo is RANGE_LOW_MARGIN times the smallest
     travel among the bounds' 16 corner designs (the stiffest useful design), hi is the travel
     of the unconstrained optimum (method "epsilon": its first search, without a limit) or of
-    the lowest-criterion design found ("comocma", "surrogate"). `method` "epsilon": one CMA-ES per limit,
+    the lowest-criterion design found ("comocma", "surrogate"). `method` (default
+    `DEFAULT_METHOD`, "surrogate") "epsilon": one CMA-ES per limit,
     from the loosest down, each starting with step WARM_SIGMA0 at the archive's best design
     within its limit (the first at the best corner or nominal design, step SIGMA0), `budget`
     evaluations each at most; "comocma": one COMO-CMA-ES search of `budget` evaluations at
@@ -126,8 +130,9 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
     `stopping`: the HV rule every search obeys (default `HypervolumeStopping()`). Each
     limit's point is the archive's best design within it; points that repeat a neighbour's
     design are removed (and listed in `dominated`). `executor`, `out_dir`, `resume`,
-    `progress` (info also has point and points; point is None for COMO-CMA-ES and "fill" for
-    the gap filling), `evaluate`: as for `optimize`. `reference_front`: (travel m, criterion)
+    `progress` (info also has point and points; point is None for a search of the whole front,
+    COMO-CMA-ES or the surrogate's, and "fill" for the gap filling, each of which names itself
+    in info's "search"), `evaluate`: as for `optimize`. `reference_front`: (travel m, criterion)
     pairs of a best-known front, or None; it decides nothing, and only adds its measures to
     `front_measures` (`front_measures.front_measures`: HV fraction, staircase gap).
     """
