@@ -16,7 +16,8 @@ evaluations from its evaluations.csv, as a fraction of the best-known HV: the cu
 HV-versus-evaluations and HV-versus-wall-time (the wall time of evaluation n from the run's
 progress record, interpolated within a generation). Also kept: each run's per-limit optima
 against today's (the first reference run's) at today's own limits (the archive's best within each),
-its staircase gap against the best-known front (`front_measures.staircase_gap`: the worst relative
+its own named points against the best-known front's best design within each point's travel
+(the worst, in % TFE), its staircase gap against the best-known front (`front_measures.staircase_gap`: the worst relative
 TFE gap over the best-known front's travel range, and over the first reference run's range of
 travel limits) and the HV of its best 10-, 20- and 50-design
 subsets as fractions of the best-known HV.
@@ -43,6 +44,7 @@ from seatrig.optimisation.front import FrontArchive, hypervolume, reference_poin
 from seatrig.optimisation.front_measures import SUBSET_SIZES, best_subset_hypervolume, staircase_gap
 from seatrig.optimisation.records import Evaluation
 from seatrig.optimisation.gap_filling import DEFAULT_FILL_BUDGET
+from seatrig.optimisation.polish import DEFAULT_POLISH_PER_LIMIT
 from seatrig.optimisation.stopping import HypervolumeStopping
 from seatrig.parameters import Parameters
 from seatrig.plots.canvas import _figure, _styled, save
@@ -60,11 +62,13 @@ class Config:
     hv_fraction: float = HypervolumeStopping().fraction
     hv_window: int = HypervolumeStopping().window
     fill: int = DEFAULT_FILL_BUDGET
+    polish: int = DEFAULT_POLISH_PER_LIMIT
 
     @property
     def name(self) -> str:
         hv = f"hv{self.hv_fraction:g}x{self.hv_window}" if self.hv_fraction else "nohv"
-        return f"{self.method}-{self.points}p-b{self.budget}-{hv}-fill{self.fill}"
+        return f"{self.method}-{self.points}p-b{self.budget}-{hv}-fill{self.fill}" + \
+            (f"-polish{self.polish}" if self.polish else "")
 
 
 #: What is compared (each with the default HV rule and gap filling): the ε-constraint method
@@ -73,7 +77,8 @@ CONFIGS = (Config("epsilon", 32), Config("epsilon", 48), Config("epsilon", 80), 
            Config("comocma", 800), Config("surrogate", 600))
 #: The large-budget runs whose union is the best-known front: today's method (10 x 240) and
 #: COMO-CMA-ES with 2400 evaluations, both without the HV rule and without gap filling.
-REFERENCES = (Config("epsilon", 240, hv_fraction=0.0, fill=0), Config("comocma", 2400, hv_fraction=0.0, fill=0))
+REFERENCES = (Config("epsilon", 240, hv_fraction=0.0, fill=0, polish=0),
+              Config("comocma", 2400, hv_fraction=0.0, fill=0, polish=0))
 SEEDS = (0, 1, 2)
 
 
@@ -107,7 +112,7 @@ def run_one(parameters: Parameters, excitation: Excitation, config: Config, seed
         result = pareto_study(parameters, excitation, config.points, None, budget=config.budget, seed=seed,
                               executor=executor, out_dir=folder, resume=resume, progress=progress,
                               method=config.method, stopping=HypervolumeStopping(config.hv_fraction, config.hv_window),
-                              fill=config.fill)
+                              fill=config.fill, polish=config.polish)
         study = result.to_dict()
         timing = {"wall_s": time.perf_counter() - start, "generations": times, "resumed": resume}
         files.write_json(folder / "timing.json", timing)
@@ -180,6 +185,9 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
                 known = best_known.best_within(limit)
                 if best is not None and known is not None:
                     excess_known.append(100 * (best.tfe - known.tfe) / known.tfe)
+            # the run's own named points against the best-known front at their travel
+            at_travel = [100 * (p["tfe"] - known.tfe) / known.tfe for p in r["study"]["points"]
+                         if (known := best_known.best_within(p["travel"])) is not None]
             pairs = [p for p in r["sequence"] if p is not None]
             gap = staircase_gap(pairs, every)
             # over the reference run's travel range only (its named points' limits): the stiff end
@@ -195,6 +203,7 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
                          "worst_limit_excess_percent": max(excess) if excess else None,
                          # against the best-known front's best design within each of those limits
                          "worst_limit_excess_vs_best_known_percent": max(excess_known) if excess_known else None,
+                         "worst_named_point_excess_at_its_travel_percent": max(at_travel) if at_travel else None,
                          "search": r["study"].get("search")})
         summary = {}
         for config in [*references, *configs]:
@@ -215,6 +224,9 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
                 "median_worst_limit_excess_vs_best_known_percent": statistics.median(
                     row["worst_limit_excess_vs_best_known_percent"] for row in mine)
                 if all(row["worst_limit_excess_vs_best_known_percent"] is not None for row in mine) else None,
+                "median_worst_named_point_excess_at_its_travel_percent": statistics.median(
+                    row["worst_named_point_excess_at_its_travel_percent"] for row in mine)
+                if all(row["worst_named_point_excess_at_its_travel_percent"] is not None for row in mine) else None,
                 "median_worst_limit_excess_percent": statistics.median(
                     row["worst_limit_excess_percent"] for row in mine if row["worst_limit_excess_percent"] is not None)
                 if any(row["worst_limit_excess_percent"] is not None for row in mine) else None}
@@ -231,7 +243,8 @@ def measure(out_dir, quick: bool = False, seeds=SEEDS, configs=CONFIGS, referenc
                 f"HV {100 * v['median_hv_fraction']:6.2f} %  "
                 f"(at 800 evaluations {100 * v['median_hv_fraction_at_800']:6.2f} %)"
                 f"  worst limit +{v['median_worst_limit_excess_percent'] or 0:.2f} % TFE"
-                f" (vs best-known {v['median_worst_limit_excess_vs_best_known_percent'] or 0:+.2f} %)"
+                f" (vs best-known {v['median_worst_limit_excess_vs_best_known_percent'] or 0:+.2f} %;"
+                f" named points at their travel {v['median_worst_named_point_excess_at_its_travel_percent'] or 0:+.2f} %)"
                 f"  staircase gap {_percent(v['median_staircase_gap_percent'])}"
                 f" (over the limits {_percent(v['median_staircase_gap_over_limits_percent'])})"
                 "  best " + "/".join(str(k) for k in SUBSET_SIZES) + " designs "

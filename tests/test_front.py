@@ -23,6 +23,8 @@ from seatrig.optimisation.gap_filling import gaps
 from seatrig.optimisation.records import Evaluation
 from seatrig.optimisation.stopping import HypervolumeStopping
 
+from analytic_seat import analytic, best_within
+
 PARAMS = Parameters.nominal()
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
@@ -209,7 +211,7 @@ def _without_reuse(d: dict) -> dict:
 
 
 @pytest.mark.parametrize("method, budget, stop_at", [("epsilon", 24, (2, 2)), ("comocma", 64, (None, 3)),
-                                                     ("surrogate", 48, (None, 3))])
+                                                     ("surrogate", 48, (None, 3)), ("surrogate", 48, ("polish", 2))])
 def test_interrupted_study_resumes_to_the_same_front(short, tmp_path, method, budget, stop_at):
     reference = pareto_study(PARAMS, short, 3, None, budget=budget, seed=1, method=method).to_dict()
     seen = []
@@ -229,6 +231,8 @@ def test_interrupted_study_resumes_to_the_same_front(short, tmp_path, method, bu
     # had evaluated before the interruption
     if method == "comocma":  # three iterations, each one kernel's incumbent and its 8 candidates
         assert again.reused_evaluations == 1 + 16 + 3 * (1 + 8)
+    elif stop_at[0] == "polish":  # the whole surrogate search and the polish's first two rounds (one per limit)
+        assert again.reused_evaluations == 1 + 16 + again.search.evaluations + 2 * 3
     elif method == "surrogate":  # the Sobol start of 16 and two rounds of 8
         assert again.search.initial == 16 and again.reused_evaluations == 1 + 16 + 16 + 2 * 8
     else:  # the soft end's search (point 3) and point 2's first two generations of 8
@@ -250,10 +254,14 @@ def test_cli_pareto_method_and_hv_options(short, tmp_path, capsys):
     d = json.loads((out / "pareto_study.json").read_text())
     assert d["method"] == "comocma" and d["search"]["method"] == "comocma"
     filled = d["search"]["gap_filling"]
-    assert filled["evaluations"] <= 96 and d["evaluations"] == 17 + d["search"]["evaluations"] + filled["evaluations"]
+    polished = d["search"]["polish"]
+    assert polished["evaluations"] == 3 * 8 and len(polished["step_sizes"]) == 3
+    assert filled["evaluations"] <= 96 and \
+        d["evaluations"] == 17 + d["search"]["evaluations"] + polished["evaluations"] + filled["evaluations"]
     assert d["search"]["evaluations"] <= 40
     assert d["stopping"] == {"rule": "hypervolume", "fraction": 1e-3, "window": 24}
-    for bad in (["--hv-fraction", "1.5"], ["--hv-fraction", "x"], ["--hv-window", "0"], ["--method", "nsga"]):
+    for bad in (["--hv-fraction", "1.5"], ["--hv-fraction", "x"], ["--hv-window", "0"], ["--method", "nsga"],
+                ["--polish", "-1"], ["--polish", "2.5"]):
         with pytest.raises(SystemExit) as exc:
             main(["pareto", "--out", str(tmp_path / "bad"), *bad])
         assert exc.value.code == 2
@@ -284,6 +292,8 @@ def test_front_quality_script_quick(tmp_path):
         assert {run["config"]["method"] for run in data["runs"]} == {"epsilon", "comocma", "surrogate"}
         for run in data["runs"]:  # the front's measures against the best-known front
             assert run["staircase_gap"]["travel_range"][0] > 0
+            # (a large-budget run's named points are designs of the best-known front: none beats it)
+            assert run["worst_named_point_excess_at_its_travel_percent"] >= (-1e-9 if run in large else -50)
             # (fractions of the best-known HV: a run may beat the large-budget runs, but no subset its own front)
             subsets = [run["best_subset_hv_fraction"][k] for k in ("10", "20", "50")]
             assert 0 < subsets[0] <= subsets[1] <= subsets[2] <= run["hv_fraction"] * (1 + 1e-12)
@@ -468,3 +478,59 @@ def test_surrogate_study_is_the_same_on_worker_threads(short):
                                 executor=engine).to_dict()
     assert threaded["front"] == serial["front"] and threaded["hypervolume"] == serial["hypervolume"]
     assert [p["design"] for p in threaded["points"]] == [p["design"] for p in serial["points"]]
+
+
+# --- the named points' polish ----------------------------------------------------------------
+
+def test_polish_brings_the_named_points_onto_the_known_front(short, tmp_path):
+    """With the same evaluations in all, the polished study's named points lie far nearer the
+    known front than those of a study that spends them on the surrogate instead."""
+    kw = dict(points=5, travel_range=None, seed=0, method="surrogate", fill=0, evaluate=analytic)
+    polished_study = pareto_study(PARAMS, short, budget=64, polish=8, out_dir=tmp_path, **kw)
+    plain_study = pareto_study(PARAMS, short, budget=64 + 5 * 8, polish=0, **kw)
+    polished, plain = polished_study.to_dict(), plain_study.to_dict()
+    assert polished["evaluations"] == plain["evaluations"] == 17 + 64 + 5 * 8
+    assert polished["search"]["polish"]["evaluations"] == 40 and "polish" not in plain["search"]
+    # (the journal's settings: without a polish as before it existed, so older studies still resume)
+    assert polished_study.settings["polish"] == 8 and "polish" not in plain_study.settings
+    excess = lambda d: max(p["tfe"] - best_within(p["travel_limit"]) for p in d["points"])  # noqa: E731
+    assert min(p["tfe"] - best_within(p["travel_limit"]) for p in polished["points"]) >= -1e-12  # nothing beats it
+    assert excess(polished) < 0.01 and excess(polished) < excess(plain) / 5
+    rows = _rows(tmp_path / "evaluations.csv")
+    assert sum(r["kind"] == "polish" for r in rows) == 40
+    assert {p["found_by"] for p in polished["points"]} & {f"the polish of point {i}" for i in range(1, 6)}
+
+
+def test_polish_draws_around_each_limits_best_and_widens_after_a_success():
+    """Each round, one design per travel limit within a few step sizes of the archive's best
+    design within that limit; the step size grows by UP after a design that met the limit
+    below its centre's criterion, and shrinks by DOWN otherwise."""
+    import numpy as np
+    from seatrig.optimisation import polish
+    from seatrig.optimisation.objective import from_unit, to_unit
+    from seatrig.optimisation.settings import SearchSettings
+    search = SearchSettings(seed=4)
+    rng = np.random.default_rng(1)
+    prior = [Evaluation(**analytic(None, None, from_unit(x, search.bounds))) for x in rng.random((40, 4))]
+    archive = FrontArchive()
+    archive.extend(prior)
+    limits = [0.0085, 0.0095, 0.011]
+    assert all(archive.best_within(limit) is not None for limit in limits)
+    method = polish.LimitPolish(archive, search, limits, budget=3 * 6, prior=prior)
+    successes = failures = 0
+    while not method.stop():
+        centres = {i: archive.best_within(limit) for i, limit in enumerate(limits)}
+        sigma = list(method.sigma)
+        candidates = method.ask()
+        assert len(candidates) == 3
+        records = [analytic(None, None, c.design) for c in candidates]
+        method.tell(candidates, records)
+        for c, r, i in zip(candidates, records, (2, 1, 0)):  # the softest limit first
+            step = np.asarray(c.x) - to_unit(centres[i].design, search.bounds)
+            assert np.all(np.abs(step) <= 6 * sigma[i] + 1e-12)
+            better = r["travel"] <= limits[i] and r["tfe"] < centres[i].tfe
+            lo, hi = polish.SIGMA_RANGE
+            assert method.sigma[i] == pytest.approx(min(max(sigma[i] * (polish.UP if better else polish.DOWN), lo), hi))
+            successes += better
+            failures += not better
+    assert method.evaluations == 18 and successes and failures

@@ -19,14 +19,15 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from seatrig import DesignBounds, Parameters
 from seatrig.cli import main
 from seatrig.errors import SeatrigError
 from seatrig.excitation import band_limited_noise
-from seatrig.optimisation import OptimisationInterrupted, optimize, pareto_study, to_unit
+from seatrig.optimisation import OptimisationInterrupted, optimize, pareto_study
+
+from analytic_seat import analytic
 
 BOUNDS = DesignBounds()
 PARAMS = Parameters.nominal()
@@ -243,7 +244,7 @@ def test_pareto_stopped_and_killed_at_random_moments_ends_with_the_uninterrupted
     reference = launch(argv, tmp_path / "ref", resume=False)
     rng = random.Random(7096)
     plan = [(signal.SIGKILL, rng.randint(1, 12)), (signal.SIGINT, rng.randint(1, 12)), (signal.SIGKILL, 1),
-            (signal.SIGINT, rng.randint(1, 12))]  # at most 37 of some 80 evaluations
+            (signal.SIGINT, rng.randint(1, 12))]  # at most 37 of some 100 evaluations
     out = tmp_path / "run"
     log, stdout, _ = interrupted_then_resumed(argv, out, plan)
     check_attempts(log)
@@ -262,20 +263,15 @@ def test_pareto_stopped_and_killed_at_random_moments_ends_with_the_uninterrupted
     keys, reference_keys = journal_keys(out), journal_keys(ref)
     study = json.loads((ref / "pareto_study.json").read_text())
     named = {tuple(p["design"].values()) for p in study["points"] + study["dominated"]}
-    searched = sum(study["search"]["evaluations_per_point"].values()) + study["search"]["gap_filling"]["evaluations"]
-    # nominal, corners, every search's candidates and the gap filling, the final re-simulation of each named design
+    searched = sum(study["search"]["evaluations_per_point"].values()) + study["search"]["polish"]["evaluations"] + \
+        study["search"]["gap_filling"]["evaluations"]
+    # nominal, corners, every search's candidates, the polish and the gap filling, the final re-simulation of each
+    # named design
     assert len(keys) == len(reference_keys) == 1 + 16 + searched + len(named)
     assert collections.Counter(keys) == collections.Counter(reference_keys)
 
 
 # --- in-process: exact counts of simulations, damaged files -----------------------------------
-
-def analytic(parameters, excitation, design, timestep=None):
-    """TFE = 0.5 + sum (x_i - 0.9)^2, travel = 5 mm + 10 mm mean(x) in scaled units x."""
-    x = to_unit(design, BOUNDS)
-    return {"design": dict(design), "tfe": float(0.5 + np.sum((x - 0.9) ** 2)),
-            "travel": float(0.005 + 0.01 * np.mean(x)), "diverged": False, "error": None, "wall_time_s": 0.0}
-
 
 class Counting:
     """`analytic` that counts the evaluations it finishes and is interrupted (Ctrl-C inside
@@ -331,9 +327,11 @@ def test_pareto_ctrl_c_in_the_corners_and_in_a_point_repeats_nothing(short, tmp_
     rest = Counting()
     again = pareto_study(PARAMS, short, evaluate=rest, out_dir=tmp_path / "b", resume=True, **kw)
     d = full.to_dict()
-    searched = sum(d["search"]["evaluations_per_point"].values()) + d["search"]["gap_filling"]["evaluations"]
+    searched = sum(d["search"]["evaluations_per_point"].values()) + d["search"]["polish"]["evaluations"] + \
+        d["search"]["gap_filling"]["evaluations"]
     named = {tuple(p["design"].values()) for p in d["points"] + d["dominated"]}
-    # nominal, corners, the searches' candidates and the gap filling, one final re-simulation per named design
+    # nominal, corners, the searches' candidates, the polish and the gap filling, one final re-simulation per named
+    # design
     assert total + rest.finished == full_count.finished == 1 + 16 + searched + len(named)
     assert again.points == full.points  # (a named point carries no reuse count)
     assert again.to_dict()["front"] == d["front"] and again.to_dict()["hypervolume"] == d["hypervolume"]

@@ -20,19 +20,14 @@ from seatrig.optimisation.records import Evaluation
 from seatrig.optimisation.results import NamedPoint
 from seatrig.optimisation.stopping import HypervolumeStopping
 
+from analytic_seat import analytic
+
 BOUNDS = DesignBounds()
 PARAMS = Parameters.nominal()
 
 
-# --- an analytic stand-in for the simulation ---------------------------------------------------
-# In scaled units x (0..1 per variable): TFE = 0.5 + sum (x_i - 0.9)^2, travel = 5 mm + 10 mm * mean(x).
-# Under travel <= 10 mm (mean x <= 0.5) the optimum is x_i = 0.5, TFE = 1.14.
-
-def analytic(parameters, excitation, design, timestep=None):
-    x = to_unit(design, BOUNDS)
-    return {"design": dict(design), "tfe": float(0.5 + np.sum((x - 0.9) ** 2)),
-            "travel": float(0.005 + 0.01 * np.mean(x)), "diverged": False, "error": None, "wall_time_s": 0.0}
-
+# --- an analytic stand-in for the simulation (analytic_seat): under travel <= 10 mm the optimum is
+# x_i = 0.5, TFE = 1.14 ----------------------------------------------------------------------------
 
 def analytic_failing(parameters, excitation, design, timestep=None):
     """Raises for d_s in the upper 30 % of its range (an evaluation that crashes)."""

@@ -177,22 +177,17 @@ def test_optimize_with_stderr_to_a_pipe_prints_progress_lines_and_none_when_quie
 
 
 def test_a_search_of_the_whole_front_names_itself_on_the_progress_line():
-    """Each method's search of the whole front (and the gap filling) names itself on the line,
+    """Each method's search of the whole front (and the polish and the gap filling) names itself on the line,
     a limit's ε-constraint search its point (the surrogate's used to be called COMO-CMA-ES)."""
-    import numpy as np
+    from analytic_seat import analytic
     from seatrig.commands.optimize import _search_progress
-    from seatrig.optimisation import pareto_study, to_unit
-    from seatrig import DesignBounds
+    from seatrig.optimisation import pareto_study
     from seatrig.parameters import Parameters
 
-    def analytic(parameters, excitation, design, timestep=None):
-        x = to_unit(design, DesignBounds())
-        return {"design": dict(design), "tfe": float(0.5 + np.sum((x - 0.9) ** 2)),
-                "travel": float(0.005 + 0.01 * np.mean(x)), "diverged": False, "error": None, "wall_time_s": 0.0}
-
     excitation = band_limited_noise(duration=6.0)
-    for method, names in (("surrogate", {"surrogate", "gap filling"}), ("comocma", {"COMO-CMA-ES", "gap filling"}),
-                          ("epsilon", {"point 1/2", "point 2/2", "gap filling"})):
+    stages = {"limit polish", "gap filling"}
+    for method, names in (("surrogate", {"surrogate", *stages}), ("comocma", {"COMO-CMA-ES", *stages}),
+                          ("epsilon", {"point 1/2", "point 2/2", *stages})):
         out = Recording()
         bar = Progress(0, stream=out, clock=FakeClock(), interval=0.0)
         pareto_study(Parameters.nominal(), excitation, 2, None, budget=16, seed=0, method=method, fill=8,

@@ -27,6 +27,7 @@ def register(sub) -> None:
     from ..optimisation import DEFAULT_BUDGET, DEFAULT_POINTS
     from ..optimisation.pareto import DEFAULT_METHOD, METHODS
     from ..optimisation.gap_filling import DEFAULT_FILL_BUDGET
+    from ..optimisation.polish import DEFAULT_POLISH_PER_LIMIT
     from ..optimisation.stopping import DEFAULT_HV_FRACTION, DEFAULT_HV_WINDOW
 
     p = sub.add_parser("optimize", help="CMA-ES search of the design minimising TFE under a travel limit",
@@ -71,6 +72,9 @@ def register(sub) -> None:
                    help="evaluations spent last on the front's largest gaps, each the design halfway between "
                         f"two neighbouring non-dominated designs (default {DEFAULT_FILL_BUDGET}; 0: none); "
                         "the HV rule stops it too")
+    q.add_argument("--polish", type=_polish, default=DEFAULT_POLISH_PER_LIMIT, metavar="N",
+                   help="evaluations per travel limit spent, after the search, on a short search from each limit's "
+                        f"best design on the simulations themselves (default {DEFAULT_POLISH_PER_LIMIT}; 0: none)")
     q.add_argument("--reference-front", metavar="FILE",
                    help="a best-known front (another study's front.csv or pareto.json): pareto.json's "
                         "front_measures then also hold this front's HV as a fraction of it and the staircase gap "
@@ -81,6 +85,7 @@ def register(sub) -> None:
 
 _points = whole_number(2, "a front needs two points")
 _fill = whole_number(0, "0 turns the gap filling off")
+_polish = whole_number(0, "0 turns the polish off")
 
 
 def _fraction(text: str) -> float:
@@ -424,7 +429,7 @@ def _run_pareto(args) -> int:
             study = pareto_study(parameters, excitation, args.points, travel_range, inputs.search, executor=engine,
                                  out_dir=args.out, resume=args.resume, progress=_search_progress(bar),
                                  method=args.method, stopping=HypervolumeStopping(args.hv_fraction, args.hv_window),
-                                 fill=args.fill, reference_front=reference_front,
+                                 fill=args.fill, polish=args.polish, reference_front=reference_front,
                                  **inputs.objective)
     except OptimisationInterrupted as exc:
         bar.finish()

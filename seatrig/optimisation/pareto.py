@@ -45,6 +45,7 @@ from .records import Evaluation, evaluations_of
 from .front import FrontArchive, simulated, reference_point
 from .front_measures import front_measures
 from .gap_filling import DEFAULT_FILL_BUDGET, fill_gaps
+from .polish import DEFAULT_POLISH_PER_LIMIT, polish_limits
 from .objective import design_values, in_bounds, to_unit
 from .outputs import write_study_files
 from .results import (ComoSummary, EpsilonSummary, NamedPoint, OptimisationResult, ParetoResult, PointSearch,
@@ -60,8 +61,8 @@ METHODS = ("epsilon", "comocma", "surrogate")
 #: docs/optimisation.md, "The surrogate method, by measurement").
 DEFAULT_METHOD = "surrogate"
 #: The default `budget` of each method: evaluations per travel limit (epsilon), in all (comocma,
-#: surrogate; the surrogate's leaves the study, with its 17 nominal and corner designs and the
-#: gap filling's 96 at most, under 800 evaluations).
+#: surrogate; the surrogate's leaves the study, with its 17 nominal and corner designs, the
+#: polish's 80 and the gap filling's 96 at most, under 800 evaluations: 793).
 METHOD_BUDGETS = {"epsilon": 80, "comocma": 800, "surrogate": 600}
 
 #: The stiffest useful limit of an automatic Pareto range: this much above the smallest
@@ -111,7 +112,8 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
                  executor: concurrent.futures.Executor | None = None, out_dir=None, resume: bool = False,
                  progress: Callable[[dict], None] | None = None, evaluate: Callable = evaluate_design,
                  method: str = DEFAULT_METHOD, stopping: HypervolumeStopping | None = None,
-                 fill: int = DEFAULT_FILL_BUDGET, reference_front=None, **search_options) -> ParetoResult:
+                 fill: int = DEFAULT_FILL_BUDGET, polish: int = DEFAULT_POLISH_PER_LIMIT, reference_front=None,
+                 **search_options) -> ParetoResult:
     """The Pareto front of TFE against travel, and its best design at `points` travel limits.
 
     `search`: the `SearchSettings` of every search (its sigma0 is not used: see below), or
@@ -126,7 +128,9 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
     within its limit (the first at the best corner or nominal design, step SIGMA0), `budget`
     evaluations each at most; "comocma": one COMO-CMA-ES search of `budget` evaluations at
     most; "surrogate": the surrogate-assisted search (`surrogate`), `budget` evaluations at
-    most. Then `fill` evaluations at most fill the front's largest gaps (`gap_filling`).
+    most. Then `polish` evaluations per limit polish each limit's best design (`polish`: one
+    (1+1)-ES per limit on the simulations; 0: off), and `fill` evaluations at most fill the
+    front's largest gaps (`gap_filling`).
     `stopping`: the HV rule every search obeys (default `HypervolumeStopping()`). Each
     limit's point is the archive's best design within it; points that repeat a neighbour's
     design are removed (and listed in `dominated`). `executor`, `out_dir`, `resume`,
@@ -148,17 +152,21 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
         raise SeatrigError(f"method {method!r} is not allowed: use one of {', '.join(METHODS)}")
     if isinstance(fill, bool) or not isinstance(fill, int) or fill < 0:
         raise SeatrigError(f"gap filling budget {fill!r} is not allowed: a whole number of evaluations >= 0 (0: off)")
+    if isinstance(polish, bool) or not isinstance(polish, int) or polish < 0:
+        raise SeatrigError(f"polish budget {polish!r} is not allowed: a whole number of evaluations per travel limit "
+                           ">= 0 (0: off)")
     stopping = stopping if stopping is not None else HypervolumeStopping()
     if search is None and "budget" not in search_options:
         search_options = {**search_options, "budget": METHOD_BUDGETS[method]}
     search = SearchSettings.from_options(search, search_options)
     folder, new_outputs = run_folder(out_dir, resume, "study")
-    settings = study_settings(parameters, excitation, points, travel_range, search, evaluate, method, stopping, fill)
+    settings = study_settings(parameters, excitation, points, travel_range, search, evaluate, method, stopping, fill,
+                              polish)
     journal = Journal.opened(folder / JOURNAL_NAME, settings, resume) if folder is not None else None
     study = _Study(parameters, excitation, points, travel_range, search, settings, folder, progress, evaluate,
                    BatchEvaluator.on(executor, evaluate, parameters, excitation, search.timestep, journal,
                                      broken_hint="; the study can be continued with --resume"), method, stopping, fill,
-                   new_outputs=new_outputs,
+                   polish=polish, new_outputs=new_outputs,
                    reference_front=None if reference_front is None
                    else [(float(a), float(b)) for a, b in reference_front])
     try:
@@ -170,13 +178,16 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
 
 def study_settings(parameters: Parameters, excitation: Excitation, points: int, travel_range, search: SearchSettings,
                    evaluate: Callable, method: str = DEFAULT_METHOD, stopping: HypervolumeStopping | None = None,
-                   fill: int = DEFAULT_FILL_BUDGET) -> dict:
+                   fill: int = DEFAULT_FILL_BUDGET, polish: int = DEFAULT_POLISH_PER_LIMIT) -> dict:
     """Everything that decides the study's answer, as its journal's header records it (a
     resume must match every entry): the seat model too, so that a resume refuses a journal
     of the other model."""
     from ..seat_models import model_of
     stopping = stopping if stopping is not None else HypervolumeStopping()
-    return {"model": model_of(evaluate).describe(), "method": method, "stopping": stopping.to_dict(), "fill": fill, "points": points,
+    # (no polish: no key, as before the polish existed, so that such a study resumes with --polish 0)
+    polished = {"polish": polish} if polish else {}
+    return {"model": model_of(evaluate).describe(), "method": method, "stopping": stopping.to_dict(), "fill": fill,
+            **polished, "points": points,
             "travel_range": list(travel_range) if travel_range else None, "bounds": search.bounds.to_dict(),
             "budget": search.budget, "seed": search.seed,
             "penalty": search.penalty, "timestep": float(search.timestep), "parameters": parameters.to_dict(),
@@ -203,6 +214,7 @@ class _Study:
     method: str = DEFAULT_METHOD
     stopping: HypervolumeStopping = HypervolumeStopping()
     fill: int = DEFAULT_FILL_BUDGET
+    polish: int = DEFAULT_POLISH_PER_LIMIT  # evaluations per travel limit
     new_outputs: files.NewOutputs | None = None  # what a fresh study creates, taken back when it is refused
     nominal: Evaluation | None = None  # its evaluation, once made
     reference_front: list | None = None  # a best-known front's (travel, criterion) pairs: measures only
@@ -283,6 +295,12 @@ class _Study:
         else:
             search = self.surrogate(archive, nominal, corners)
         lo, hi, limits = search.lo, search.hi, search.limits
+        if self.polish > 0:
+            polished = polish_limits(self.evaluator, archive, self.search, limits, self.polish * len(limits),
+                                     [nominal] + corners + search.records, self.point_progress("polish"),
+                                     folder=self.folder)
+            search.records = search.records + polished.records
+            search.summary = dataclasses.replace(search.summary, polish=polished.summary)
         if self.fill > 0:
             filled = fill_gaps(self.evaluator, archive, self.search, self.fill, self.stopping,
                                lambda: self.reference(archive.sequence, hi), self.point_progress("fill"),
@@ -489,6 +507,8 @@ def _found_by(record: Evaluation) -> str:
     the study's nominal/corner designs."""
     if record.kind == "fill":
         return "the gap filling"
+    if record.kind == "polish":
+        return f"the polish of point {record.point}"
     if record.method == "comocma":
         return "COMO-CMA-ES"
     if record.method == "surrogate":

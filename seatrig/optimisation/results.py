@@ -146,6 +146,30 @@ class GapFillingSummary:
 
 
 @dataclasses.dataclass(frozen=True)
+class PolishSummary:
+    """The named points' polish (`polish`): its evaluations, rounds, why it stopped and each
+    travel limit's last step size (unit box, tightest limit first)."""
+
+    evaluations: int
+    rounds: int
+    stop: str
+    step_sizes: list[float]
+
+    def to_dict(self) -> dict:
+        return {"evaluations": self.evaluations, "rounds": self.rounds, "stop": self.stop,
+                "step_sizes": list(self.step_sizes)}
+
+
+def _with_stages(out: dict, polish: PolishSummary | None, gap_filling: GapFillingSummary | None) -> dict:
+    """A search summary's dict with the polish and the gap filling that followed it, when they ran."""
+    if polish is not None:
+        out["polish"] = polish.to_dict()
+    if gap_filling is not None:
+        out["gap_filling"] = gap_filling.to_dict()
+    return out
+
+
+@dataclasses.dataclass(frozen=True)
 class EpsilonSummary:
     """What the ε-constraint searches of a study did: the evaluations and the reason to stop
     of each travel limit's search (keyed by the point's number, 1 = the tightest limit)."""
@@ -153,6 +177,7 @@ class EpsilonSummary:
     points_searched: int
     evaluations_per_point: dict[int, int]
     stops: dict[int, str]
+    polish: PolishSummary | None = None
     gap_filling: GapFillingSummary | None = None
     method: str = dataclasses.field(default="epsilon", init=False)
 
@@ -160,7 +185,7 @@ class EpsilonSummary:
         out = {"method": self.method, "points_searched": self.points_searched,
                "evaluations_per_point": {str(i): n for i, n in sorted(self.evaluations_per_point.items())},
                "stops": {str(i): s for i, s in sorted(self.stops.items())}}
-        return out if self.gap_filling is None else {**out, "gap_filling": self.gap_filling.to_dict()}
+        return _with_stages(out, self.polish, self.gap_filling)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -173,13 +198,14 @@ class ComoSummary:
     evaluations: int
     stop: str
     hv_window: int
+    polish: PolishSummary | None = None
     gap_filling: GapFillingSummary | None = None
     method: str = dataclasses.field(default="comocma", init=False)
 
     def to_dict(self) -> dict:
         out = {"method": self.method, "kernels": self.kernels, "iterations": self.iterations,
                "evaluations": self.evaluations, "stop": self.stop, "hv_window": self.hv_window}
-        return out if self.gap_filling is None else {**out, "gap_filling": self.gap_filling.to_dict()}
+        return _with_stages(out, self.polish, self.gap_filling)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -193,13 +219,14 @@ class SurrogateSummary:
     evaluations: int
     stop: str
     hv_window: int
+    polish: PolishSummary | None = None
     gap_filling: GapFillingSummary | None = None
     method: str = dataclasses.field(default="surrogate", init=False)
 
     def to_dict(self) -> dict:
         out = {"method": self.method, "initial": self.initial, "rounds": self.rounds,
                "evaluations": self.evaluations, "stop": self.stop, "hv_window": self.hv_window}
-        return out if self.gap_filling is None else {**out, "gap_filling": self.gap_filling.to_dict()}
+        return _with_stages(out, self.polish, self.gap_filling)
 
 
 @dataclasses.dataclass(frozen=True)
