@@ -1,6 +1,6 @@
 """optimize --margin and the tolerance-aware search (--tolerance ... --max-exceedance P): the
-answer's exceedance probability, recomputed by seatrig.robustness's own Monte Carlo, meets P
-where the plain search's answer does not; reproducible with 1 and 2 workers; a resume gives
+answer's exceedance probability, recomputed by seatrig.robustness's own Monte Carlo, meets P;
+reproducible with 1 and 2 workers; a resume gives
 the same answer and refuses other tolerance settings; bad options are one line, exit 2."""
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ from seatrig import DesignBounds
 from seatrig.simulation import DEFAULT_TIMESTEP_S
 
 PARAMS = Parameters.nominal()
-# a short floor and a budget at which the plain search's answer sits on its limit (measured with
-# pycma 4.6: 5.98 mm against 6 mm, and 6 of these 8 tolerance samples exceed the limit)
+# a short floor and a budget at which the tolerance-aware search must give up TFE for the
+# tolerances (the plain search's answer sat on its limit on one machine: 5.98 mm against 6 mm)
 LIMIT, BUDGET, SEED, SAMPLES, P = 0.006, 48, 0, 8, 0.25
 TOLERANCES = ["d_s=±0.02e-3", "F_fs=±10%"]
 
@@ -59,15 +59,14 @@ def robust(floor, constraint, tmp_path_factory):
     return folder, optimize(PARAMS, floor, LIMIT, budget=BUDGET, seed=SEED, tolerance=constraint, out_dir=folder)
 
 
-def test_the_answer_meets_the_exceedance_that_the_plain_answer_misses(floor, robust):
+def test_the_answer_meets_the_exceedance_by_robustness_s_own_monte_carlo(floor, robust):
     plain = optimize(PARAMS, floor, LIMIT, budget=BUDGET, seed=SEED)
     assert plain.feasible and plain.travel <= LIMIT
-    # A plain answer rests on the limit it met, and there the tolerances take it over the limit far
-    # more often than P: judged at its own travel, on 64 fresh samples. (Where the short search ends
-    # depends on pycma's version: 5.98 mm with 4.6, on LIMIT, where 6 of the 8 search samples exceed
-    # it; 5.58 mm with the lowest declared 3.4, where none does.)
-    fresh = exceedance_by_robustness(plain.design, floor, limit=plain.travel, samples=64, seed=SEED + 1)["p_exceed"]
-    assert fresh["ci95"][0] > P, fresh
+    # How often the tolerances take the plain answer over its limit is not asserted: where the
+    # short search ends, and how its travel lies among its neighbours', moves with pycma's version
+    # and the machine's last bits (docs/model.md §14): 5.98 mm with pycma 4.6 on one CPU, 6 of
+    # the 8 search samples over LIMIT; 5.58 mm with pycma 3.4, none; 5.19 mm on another CPU,
+    # 9 of 64 fresh samples above its own travel.
     folder, result = robust
     assert result.feasible and result.travel <= LIMIT
     check = exceedance_by_robustness(result.design, floor)
