@@ -1,7 +1,8 @@
 """The runs whose numbers the README quotes: the default Pareto study (`seatrig pareto`, seed 0)
-and `seatrig optimize` at the paper's seat's own travel (budget 240). Writes their deterministic
-numbers (evaluations, front, hypervolume, named points, the optimum) to docs/default_study.json,
-which tests/test_doc_numbers.py holds the README to. Wall times are not recorded here: they
+and `seatrig optimize` at the paper's seat's own travel (budget 240). Writes their numbers
+(evaluations, front, hypervolume, named points, the point `seatrig report` picks, the optimum)
+to docs/default_study.json, which tests/test_doc_numbers.py holds the docs to. They are the
+same at every run on one machine; another CPU's last bits move them (docs/model.md §14). Wall times are not recorded here: they
 depend on the machine (`python benchmarks/bench.py` measures them).
 
     python scripts/doc_numbers.py [--pareto DIR] [--optimize DIR] [--out docs/default_study.json]
@@ -33,6 +34,15 @@ def run_optimize(folder: Path, limit: float) -> None:
         sys.exit("seatrig optimize failed")
 
 
+def report_pick(points: dict) -> dict:
+    """The named point `seatrig report` compares with the paper's seat (`select_optimised`)."""
+    from seatrig.excitation import band_limited_noise
+    from seatrig.report.study import select_optimised
+    point, result, note = select_optimised(points, seatrig.Parameters.nominal(), band_limited_noise())
+    return {"point": point["point"], "tfe": point["tfe"], "travel": point["travel"],
+            "max_deflection": float(abs(result.u).max()), "note": note}
+
+
 def summary(pareto_dir: Path, optimize_dir: Path) -> dict:
     points = json.loads((pareto_dir / "pareto.json").read_text())
     study = json.loads((pareto_dir / "pareto_study.json").read_text())
@@ -43,13 +53,15 @@ def summary(pareto_dir: Path, optimize_dir: Path) -> dict:
         "pareto": {"command": "seatrig pareto --out DIR", "evaluations": study["evaluations"],
                    "corners": len(study["corners"]), "method": study["search"]["method"],
                    "search": study["search"]["evaluations"], "sobol_start": study["search"]["initial"],
+                   "polish": study["search"]["polish"]["evaluations"],
                    "gap_filling": study["search"]["gap_filling"]["evaluations"],
                    "non_dominated": len(points["front"]), "hypervolume": points["hypervolume"]["value"],
                    "reference_point": points["hypervolume"]["reference_point"],
                    "nominal": {"tfe": study["nominal"]["tfe"], "travel": study["nominal"]["travel"]},
                    "points": [{"point": p["point"], "travel_limit": p["travel_limit"], "travel": p["travel"],
                                "tfe": p["tfe"], "design": p["design"], "found_by": p["found_by"]}
-                              for p in points["points"]]},
+                              for p in points["points"]],
+                   "report_pick": report_pick(points)},
         "optimize": {"command": f"seatrig optimize --travel-limit {result['travel_limit']!r} --budget "
                                 f"{OPTIMIZE_BUDGET} --out DIR",
                      "travel_limit": result["travel_limit"], "tfe": result["tfe"], "travel": result["travel"],
