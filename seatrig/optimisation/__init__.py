@@ -15,11 +15,12 @@ The package, one concern per module:
 - `tolerance`: that limit under manufacturing tolerances (`ToleranceConstraint`: a seeded
   Monte Carlo per candidate, common random numbers, the screen by the nominal travel);
 - `pareto`: the Pareto study (`pareto_study`), corners, the non-dominated filter;
-  `comocma_front` (COMO-CMA-ES), `surrogate` (the surrogate-assisted search), `gap_filling`, `front` (the archive and its hypervolume),
+  `comocma_front` (COMO-CMA-ES), `surrogate` (the surrogate-assisted search), `polish` (the named points' polish), `gap_filling`, `front` (the archive and its hypervolume),
   `stopping` (the hypervolume rule);
 - `interrupts`: Ctrl-C handling (`OptimisationInterrupted`);
 - `results`: `OptimisationResult`, `ParetoResult`, its named points (`NamedPoint`) and what its
-  searches did (`EpsilonSummary`, `ComoSummary`, `SurrogateSummary`, `GapFillingSummary`); `outputs`: the CSV,
+  searches did (`EpsilonSummary`, `ComoSummary`, `SurrogateSummary`, `PolishSummary`,
+  `GapFillingSummary`); `outputs`: the CSV,
   JSON and TOML files.
 
 Interruptions: Ctrl-C (SIGINT) stops after the evaluations in flight have finished and been
@@ -36,7 +37,7 @@ from .objective import FAILED_OBJECTIVE, best_feasible, from_unit, in_bounds, le
 from .outputs import EVALUATION_COLUMNS, PARETO_COLUMNS, write_evaluations, write_pareto_csv
 from .pareto import RANGE_LOW_MARGIN, corner_designs, non_dominated, pareto_study
 from .results import (ComoSummary, EpsilonSummary, GapFillingSummary, OptimisationResult, ParetoResult,
-                      SurrogateSummary)
+                      PolishSummary, SurrogateSummary)
 from .tolerance import DEFAULT_SAMPLES, ToleranceConstraint
 from .settings import (CRITERIA, DEFAULT_BUDGET, DEFAULT_POINTS, PENALTY_WEIGHT, SIGMA0, WARM_SIGMA0,
                        SearchSettings, check_timestep)
@@ -46,6 +47,6 @@ from .protocol import Candidate, SearchMethod
 
 #: The package's public names; the others it imports are its modules' own, for those modules.
 __all__ = ["optimize", "pareto_study", "SearchSettings", "OptimisationResult", "ParetoResult",
-           "EpsilonSummary", "ComoSummary", "SurrogateSummary", "GapFillingSummary",
+           "EpsilonSummary", "ComoSummary", "SurrogateSummary", "PolishSummary", "GapFillingSummary",
            "OptimisationInterrupted", "ToleranceConstraint", "CasesObjective", "resumable",
            "SearchMethod", "Candidate", "run_search", "DEFAULT_BUDGET", "DEFAULT_POINTS"]

@@ -148,7 +148,8 @@ class GapFillingSummary:
 @dataclasses.dataclass(frozen=True)
 class PolishSummary:
     """The named points' polish (`polish`): its evaluations, rounds, why it stopped and each
-    travel limit's last step size (unit box, tightest limit first)."""
+    travel limit's last trust-region size (standard deviation in the unit box, tightest limit
+    first)."""
 
     evaluations: int
     rounds: int
@@ -334,7 +335,8 @@ class ParetoResult:
     #: every simulation of the searches (nominal and corners included; not the final re-simulations)
     evaluations: int = 0
     #: what the search method did (`EpsilonSummary`: evaluations per point and why each stopped;
-    #: `ComoSummary`: COMO-CMA-ES's iterations), with the gap filling's `GapFillingSummary`
+    #: `ComoSummary`: COMO-CMA-ES's iterations), with the polish's `PolishSummary` and the gap
+    #: filling's `GapFillingSummary`
     search: "EpsilonSummary | ComoSummary | SurrogateSummary | None" = None
     #: `front_measures.front_measures`: the best 10-, 20-, 50-point subsets' HV, and with a
     #: reference front its HV fraction and the staircase gap (None when the nominal design failed)
