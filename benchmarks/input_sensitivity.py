@@ -17,7 +17,6 @@ Written: the table on stdout, every figure with `--json FILE` (atomically).
 
 from __future__ import annotations
 
-import argparse
 import json
 import statistics
 import sys
@@ -25,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from machine import machine
+from machine import machine, parser as script_parser
 from seatrig import executors, files
 from seatrig.evaluation import evaluate_design
 from seatrig.excitation import Excitation, band_limited_noise
@@ -89,11 +88,9 @@ def measure(perturbations: int = DEFAULT_PERTURBATIONS, workers: int | None = No
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="benchmarks/input_sensitivity.py", description=__doc__.split("\n\n")[0])
+    parser = script_parser("benchmarks/input_sensitivity.py", __doc__)
     parser.add_argument("--perturbations", type=int, default=DEFAULT_PERTURBATIONS, metavar="N",
                         help=f"changed copies of the record (default {DEFAULT_PERTURBATIONS})")
-    parser.add_argument("--workers", type=int, default=None, metavar="N", help="local worker processes")
-    parser.add_argument("--json", metavar="FILE", help="also write every figure as JSON (atomically)")
     args = parser.parse_args(argv)
     if args.json:
         files.check_output_file(args.json)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import os
 import platform
 
@@ -35,3 +36,12 @@ def machine() -> dict:
             "platform": platform.platform(), "python": platform.python_version(),
             "seatrig": __version__, "mujoco": mujoco.__version__, "numpy": np.__version__,
             "scipy": scipy.__version__, "numba": numba.__version__}
+
+
+def parser(prog: str, doc: str) -> argparse.ArgumentParser:
+    """A measurement script's command line: its description from `doc`, and the options each
+    has: `--workers N` (local worker processes) and `--json FILE` (every figure, atomically)."""
+    out = argparse.ArgumentParser(prog=prog, description=doc.split("\n\n")[0])
+    out.add_argument("--workers", type=int, default=None, metavar="N", help="local worker processes")
+    out.add_argument("--json", metavar="FILE", help="also write every figure as JSON (atomically)")
+    return out

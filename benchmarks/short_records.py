@@ -23,7 +23,6 @@ Written: the table on stdout, every figure with `--json FILE` (atomically).
 
 from __future__ import annotations
 
-import argparse
 import csv
 import itertools
 import subprocess
@@ -35,7 +34,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from machine import load_average, machine
+from machine import load_average, machine, parser as script_parser
 from seatrig import executors, files
 from seatrig.evaluation import evaluate_design
 from seatrig.excitation import band_limited_noise
@@ -132,13 +131,11 @@ def measure(designs: list[dict], durations=SHORT_DURATIONS_S, workers: int | Non
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="benchmarks/short_records.py", description=__doc__.split("\n\n")[0])
+    parser = script_parser("benchmarks/short_records.py", __doc__)
     parser.add_argument("--study", metavar="DIR", help="a finished default `seatrig pareto` folder "
                                                        "(default: run it, seed 0)")
     parser.add_argument("--designs", type=int, default=DEFAULT_DESIGNS, metavar="N",
                         help=f"designs nearest the front (default {DEFAULT_DESIGNS})")
-    parser.add_argument("--workers", type=int, default=None, metavar="N", help="local worker processes")
-    parser.add_argument("--json", metavar="FILE", help="also write every figure as JSON (atomically)")
     args = parser.parse_args(argv)
     if args.json:
         files.check_output_file(args.json)
