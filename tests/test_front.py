@@ -225,18 +225,28 @@ def test_interrupted_study_resumes_to_the_same_front(short, tmp_path, method, bu
         pareto_study(PARAMS, short, 3, None, budget=budget, seed=1, method=method, out_dir=tmp_path,
                      progress=interrupt)
     assert seen[-1] == stop_at
+    journal = tmp_path / "journal.jsonl"
+    journaled = len(journal.read_text().splitlines())
     again = pareto_study(PARAMS, short, 3, None, budget=budget, seed=1, method=method, out_dir=tmp_path,
                          resume=True)
     # replayed from the journal alone: the nominal and the 16 corners, and then what the searches
     # had evaluated before the interruption
     if method == "comocma":  # three iterations, each one kernel's incumbent and its 8 candidates
-        assert again.reused_evaluations == 1 + 16 + 3 * (1 + 8)
+        before = 1 + 16 + 3 * (1 + 8)
     elif stop_at[0] == "polish":  # the whole surrogate search and the polish's first two rounds (one per limit)
-        assert again.reused_evaluations == 1 + 16 + again.search.evaluations + 2 * 3
+        before = 1 + 16 + again.search.evaluations + 2 * 3
     elif method == "surrogate":  # the Sobol start of 16 and two rounds of 8
-        assert again.search.initial == 16 and again.reused_evaluations == 1 + 16 + 16 + 2 * 8
+        assert again.search.initial == 16
+        before = 1 + 16 + 16 + 2 * 8
     else:  # the soft end's search (point 3) and point 2's first two generations of 8
-        assert again.reused_evaluations == 1 + 16 + again.search.evaluations_per_point[3] + 2 * 8
+        before = 1 + 16 + again.search.evaluations_per_point[3] + 2 * 8
+    assert journaled == 1 + before  # its header and every evaluation before the interruption
+    # every one of them is reused (a later candidate that repeats a journaled design of its search,
+    # as CMA-ES's box repair can make it, is taken from the journal too), and only the others are
+    # simulated and journaled (and then each named point's full simulation)
+    assert again.reused_evaluations >= before
+    assert len(journal.read_text().splitlines()) - journaled == \
+        again.evaluations - again.reused_evaluations + len(again.points)
     assert _without_reuse(again.to_dict()) == _without_reuse(reference)
 
 

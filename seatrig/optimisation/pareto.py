@@ -128,9 +128,9 @@ def pareto_study(parameters: Parameters, excitation: Excitation, points: int = D
     within its limit (the first at the best corner or nominal design, step SIGMA0), `budget`
     evaluations each at most; "comocma": one COMO-CMA-ES search of `budget` evaluations at
     most; "surrogate": the surrogate-assisted search (`surrogate`), `budget` evaluations at
-    most. Then `polish` evaluations per limit polish each limit's best design (`polish`: one
-    (1+1)-ES per limit on the simulations; 0: off), and `fill` evaluations at most fill the
-    front's largest gaps (`gap_filling`).
+    most. Then `polish` evaluations per limit polish each limit's best design on the
+    simulations (`polish`: a trust region per limit whose draws the surrogate screens; 0: off),
+    and `fill` evaluations at most fill the front's largest gaps (`gap_filling`).
     `stopping`: the HV rule every search obeys (default `HypervolumeStopping()`). Each
     limit's point is the archive's best design within it; points that repeat a neighbour's
     design are removed (and listed in `dominated`). `executor`, `out_dir`, `resume`,
