@@ -216,7 +216,7 @@ def test_the_readme_is_short_and_gives_the_two_commands_ci_runs():
 def test_the_surrogate_measurement_table_is_docs_front_quality_surrogate_json():
     """The table gives the medians over the seeds of docs/front_quality_surrogate.json's runs."""
     data = json.loads((ROOT / "docs" / "front_quality_surrogate.json").read_text(encoding="utf-8"))
-    names = {"ε-constraint, budget 80 per limit": "epsilon-10p-b80-hv0.001x24-fill96",
+    names = {"ε-constraint, budget 80 per limit, polish 8 per limit": "epsilon-10p-b80-hv0.001x24-fill96-polish8",
              "surrogate, budget 600, `--polish 0` (the previous default)": "surrogate-10p-b600-hv0.001x24-fill96",
              "**surrogate, budget 600, polish 8 per limit (the default)**":
                  "surrogate-10p-b600-hv0.001x24-fill96-polish8"}
@@ -237,18 +237,47 @@ def test_the_surrogate_measurement_table_is_docs_front_quality_surrogate_json():
     from seatrig.optimisation.polish import DEFAULT_POLISH_PER_LIMIT
     assert names["**surrogate, budget 600, polish 8 per limit (the default)**"].endswith(
         f"-polish{DEFAULT_POLISH_PER_LIMIT}")
-    for floor, text in (("default", "101.51 % of it on the default floor"), ("shock", "100.56 % on the shock floor")):
+    for floor, text in (("default", "100.94 % of it on the default floor"), ("shock", "100.69 % on the shock floor")):
         found = data["excitations"][floor]
         share = 100 * found["union_of_every_run_hypervolume"] / found["best_known_hypervolume"]
         assert f"{share:.2f} %" in text and text in " ".join(OPTIMISATION.split())
-    # the targets paragraph quotes the default's medians on both floors
+    # the targets paragraph quotes the default's medians on both floors, and every seed meets them
     text = " ".join(OPTIMISATION.split())
-    for floor, lead in (("default", "On the default floor "), ("shock", "on the shock floor ")):
-        m = data["excitations"][floor]["summary"][names["**surrogate, budget 600, polish 8 per limit (the default)**"]]
-        quoted = (f"{lead}{100 * m['median_hv_fraction']:.2f} %, {m['median_staircase_gap_over_limits_percent']:+.2f} %, "
+    default_name = names["**surrogate, budget 600, polish 8 per limit (the default)**"]
+    for floor in ("default", "shock"):
+        m = data["excitations"][floor]["summary"][default_name]
+        quoted = (f"on the {floor} floor {100 * m['median_hv_fraction']:.2f} %, "
+                  f"{m['median_staircase_gap_over_limits_percent']:+.2f} %, "
                   f"{m['median_worst_named_point_excess_at_its_travel_percent']:+.2f} %, "
                   f"{m['median_evaluations']:.0f} evaluations, {m['median_wall_s']:.1f} s")
         assert quoted in text, quoted
+        for run in (r for r in data["excitations"][floor]["runs"] if r["name"] == default_name):
+            assert run["hv_fraction"] >= 0.995 and run["staircase_gap_over_limits"]["percent"] <= 0.5
+            assert run["worst_named_point_excess_at_its_travel_percent"] <= 0.25 and run["evaluations"] <= 800
+    worst = lambda floor, key: max(  # noqa: E731
+        key(r) for r in data["excitations"][floor]["runs"] if r["name"] == default_name)
+    assert (f"The worst seeds: on the default floor a staircase gap of "
+            f"{worst('default', lambda r: r['staircase_gap_over_limits']['percent']):+.2f} % and named points "
+            f"{worst('default', lambda r: r['worst_named_point_excess_at_its_travel_percent']):+.2f} % at their travel, "
+            f"on the shock floor {-100 * worst('shock', lambda r: -r['hv_fraction']):.2f} % of the HV") in text
+    # the measurement ran on the machine of the default study: its seed 0 is that study
+    seed0 = [r for r in data["excitations"]["default"]["runs"] if r["name"] == default_name and r["seed"] == 0][0]
+    assert seed0["evaluations"] == STUDY["pareto"]["evaluations"]
+    # the measurement on the other CPU, quoted as medians
+    other = json.loads((ROOT / "docs" / "front_quality_surrogate_other_cpu.json").read_text(encoding="utf-8"))
+    for floor in ("default", "shock"):
+        m = other["excitations"][floor]["summary"][default_name]
+        quoted = (f"on the {floor} floor {100 * m['median_hv_fraction']:.2f} %, "
+                  f"{m['median_staircase_gap_over_limits_percent']:+.2f} %, "
+                  f"{m['median_worst_named_point_excess_at_its_travel_percent']:+.2f} %, "
+                  f"{m['median_evaluations']:.0f} evaluations, {m['median_wall_s']:.1f} s")
+        assert f"the default gave, as medians, " in text and quoted in text, quoted
+    assert other["machine"]["mujoco"] == "4.1.0" and "MuJoCo 4.1.0" in text
+    mine = lambda floor: [r for r in other["excitations"][floor]["runs"] if r["name"] == default_name]  # noqa: E731
+    assert (f"(a named point {max(r['worst_named_point_excess_at_its_travel_percent'] for r in mine('default')):+.2f} % "
+            f"at its travel and a staircase gap of "
+            f"{max(r['staircase_gap_over_limits']['percent'] for r in mine('default')):+.2f} % on the default floor, "
+            f"{100 * min(r['hv_fraction'] for r in mine('shock')):.2f} % of the HV on the shock floor)") in text
     default = data["excitations"]["default"]["summary"]
     large = (f"reach {100 * default['epsilon-10p-b240-nohv-fill0']['median_hv_fraction']:.2f} % (ε 10 × 240) and "
              f"{100 * default['comocma-10p-b2400-nohv-fill0']['median_hv_fraction']:.2f} % (COMO-CMA-ES 2400)")
@@ -307,11 +336,6 @@ def test_the_default_study_s_wall_time_is_docs_pareto_wall_time_json():
     assert (f"| **{data['wall_s']:.1f} s**, {data['evaluations']:.0f} evaluations (`bench.measure_pareto`, seeds 0–2: "
             f"{seeds} s") in PERFORMANCE
     assert data["wall_s"] <= 60 and data["evaluations"] <= 800  # the targets the row states
-    measured = json.loads((ROOT / "docs" / "front_quality_surrogate.json").read_text(encoding="utf-8"))
-    seed0 = [r for r in measured["excitations"]["default"]["runs"]
-             if r["name"] == "surrogate-10p-b600-hv0.001x24-fill96-polish8" and r["seed"] == 0][0]
-    assert (f"where seed 0 spends {STUDY['pareto']['evaluations']} evaluations against the measurement's "
-            f"{seed0['evaluations']}") in text
 
 
 def test_the_short_records_paragraph_is_docs_short_records_json():
