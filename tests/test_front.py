@@ -241,8 +241,8 @@ def test_interrupted_study_resumes_to_the_same_front(short, tmp_path, method, bu
     else:  # the soft end's search (point 3) and point 2's first two generations of 8
         before = 1 + 16 + again.search.evaluations_per_point[3] + 2 * 8
     assert journaled == 1 + before  # its header and every evaluation before the interruption
-    # every one of them is reused (a later candidate that repeats a journaled design of its search,
-    # as CMA-ES's box repair can make it, is taken from the journal too), and only the others are
+    # every one of them is reused (a later candidate that repeats a journaled design of its search
+    # is taken from the journal too: one did with the lowest declared pycma), and only the others are
     # simulated and journaled (and then each named point's full simulation)
     assert again.reused_evaluations >= before
     assert len(journal.read_text().splitlines()) - journaled == \
