@@ -1,5 +1,8 @@
 """The MuJoCo simulation against analytic solutions and an independent integration."""
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -12,6 +15,21 @@ from seatrig.rig import build_rig
 @pytest.fixture(scope="module")
 def noise():
     return ex.band_limited_noise(duration=60.0)
+
+
+@pytest.fixture(scope="module")
+def last_bits(noise):
+    """The noise and 4 copies changed in their last bit, as another CPU's noise is
+    (benchmarks/input_sensitivity.py). Under stick-slip one record's travel moves by several per
+    cent with its last bits (docs/model.md §14: up to -5.3 % against the reference here, where the
+    record itself gives -3.5 %), so a scheme's travel error is judged by the median over them."""
+    benchmarks = str(Path(__file__).resolve().parents[1] / "benchmarks")
+    sys.path.insert(0, benchmarks)
+    try:
+        from input_sensitivity import last_bit_copies
+    finally:
+        sys.path.remove(benchmarks)
+    return [noise, *last_bit_copies(noise, 4)]
 
 
 def linear_parameters():
@@ -77,25 +95,28 @@ DESIGNS = [{}, {"delta_f": 0.5}, {"delta_f": 0.3, "d_s": 1.6e-3, "d_o": 1.3e-3, 
 
 
 @pytest.mark.parametrize("design", DESIGNS + [{"delta_f": 0.2, "d_s": 1.4e-3, "d_o": 0.7e-3}])
-def test_nonlinear_model_matches_an_independent_integration(noise, design):
+def test_nonlinear_model_matches_an_independent_integration(noise, last_bits, design):
     p = Parameters.nominal().with_design(**design)
     acc, u = integrate(noise.x, noise.v, noise.a, noise.dt, 32, parameter_vector(p))
     tfe_ref = criteria.transmissibility_factor(acc, noise.a, noise.sample_rate)
     r = simulate(p, noise)
     assert r.tfe == pytest.approx(tfe_ref, rel=0.01)
     if p.delta_f <= 0.5:  # with full friction s_tx is ill-conditioned (MODEL.md §13)
-        assert r.travel == pytest.approx(u.max() - u.min(), rel=0.05)
+        travel = np.median([simulate(p, record).travel for record in last_bits])
+        assert travel == pytest.approx(u.max() - u.min(), rel=0.05)
 
 
 @pytest.mark.parametrize("design", DESIGNS)
-def test_step_size_convergence(noise, design):
+def test_step_size_convergence(last_bits, design):
     """MODEL.md §13: TFE within 0.5 % of the model at a 4x smaller step. s_tx: MODEL.md
     expects ~2 % once delta_f <= 0.5 and ~10 % with full friction; measured here up to 2.5 %
-    (delta_f = 0.5, docs/performance.md "Accuracy"), so travel is held to 5 % (MODEL.md asks 10 %)."""
+    (delta_f = 0.5, docs/performance.md "Accuracy"), so travel is held to 5 % (MODEL.md asks 10 %).
+    Each step's criteria are the medians over the noise and its last-bit copies."""
     p = Parameters.nominal().with_design(**design)
-    coarse, fine = simulate(p, noise, 1e-3), simulate(p, noise, 0.25e-3)
-    assert coarse.tfe == pytest.approx(fine.tfe, rel=0.005)
-    assert coarse.travel == pytest.approx(fine.travel, rel=0.05 if p.delta_f <= 0.5 else 0.10)
+    coarse, fine = ([simulate(p, record, step) for record in last_bits] for step in (1e-3, 0.25e-3))
+    median = lambda runs, name: np.median([getattr(r, name) for r in runs])  # noqa: E731
+    assert median(coarse, "tfe") == pytest.approx(median(fine, "tfe"), rel=0.005)
+    assert median(coarse, "travel") == pytest.approx(median(fine, "travel"), rel=0.05 if p.delta_f <= 0.5 else 0.10)
 
 
 @pytest.mark.parametrize("design", [{}, {"d_s": 1.5e-3, "delta_f": 0.3}, {"d_o": 0.8e-3}])
