@@ -213,6 +213,16 @@ def test_the_readme_is_short_and_gives_the_two_commands_ci_runs():
     assert 'pip install ".[test]" && pytest -q\n' in (ROOT / ".ci" / "run").read_text(encoding="utf-8")
 
 
+def _medians_as_quoted(data: dict, floor: str, run: str) -> str:
+    """How docs/optimisation.md quotes a front-quality run's medians: HV, staircase gap over the
+    limits, named points at their travel, evaluations, wall time in the study."""
+    m = data["excitations"][floor]["summary"][run]
+    return (f"on the {floor} floor {100 * m['median_hv_fraction']:.2f} %, "
+            f"{m['median_staircase_gap_over_limits_percent']:+.2f} %, "
+            f"{m['median_worst_named_point_excess_at_its_travel_percent']:+.2f} %, "
+            f"{m['median_evaluations']:.0f} evaluations, {m['median_wall_s']:.1f} s")
+
+
 def test_the_surrogate_measurement_table_is_docs_front_quality_surrogate_json():
     """The table gives the medians over the seeds of docs/front_quality_surrogate.json's runs."""
     data = json.loads((ROOT / "docs" / "front_quality_surrogate.json").read_text(encoding="utf-8"))
@@ -245,11 +255,7 @@ def test_the_surrogate_measurement_table_is_docs_front_quality_surrogate_json():
     text = " ".join(OPTIMISATION.split())
     default_name = names["**surrogate, budget 600, polish 8 per limit (the default)**"]
     for floor in ("default", "shock"):
-        m = data["excitations"][floor]["summary"][default_name]
-        quoted = (f"on the {floor} floor {100 * m['median_hv_fraction']:.2f} %, "
-                  f"{m['median_staircase_gap_over_limits_percent']:+.2f} %, "
-                  f"{m['median_worst_named_point_excess_at_its_travel_percent']:+.2f} %, "
-                  f"{m['median_evaluations']:.0f} evaluations, {m['median_wall_s']:.1f} s")
+        quoted = _medians_as_quoted(data, floor, default_name)
         assert quoted in text, quoted
         for run in (r for r in data["excitations"][floor]["runs"] if r["name"] == default_name):
             assert run["hv_fraction"] >= 0.995 and run["staircase_gap_over_limits"]["percent"] <= 0.5
@@ -265,13 +271,10 @@ def test_the_surrogate_measurement_table_is_docs_front_quality_surrogate_json():
     assert seed0["evaluations"] == STUDY["pareto"]["evaluations"]
     # the measurement on the other CPU, quoted as medians
     other = json.loads((ROOT / "docs" / "front_quality_surrogate_other_cpu.json").read_text(encoding="utf-8"))
+    assert "the default gave, as medians, " in text
     for floor in ("default", "shock"):
-        m = other["excitations"][floor]["summary"][default_name]
-        quoted = (f"on the {floor} floor {100 * m['median_hv_fraction']:.2f} %, "
-                  f"{m['median_staircase_gap_over_limits_percent']:+.2f} %, "
-                  f"{m['median_worst_named_point_excess_at_its_travel_percent']:+.2f} %, "
-                  f"{m['median_evaluations']:.0f} evaluations, {m['median_wall_s']:.1f} s")
-        assert f"the default gave, as medians, " in text and quoted in text, quoted
+        quoted = _medians_as_quoted(other, floor, default_name)
+        assert quoted in text, quoted
     assert other["machine"]["mujoco"] == "4.1.0" and "MuJoCo 4.1.0" in text
     mine = lambda floor: [r for r in other["excitations"][floor]["runs"] if r["name"] == default_name]  # noqa: E731
     assert (f"(a named point {max(r['worst_named_point_excess_at_its_travel_percent'] for r in mine('default')):+.2f} % "
