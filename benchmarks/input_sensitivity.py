@@ -28,7 +28,9 @@ from machine import machine, parser as script_parser
 from seatrig import executors, files
 from seatrig.evaluation import evaluate_design
 from seatrig.excitation import Excitation, band_limited_noise
+from seatrig.optimisation.batch import BatchEvaluator
 from seatrig.parameters import Parameters
+from seatrig.simulation import DEFAULT_TIMESTEP_S
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_PERTURBATIONS = 8
@@ -54,14 +56,14 @@ def measure(perturbations: int = DEFAULT_PERTURBATIONS, workers: int | None = No
     parameters = Parameters.nominal()
     engine = executors.local(workers)
     try:
-        futures = {(name, i): engine.submit(evaluate_design, parameters, excitation, design)
-                   for name, design, _ in designs for i, excitation in enumerate(records)}
-        results = {key: f.result() for key, f in futures.items()}
+        # one batch of every design per record, through the evaluation every search uses
+        batches = [BatchEvaluator.on(engine, evaluate_design, parameters, excitation, DEFAULT_TIMESTEP_S)(
+            [design for _, design, _ in designs]) for excitation in records]
     finally:
         engine.shutdown()
     rows = []
-    for name, design, limit in designs:
-        runs = [results[name, i] for i in range(len(records))]
+    for j, (name, design, limit) in enumerate(designs):
+        runs = [batch[j] for batch in batches]
         if any(r["tfe"] is None for r in runs):
             raise RuntimeError(f"{name}: a simulation failed")
         tfe, travel = np.array([r["tfe"] for r in runs]), np.array([r["travel"] for r in runs])

@@ -39,7 +39,7 @@ from seatrig import executors, files
 from seatrig.evaluation import evaluate_design
 from seatrig.excitation import band_limited_noise
 from seatrig.optimisation.batch import BatchEvaluator
-from seatrig.parameters import DESIGN_VARIABLES
+from seatrig.parameters import DESIGN_VARIABLES, Parameters
 from seatrig.simulation import DEFAULT_TIMESTEP_S
 
 #: The short records compared with the default excitation's 60 s.
@@ -86,7 +86,6 @@ def _misordered(full: np.ndarray, short: np.ndarray) -> tuple[float, int]:
 
 
 def measure(designs: list[dict], durations=SHORT_DURATIONS_S, workers: int | None = None) -> dict:
-    from seatrig.parameters import Parameters
     parameters = Parameters.nominal()
     full_excitation = band_limited_noise()
     records, walls = {}, {}

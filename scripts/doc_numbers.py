@@ -2,8 +2,9 @@
 and `seatrig optimize` at the paper's seat's own travel (budget 240). Writes their numbers
 (evaluations, front, hypervolume, named points, the point `seatrig report` picks, the optimum)
 to docs/default_study.json, which tests/test_doc_numbers.py holds the docs to. They are the
-same at every run on one machine; another CPU's last bits move them (docs/model.md §14). Wall times are not recorded here: they
-depend on the machine (`python benchmarks/bench.py` measures them).
+same at every run on one machine; another CPU's last bits move them (docs/model.md §14). Wall
+times are not recorded here: they depend on the machine (`python benchmarks/bench.py` measures
+them).
 
     python scripts/doc_numbers.py [--pareto DIR] [--optimize DIR] [--out docs/default_study.json]
 

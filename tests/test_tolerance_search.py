@@ -16,16 +16,16 @@ from seatrig import Parameters, executors, robustness
 from seatrig.cli import main
 from seatrig.errors import SeatrigError
 from seatrig.excitation import band_limited_noise
-from seatrig.optimisation import (OptimisationInterrupted, ToleranceConstraint, evaluate_design, optimize, penalised,
-                                  to_unit)
+from seatrig.optimisation import OptimisationInterrupted, ToleranceConstraint, evaluate_design, optimize, penalised
 from seatrig.optimisation.records import Evaluation
 from seatrig.optimisation.tolerance import OVER_THE_LIMIT, largest_excess, measured, screened
 from seatrig import DesignBounds
 from seatrig.simulation import DEFAULT_TIMESTEP_S
 
+from analytic_seat import analytic
+
 PARAMS = Parameters.nominal()
-# a short floor and a budget at which the tolerance-aware search must give up TFE for the
-# tolerances (the plain search's answer sat on its limit on one machine: 5.98 mm against 6 mm)
+# a short floor, a small budget and the tolerances the tolerance-aware answer must meet at the limit
 LIMIT, BUDGET, SEED, SAMPLES, P = 0.006, 48, 0, 8, 0.25
 TOLERANCES = ["d_s=±0.02e-3", "F_fs=±10%"]
 
@@ -190,13 +190,6 @@ def test_a_tolerance_that_leaves_the_allowed_range_within_the_bounds_is_refused_
 
 
 # --- the margin ----------------------------------------------------------------------------------
-
-def analytic(parameters, excitation, design, timestep=None):
-    """TFE = 0.5 + sum (x - 0.9)^2 and travel = 5 mm + 10 mm * mean(x) in the unit box x."""
-    x = to_unit(design, DesignBounds())
-    return {"design": dict(design), "tfe": float(0.5 + ((x - 0.9) ** 2).sum()),
-            "travel": float(0.005 + 0.01 * x.mean()), "diverged": False, "error": None, "wall_time_s": 0.0}
-
 
 def test_the_margin_moves_the_answer_below_the_limit_by_the_margin(floor):
     plain = optimize(PARAMS, floor, 0.010, budget=400, seed=3, evaluate=analytic)
